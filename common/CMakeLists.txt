@@ -1,0 +1,5 @@
+add_subdirectory(log)
+add_subdirectory(config)
+add_subdirectory(dds)
+add_subdirectory(component)
+add_subdirectory(estimation)

@@ -1,0 +1,29 @@
+# The built-in default profile: deploy/fastdds/default.xml, compiled in so the binary works
+# wherever it is copied.
+set(profile_xml ${PROJECT_SOURCE_DIR}/deploy/fastdds/default.xml)
+set(profile_cpp ${CMAKE_CURRENT_BINARY_DIR}/default_profile.cpp)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${profile_xml})
+file(READ ${profile_xml} NEXTVIEW_PROFILE_XML)
+file(CONFIGURE OUTPUT ${profile_cpp} CONTENT
+"// Generated from deploy/fastdds/default.xml by common/dds/CMakeLists.txt.
+#include \"common/dds/participant.hpp\"
+namespace nextview::dds {
+const std::string& DefaultProfilesXml() {
+  static const std::string xml = R\"nextview_xml(\${NEXTVIEW_PROFILE_XML})nextview_xml\";
+  return xml;
+}
+}  // namespace nextview::dds
+")
+
+add_library(nextview_dds STATIC
+  discovery.cpp discovery.hpp
+  endpoint.cpp endpoint.hpp
+  guarded_type.hpp
+  participant.cpp participant.hpp
+  qos.cpp qos.hpp
+  raw_type.cpp raw_type.hpp
+  topic_names.cpp topic_names.hpp
+  waitset_loop.cpp waitset_loop.hpp
+  ${profile_cpp})
+target_include_directories(nextview_dds PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(nextview_dds PUBLIC nextview_idl nextview_config fastrtps PRIVATE nextview_warnings)

@@ -1,0 +1,148 @@
+#include "common/estimation/association.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "common/estimation/assignment.hpp"
+#include "common/estimation/check.hpp"
+#include "common/estimation/entropy.hpp"
+
+namespace nextview::estimation {
+
+double MahalanobisSquared(const GaussianMixture& hypothesis, const GaussianMixture& detection,
+                          const ShapeLookup& shapes) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const MixtureComponent& h : hypothesis.components) {
+    if (!(h.weight > 0.0)) continue;
+    bool symmetry_known = false;
+    Symmetry symmetry;
+    for (const MixtureComponent& d : detection.components) {
+      if (d.class_id != h.class_id || !(d.weight > 0.0)) continue;
+      if (!symmetry_known) {
+        symmetry = SymmetryOf(shapes, h.class_id);
+        symmetry_known = true;
+      }
+      const Gaussian6 aligned = AlignToWorkingPoint(d.gaussian, h.gaussian.mean.tail<3>(), symmetry);
+      const Eigen::LLT<Matrix6d> llt(h.gaussian.covariance + aligned.covariance);
+      NEXTVIEW_EST_CHECK(llt.info() == Eigen::Success, "sum of valid covariances is not positive definite");
+      best = std::min(best, llt.matrixL().solve(aligned.mean - h.gaussian.mean).squaredNorm());
+    }
+  }
+  return best;
+}
+
+std::vector<DetectionAssociation> Associate(std::span<const ObjectHypothesis> hypotheses,
+                                            std::span<const Detection> detections, const ShapeLookup& shapes,
+                                            const EstimationConfig& config, std::mt19937_64& rng) {
+  const std::size_t nd = detections.size();
+  const std::size_t nh = hypotheses.size();
+  std::vector<DetectionAssociation> result(nd);
+  if (nd == 0) return result;
+  const double inf = std::numeric_limits<double>::infinity();
+
+  // 1. GNN over all detections and hypotheses, one dummy "new instance" column per detection.
+  const double gate = config.GateMahalanobisSquared();
+  Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(static_cast<Eigen::Index>(nd), static_cast<Eigen::Index>(nh + nd), inf);
+  for (std::size_t d = 0; d < nd; ++d) {
+    for (std::size_t h = 0; h < nh; ++h) {
+      const double m = MahalanobisSquared(hypotheses[h].belief, detections[d].likelihood, shapes);
+      if (m <= gate) cost(static_cast<Eigen::Index>(d), static_cast<Eigen::Index>(h)) = m;
+    }
+    cost(static_cast<Eigen::Index>(d), static_cast<Eigen::Index>(nh + d)) = gate;
+  }
+  const std::optional<std::vector<int>> gnn = SolveAssignment(cost);
+  NEXTVIEW_EST_CHECK(gnn.has_value(), "GNN table with dummy columns is always feasible");
+  std::vector<bool> taken(nh, false);
+  std::vector<std::size_t> unassigned;
+  for (std::size_t d = 0; d < nd; ++d) {
+    const auto column = static_cast<std::size_t>((*gnn)[d]);
+    if (column < nh) {
+      result[d].kind = AssociationKind::kExisting;
+      result[d].hypothesis_index = column;
+      result[d].mahalanobis_sq = cost(static_cast<Eigen::Index>(d), static_cast<Eigen::Index>(column));
+      taken[column] = true;
+    } else {
+      unassigned.push_back(d);
+    }
+  }
+  if (config.geometry_samples <= 0 || !shapes || unassigned.empty()) return result;
+
+  // 2. Geometry table for the unassigned detections, over all hypotheses.
+  const double p_gate = config.intersection_probability_gate;
+  const int samples = config.geometry_samples;
+  const double shrink = config.intersection_tolerance_m;
+  Eigen::MatrixXd p_intersect = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(unassigned.size()), static_cast<Eigen::Index>(nh));
+  for (std::size_t u = 0; u < unassigned.size(); ++u) {
+    for (std::size_t h = 0; h < nh; ++h) {
+      p_intersect(static_cast<Eigen::Index>(u), static_cast<Eigen::Index>(h)) = IntersectionProbability(
+          hypotheses[h].belief, detections[unassigned[u]].likelihood, shapes, samples, shrink, rng);
+    }
+  }
+  std::vector<std::size_t> free_hypotheses;
+  for (std::size_t h = 0; h < nh; ++h) {
+    if (!taken[h]) free_hypotheses.push_back(h);
+  }
+  const std::size_t nu = unassigned.size();
+  const std::size_t nf = free_hypotheses.size();
+  Eigen::MatrixXd geometric_cost = Eigen::MatrixXd::Constant(static_cast<Eigen::Index>(nu), static_cast<Eigen::Index>(nf + nu), inf);
+  for (std::size_t u = 0; u < nu; ++u) {
+    for (std::size_t f = 0; f < nf; ++f) {
+      const double p = p_intersect(static_cast<Eigen::Index>(u), static_cast<Eigen::Index>(free_hypotheses[f]));
+      if (p >= p_gate) geometric_cost(static_cast<Eigen::Index>(u), static_cast<Eigen::Index>(f)) = 1.0 - p;
+    }
+    // Slightly above 1 - gate, so that a pair exactly at the gate is associated.
+    geometric_cost(static_cast<Eigen::Index>(u), static_cast<Eigen::Index>(nf + u)) = 1.0 - p_gate + 1e-12;
+  }
+  const std::optional<std::vector<int>> geometric = SolveAssignment(geometric_cost);
+  NEXTVIEW_EST_CHECK(geometric.has_value(), "geometry table with dummy columns is always feasible");
+  std::vector<std::size_t> still_new;
+  for (std::size_t u = 0; u < nu; ++u) {
+    const std::size_t d = unassigned[u];
+    const auto column = static_cast<std::size_t>((*geometric)[u]);
+    if (column < nf) {
+      const std::size_t h = free_hypotheses[column];
+      result[d].kind = AssociationKind::kExisting;
+      result[d].hypothesis_index = h;
+      result[d].by_geometry = true;
+      result[d].intersection_probability = p_intersect(static_cast<Eigen::Index>(u), static_cast<Eigen::Index>(h));
+      continue;
+    }
+    // 3a. Colliding with a hypothesis that another detection took: reject.
+    Eigen::Index worst = 0;
+    const double p_max = nh > 0 ? p_intersect.row(static_cast<Eigen::Index>(u)).maxCoeff(&worst) : 0.0;
+    if (p_max >= p_gate) {
+      result[d].kind = AssociationKind::kRejected;
+      result[d].hypothesis_index = static_cast<std::size_t>(worst);
+      result[d].intersection_probability = p_max;
+    } else {
+      still_new.push_back(d);
+    }
+  }
+
+  // 3b. New instances must not collide with each other: the more certain ones win.
+  std::vector<double> bound(still_new.size());
+  for (std::size_t k = 0; k < still_new.size(); ++k) bound[k] = EntropyUpperBound(detections[still_new[k]].likelihood);
+  std::vector<std::size_t> order(still_new.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return bound[a] < bound[b]; });
+  std::vector<std::size_t> accepted;
+  for (std::size_t k : order) {
+    const std::size_t d = still_new[k];
+    for (std::size_t a : accepted) {
+      const double p = IntersectionProbability(detections[a].likelihood, detections[d].likelihood, shapes, samples,
+                                               shrink, rng);
+      if (p >= p_gate) {
+        result[d].kind = AssociationKind::kRejected;
+        result[d].colliding_detection_index = a;
+        result[d].intersection_probability = p;
+        break;
+      }
+    }
+    if (result[d].kind == AssociationKind::kNewInstance) accepted.push_back(d);
+  }
+  return result;
+}
+
+}  // namespace nextview::estimation

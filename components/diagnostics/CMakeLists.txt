@@ -1,0 +1,3 @@
+add_library(nextview_diagnostics STATIC link_check.cpp link_check.hpp)
+target_include_directories(nextview_diagnostics PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(nextview_diagnostics PUBLIC nextview_component PRIVATE nextview_warnings)

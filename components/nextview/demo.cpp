@@ -1,0 +1,106 @@
+#include "components/nextview/demo.hpp"
+
+#include "common/component/runner.hpp"
+#include "common/dds/discovery.hpp"
+#include "common/dds/endpoint.hpp"
+#include "components/diagnostics/link_check.hpp"
+
+#include <fmt/format.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+namespace nextview::app {
+namespace {
+
+/// Starts this executable again as `nextview run echo` with the same domain.
+pid_t SpawnEcho(int domain_id) {
+  const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
+  const std::string domain = "dds.domain_id=" + std::to_string(domain_id);
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid == 0) {
+    execl(self.c_str(), self.c_str(), "run", "echo", "--set", domain.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return pid;
+}
+
+}  // namespace
+
+int RunDemo(const DemoOptions& options) {
+  std::ostringstream report;
+  const auto say = [&](const std::string& line) {
+    std::cout << line << std::endl;
+    report << line << "\n";
+  };
+  const auto dds_config = config::Load<dds::DdsConfig>(options.config_root, "dds");
+  say("nextview demo: the perception loop (camera, recognizer, scene model, planner) is not built yet;");
+  say("this run shows the parts that exist: components in two processes over DDS, ROS 2 topic names");
+  say("and types, status heartbeats, discovery and a clean shutdown.");
+  say(fmt::format("1. started `nextview run echo` as a second process on DDS domain {}", dds_config.domain_id));
+  const pid_t child = SpawnEcho(dds_config.domain_id);
+
+  dds::TopicDiscovery discovery(dds_config);
+  dds::Participant participant(dds_config, "nextview_demo");
+  dds::Reader<nextview_msgs::msg::ComponentStatus> status(participant, "nextview/status", dds::Qos::Status());
+  YAML::Node root = options.config_root;
+  config::ApplyOverride(root, "ping.count=" + std::to_string(options.pings));
+  component::Context context{participant, root};
+  diagnostics::Ping ping("ping", context);
+  int rc = 0;
+  try {
+    ping.Run();
+    const auto s = ping.summary();
+    say(fmt::format("2. sent {} sensor_msgs/Image pings of 1.8 MiB (a 640x480 RGB stereo pair) on /nextview/ping;",
+                    s.sent));
+    say(fmt::format("   {} came back on /nextview/pong: one-way latency median {:.3f} ms, p90 {:.3f} ms, max {:.3f} ms",
+                    s.received, s.median_ms, s.p90_ms, s.max_ms));
+    if (s.received != s.sent) rc = 1;
+  } catch (const std::exception& e) {
+    say(std::string("2. the link check failed: ") + e.what());
+    rc = 1;
+  }
+
+  // The echo's heartbeat: its counters as it reports them on /nextview/status.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  std::string echo_counters = "none received";
+  status.TakeAll([&](const nextview_msgs::msg::ComponentStatus& st, const auto&) {
+    if (st.component_name() != "echo") return;
+    echo_counters.clear();
+    for (const auto& c : st.counters()) echo_counters += fmt::format("{}={} ", c.name(), c.value());
+    echo_counters += fmt::format("(pid {}, up {:.1f} s)", st.pid(), st.uptime_s());
+  });
+  say("3. echo's heartbeat on /nextview/status: " + echo_counters);
+
+  say("4. topics discovered on the domain (ROS 2 name, type, writers/readers):");
+  for (const auto& topic : discovery.Topics()) {
+    say(fmt::format("     {:<24} {:<42} {}/{}", dds::ToRosTopicName(topic.dds_name), dds::ToRosTypeName(topic.type_name),
+                    topic.writers, topic.readers));
+  }
+
+  const auto stop_start = std::chrono::steady_clock::now();
+  kill(child, SIGINT);
+  int child_status = 0;
+  waitpid(child, &child_status, 0);
+  const double stop_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - stop_start).count();
+  const int child_rc = WIFEXITED(child_status) ? WEXITSTATUS(child_status) : 128 + WTERMSIG(child_status);
+  say(fmt::format("5. sent SIGINT to echo: it exited with status {} after {:.0f} ms", child_rc, stop_ms));
+  if (child_rc != 0) rc = 1;
+
+  std::filesystem::create_directories(options.out_dir);
+  const auto report_path = std::filesystem::path(options.out_dir) / "demo.txt";
+  std::ofstream(report_path) << report.str();
+  std::cout << (rc == 0 ? "demo finished; " : "demo FAILED; ") << "report written to " << report_path.string()
+            << std::endl;
+  return rc;
+}
+
+}  // namespace nextview::app

@@ -1,0 +1,114 @@
+// nextview: the one executable. Parses the command line and composes the components.
+// Exit status: 0 success, 1 runtime failure, 2 bad command line or configuration.
+
+#include "common/component/runner.hpp"
+#include "common/dds/discovery.hpp"
+#include "components/nextview/demo.hpp"
+#include "components/nextview/registry.hpp"
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <iostream>
+
+namespace {
+
+using nextview::component::UsageError;
+using nextview::config::ConfigError;
+
+/// --config FILE then every --set, in order.
+YAML::Node BuildConfig(const std::string& config_file, const std::vector<std::string>& overrides) {
+  YAML::Node root = config_file.empty() ? YAML::Node(YAML::NodeType::Map) : nextview::config::LoadFile(config_file);
+  for (const auto& assignment : overrides) nextview::config::ApplyOverride(root, assignment);
+  if (root["log"] && root["log"]["level"]) nextview::log::SetLevel(root["log"]["level"].as<std::string>());
+  return root;
+}
+
+void AddConfigOptions(CLI::App& command, std::string& config_file, std::vector<std::string>& overrides) {
+  command.add_option("-c,--config", config_file, "YAML config file (sections per component, plus dds: and log:)");
+  command.add_option("-s,--set", overrides, "override one option: section.key=value (repeatable)");
+}
+
+std::string ComponentList() {
+  std::string text;
+  for (const auto& info : nextview::app::AllComponents().all())
+    text += fmt::format("  {:<12} {}\n", info.name, info.summary);
+  return text;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Before any thread exists, so every DDS thread inherits the mask (see runner.hpp).
+  nextview::component::BlockShutdownSignals();
+
+  CLI::App app{"nextview: active perception on Fast DDS"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "nextview 0.1.0");
+
+  std::string config_file;
+  std::vector<std::string> overrides;
+
+  auto* run = app.add_subcommand("run", "run components in this process (one or several, composed)");
+  std::vector<std::string> names;
+  double duration_s = 0;
+  bool list = false;
+  run->add_option("components", names, "components to run");
+  run->add_option("--duration-s", duration_s, "stop after this many seconds (0: until SIGINT/SIGTERM)")
+      ->check(CLI::NonNegativeNumber);
+  run->add_flag("--list", list, "list the components and their config options");
+  AddConfigOptions(*run, config_file, overrides);
+  run->footer("components:\n" + ComponentList());
+
+  auto* topics = app.add_subcommand("topics", "list the topics and types on the DDS domain");
+  double wait_s = 2.0;
+  topics->add_option("--wait-s", wait_s, "how long to listen for discovery")->check(CLI::PositiveNumber);
+  AddConfigOptions(*topics, config_file, overrides);
+
+  auto* demo = app.add_subcommand("demo", "the main job: run what exists end to end and report it");
+  nextview::app::DemoOptions demo_options;
+  demo->add_option("--out", demo_options.out_dir, "folder for the demo's report");
+  demo->add_option("--pings", demo_options.pings, "link-check round trips")->check(CLI::Range(1, 1000000));
+  AddConfigOptions(*demo, config_file, overrides);
+
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    const YAML::Node root = BuildConfig(config_file, overrides);
+    if (*run) {
+      if (list) {
+        for (const auto& info : nextview::app::AllComponents().all())
+          std::cout << info.name << ": " << info.summary << "\n" << info.describe_config();
+        std::cout << "dds:\n" << nextview::config::Describe<nextview::dds::DdsConfig>("dds");
+        return 0;
+      }
+      nextview::component::RunOptions options{names, root, std::nullopt};
+      if (duration_s > 0) options.duration = std::chrono::milliseconds(static_cast<long>(duration_s * 1000));
+      return nextview::component::RunComponents(nextview::app::AllComponents(), options);
+    }
+    if (*topics) {
+      nextview::dds::TopicDiscovery discovery(nextview::config::Load<nextview::dds::DdsConfig>(root, "dds"));
+      const auto found = discovery.CollectFor(std::chrono::milliseconds(static_cast<long>(wait_s * 1000)));
+      for (const auto& t : found) {
+        std::cout << fmt::format("{:<32} {:<44} writers {} readers {}\n", nextview::dds::ToRosTopicName(t.dds_name),
+                                 nextview::dds::ToRosTypeName(t.type_name), t.writers, t.readers);
+      }
+      if (found.empty()) std::cerr << "no topics discovered in " << wait_s << " s\n";
+      return 0;
+    }
+    if (*demo) {
+      demo_options.config_root = root;
+      return nextview::app::RunDemo(demo_options);
+    }
+  } catch (const ConfigError& e) {
+    std::cerr << "nextview: config error: " << e.what() << "\n";
+    return 2;
+  } catch (const UsageError& e) {
+    std::cerr << "nextview: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "nextview: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

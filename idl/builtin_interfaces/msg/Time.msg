@@ -1,0 +1,4 @@
+# Time since the epoch (ROS 2 builtin_interfaces/Time).
+
+int32 sec
+uint32 nanosec

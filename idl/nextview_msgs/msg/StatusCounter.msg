@@ -1,0 +1,4 @@
+# A named monotonic counter.
+
+string name
+uint64 value

@@ -1,0 +1,2 @@
+add_subdirectory(unit/estimation)
+add_subdirectory(bench)

@@ -1,0 +1,2 @@
+# Benchmarks: built with the tests, run by hand (see README, "Benchmarks"); never timed in ctest.
+add_subdirectory(estimation)

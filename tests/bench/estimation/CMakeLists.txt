@@ -1,0 +1,1 @@
+# bench for the estimation core (issue 3)

@@ -1,0 +1,1 @@
+# unit tests of the estimation core (issue 3)
