@@ -1,2 +1,5 @@
-add_subdirectory(unit/estimation)
+add_subdirectory(support)
+add_subdirectory(unit)
+add_subdirectory(component)
+add_subdirectory(interop)
 add_subdirectory(bench)

@@ -1,0 +1,22 @@
+# Compatibility checked by code nobody here wrote.
+
+# 1. ROS 2 wire format: our CDR bytes decoded by Foxglove's ROS 2 reader
+#    (@foxglove/rosmsg2-serialization) with ROS 2's own message definitions.
+add_executable(wire_fixture wire_fixture.cpp)
+target_link_libraries(wire_fixture PRIVATE nextview_test_support nextview_warnings)
+find_program(NODE node REQUIRED)
+add_test(NAME wire.write_fixtures COMMAND wire_fixture ${CMAKE_CURRENT_BINARY_DIR}/wire_fixtures)
+set_tests_properties(wire.write_fixtures PROPERTIES FIXTURES_SETUP wire_fixtures)
+add_test(NAME wire.foxglove_rosmsg2_decodes_every_type
+  COMMAND ${NODE} ${CMAKE_CURRENT_SOURCE_DIR}/js/wire_check.mjs ${CMAKE_CURRENT_BINARY_DIR}/wire_fixtures
+          ${PROJECT_SOURCE_DIR}/idl)
+set_tests_properties(wire.foxglove_rosmsg2_decodes_every_type PROPERTIES FIXTURES_REQUIRED wire_fixtures)
+
+# 2. A second DDS implementation: Cyclone DDS reads and writes sensor_msgs/Image with us.
+add_subdirectory(cyclone)
+add_executable(nextview_cyclone_interop_tests cyclone_interop_test.cpp)
+target_compile_definitions(nextview_cyclone_interop_tests PRIVATE CYCLONE_PEER="$<TARGET_FILE:cyclone_image_peer>")
+target_link_libraries(nextview_cyclone_interop_tests PRIVATE nextview_dds nextview_test_support GTest::gtest_main
+  nextview_warnings)
+add_dependencies(nextview_cyclone_interop_tests cyclone_image_peer)
+gtest_discover_tests(nextview_cyclone_interop_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)

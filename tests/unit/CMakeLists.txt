@@ -1,0 +1,5 @@
+add_executable(nextview_common_tests common/config_test.cpp common/status_test.cpp common/topic_names_test.cpp)
+target_link_libraries(nextview_common_tests PRIVATE nextview_component GTest::gtest_main nextview_warnings)
+gtest_discover_tests(nextview_common_tests DISCOVERY_TIMEOUT 60)
+
+add_subdirectory(estimation)
