@@ -29,6 +29,7 @@ find_package(fastrtps 2.9 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
+find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
 
 # Dependency direction: common <- idl <- components <- tests (see README, "Layout").

@@ -76,7 +76,7 @@ TEST(GaussianTest, MomentsOfComponentsStraddlingPiAreNotAveragedAcrossTheBoundar
   const Moments moments = ComputeMoments(m);
   EXPECT_NEAR(AngularDistance(moments.mean.tail<3>(), kPi * e), 0.0, 1e-9);
   // Spread along the axis is about 0.05^2 plus the component variance, not ~pi^2.
-  EXPECT_LT(moments.covariance.bottomRightCorner<3, 3>().trace(), 3 * 0.02 * 0.02 + 0.06 * 0.06);
+  EXPECT_LT((moments.covariance.bottomRightCorner<3, 3>().trace()), 3 * 0.02 * 0.02 + 0.06 * 0.06);
 }
 
 TEST(GaussianTest, ClassHistogramAndConditioningFollowEquationTwo) {

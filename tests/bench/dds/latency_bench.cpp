@@ -1,0 +1,266 @@
+// Latency and throughput between two processes on one host: sensor_msgs/Image samples of
+// 1 KiB, 1 MiB and 1.8 MiB (a 640x480 RGB stereo pair) sent to an echo process and back,
+// through nextview's wrappers and through a plain Fast DDS program with the same XML profile,
+// interleaved in rounds in the same run, next to a memcpy of the same size.
+// One-way latency = round trip / 2. Usage: bench_dds_latency [--iterations N] [--profile XML]
+#include "common/dds/endpoint.hpp"
+#include "common/dds/waitset_loop.hpp"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fmt/format.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <vector>
+
+namespace fdds = eprosima::fastdds::dds;
+using Clock = std::chrono::steady_clock;
+using sensor_msgs::msg::Image;
+
+namespace {
+
+constexpr int kDomain = 231;
+
+std::string PingTopic(const std::string& impl, std::size_t size) { return fmt::format("bench/{}/{}/ping", impl, size); }
+std::string PongTopic(const std::string& impl, std::size_t size) { return fmt::format("bench/{}/{}/pong", impl, size); }
+
+Image MakeImage(std::size_t bytes) {
+  Image image;
+  image.encoding("rgb8");
+  image.height(1);
+  image.width(static_cast<std::uint32_t>(bytes / 3));
+  image.step(image.width() * 3);
+  image.data().assign(bytes, 0x5a);
+  return image;
+}
+
+// ---- plain Fast DDS: the same profile, the generated type, no nextview code ----
+struct Plain {
+  fdds::DomainParticipant* participant = nullptr;
+  fdds::Publisher* publisher = nullptr;
+  fdds::Subscriber* subscriber = nullptr;
+  fdds::DataWriter* writer = nullptr;
+  fdds::DataReader* reader = nullptr;
+
+  Plain(const std::string& profile_file, const std::string& out_topic, const std::string& in_topic) {
+    auto* factory = fdds::DomainParticipantFactory::get_instance();
+    factory->load_XML_profiles_file(profile_file);
+    participant = factory->create_participant_with_profile(kDomain, "nextview");
+    if (!participant) throw std::runtime_error("plain: no participant");
+    fdds::TypeSupport type(new sensor_msgs::msg::ImagePubSubType());
+    type->auto_fill_type_object(false);
+    type->auto_fill_type_information(false);
+    type.register_type(participant);
+    publisher = participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+    subscriber = participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+    auto* out = participant->create_topic("rt/" + out_topic, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    auto* in = participant->create_topic("rt/" + in_topic, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    fdds::DataWriterQos wqos = publisher->get_default_datawriter_qos();
+    publisher->get_datawriter_qos_from_profile("nextview_writer", wqos);
+    wqos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+    wqos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+    wqos.history().depth = 2;
+    fdds::DataReaderQos rqos = subscriber->get_default_datareader_qos();
+    subscriber->get_datareader_qos_from_profile("nextview_reader", rqos);
+    rqos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+    rqos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+    rqos.history().depth = 2;
+    writer = publisher->create_datawriter(out, wqos);
+    reader = subscriber->create_datareader(in, rqos);
+    if (!writer || !reader) throw std::runtime_error("plain: no writer/reader");
+  }
+  ~Plain() {
+    participant->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(participant);
+  }
+  bool Take(Image& image, std::chrono::milliseconds timeout) {
+    fdds::SampleInfo info;
+    const auto deadline = Clock::now() + timeout;
+    while (Clock::now() < deadline) {
+      if (reader->take_next_sample(&image, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK &&
+          info.valid_data)
+        return true;
+      reader->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 100'000'000));
+    }
+    return false;
+  }
+  std::size_t Matched() const {
+    fdds::PublicationMatchedStatus w;
+    writer->get_publication_matched_status(w);
+    fdds::SubscriptionMatchedStatus r;
+    reader->get_subscription_matched_status(r);
+    return static_cast<std::size_t>(std::min(w.current_count, r.current_count));
+  }
+};
+
+volatile sig_atomic_t g_stop = 0;
+
+int RunEcho(const std::string& impl, std::size_t size, const std::string& profile) {
+  signal(SIGTERM, [](int) { g_stop = 1; });
+  if (impl == "plain") {
+    Plain plain(profile, PongTopic(impl, size), PingTopic(impl, size));
+    Image image;
+    while (!g_stop) {
+      if (plain.Take(image, std::chrono::milliseconds(100))) plain.writer->write(&image);
+    }
+    return 0;
+  }
+  nextview::dds::DdsConfig config;
+  config.domain_id = kDomain;
+  config.profiles_file = profile;
+  nextview::dds::Participant participant(config, "bench_echo");
+  nextview::dds::Reader<Image> pings(participant, PingTopic(impl, size), nextview::dds::Qos::Default().KeepLast(2));
+  nextview::dds::Writer<Image> pongs(participant, PongTopic(impl, size), nextview::dds::Qos::Default().KeepLast(2));
+  nextview::dds::WaitSetLoop loop;
+  loop.OnData(pings, [&] { pings.TakeAll([&](const Image& image, const auto&) { pongs.Write(image); }); });
+  loop.Every(std::chrono::milliseconds(50), [&] {
+    if (g_stop) loop.Stop();
+  });
+  loop.Run();
+  return 0;
+}
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[v.size() / 2];
+}
+double P90(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[static_cast<std::size_t>(0.9 * static_cast<double>(v.size() - 1))];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int iterations = 300;
+  std::string profile = NEXTVIEW_DEFAULT_PROFILE;
+  std::string echo_impl;
+  std::size_t echo_size = 0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--iterations" && i + 1 < argc) iterations = std::max(10, std::atoi(argv[++i]));
+    else if (arg == "--profile" && i + 1 < argc) profile = argv[++i];
+    else if (arg == "--echo" && i + 2 < argc) {
+      echo_impl = argv[++i];
+      echo_size = std::stoul(argv[++i]);
+    } else {
+      std::cerr << "usage: bench_dds_latency [--iterations N] [--profile XML]\n";
+      return 2;
+    }
+  }
+  if (!echo_impl.empty()) return RunEcho(echo_impl, echo_size, profile);
+
+  const std::vector<std::size_t> sizes = {1024, 1 << 20, 640 * 480 * 3 * 2};
+  const std::vector<std::string> impls = {"nextview", "plain"};
+  const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
+  std::vector<pid_t> children;
+  for (const auto& impl : impls) {
+    for (const auto size : sizes) {
+      const pid_t pid = fork();
+      if (pid == 0) {
+        const std::string size_text = std::to_string(size);
+        execl(self.c_str(), self.c_str(), "--profile", profile.c_str(), "--echo", impl.c_str(), size_text.c_str(),
+              static_cast<char*>(nullptr));
+        _exit(127);
+      }
+      children.push_back(pid);
+    }
+  }
+
+  // Ping sides, all in this process.
+  nextview::dds::DdsConfig config;
+  config.domain_id = kDomain;
+  config.profiles_file = profile;
+  nextview::dds::Participant participant(config, "bench_ping");
+  struct Ours {
+    std::unique_ptr<nextview::dds::Writer<Image>> writer;
+    std::unique_ptr<nextview::dds::Reader<Image>> reader;
+  };
+  std::map<std::size_t, Ours> ours;
+  std::map<std::size_t, std::unique_ptr<Plain>> plain;
+  for (const auto size : sizes) {
+    ours[size].writer = std::make_unique<nextview::dds::Writer<Image>>(participant, PingTopic("nextview", size),
+                                                                        nextview::dds::Qos::Default().KeepLast(2));
+    ours[size].reader = std::make_unique<nextview::dds::Reader<Image>>(participant, PongTopic("nextview", size),
+                                                                        nextview::dds::Qos::Default().KeepLast(2));
+    plain[size] = std::make_unique<Plain>(profile, PingTopic("plain", size), PongTopic("plain", size));
+  }
+  for (const auto size : sizes) {
+    if (!ours[size].writer->WaitForMatched(1, std::chrono::seconds(20)) ||
+        !ours[size].reader->WaitForMatched(1, std::chrono::seconds(20)) ||
+        !nextview::dds::detail::WaitFor([&] { return plain[size]->Matched(); }, 1, std::chrono::seconds(20))) {
+      std::cerr << "echo processes did not match\n";
+      return 1;
+    }
+  }
+
+  std::map<std::pair<std::string, std::size_t>, std::vector<double>> one_way_ms;
+  std::map<std::size_t, std::vector<double>> memcpy_ms;
+  const int rounds = 10;
+  const int warmup = 5;
+  Image received;
+  for (int round = 0; round < rounds; ++round) {
+    for (const auto size : sizes) {
+      const Image ping = MakeImage(size);
+      for (const auto& impl : impls) {
+        for (int i = 0; i < iterations / rounds + (round == 0 ? warmup : 0); ++i) {
+          const auto t0 = Clock::now();
+          bool ok;
+          if (impl == "nextview") {
+            ours[size].writer->Write(ping);
+            auto back = ours[size].reader->WaitTakeOne(std::chrono::seconds(2));
+            ok = back.has_value();
+          } else {
+            plain[size]->writer->write(const_cast<Image*>(&ping));
+            ok = plain[size]->Take(received, std::chrono::seconds(2));
+          }
+          const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / 2;
+          if (!ok) {
+            std::cerr << impl << " " << size << ": lost a sample\n";
+            continue;
+          }
+          if (round > 0 || i >= warmup) one_way_ms[{impl, size}].push_back(ms);
+        }
+      }
+      std::vector<std::uint8_t> destination(size);
+      for (int i = 0; i < 20; ++i) {
+        const auto t0 = Clock::now();
+        std::memcpy(destination.data(), ping.data().data(), size);
+        asm volatile("" : : "r"(destination.data()) : "memory");
+        memcpy_ms[size].push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      }
+    }
+  }
+  for (const pid_t pid : children) kill(pid, SIGTERM);
+  for (const pid_t pid : children) waitpid(pid, nullptr, 0);
+
+  const auto mib_s = [](std::size_t bytes, double ms) { return ms > 0 ? static_cast<double>(bytes) / (1 << 20) / (ms / 1000) : 0; };
+  std::cout << fmt::format("{} iterations per size and implementation, interleaved in {} rounds; one-way = round trip / 2\n",
+                           iterations, rounds);
+  std::cout << fmt::format("{:>10} | {:>12} {:>10} {:>9} | {:>12} {:>10} {:>9} | {:>10} | {:>10} {:>9}\n", "bytes",
+                           "nextview ms", "p90 ms", "MiB/s", "plain ms", "p90 ms", "MiB/s", "ours/plain", "memcpy ms",
+                           "MiB/s");
+  bool target_met = true;
+  for (const auto size : sizes) {
+    const auto& o = one_way_ms[{"nextview", size}];
+    const auto& p = one_way_ms[{"plain", size}];
+    const double om = Median(o), pm = Median(p), mm = Median(memcpy_ms[size]);
+    std::cout << fmt::format("{:>10} | {:>12.4f} {:>10.4f} {:>9.0f} | {:>12.4f} {:>10.4f} {:>9.0f} | {:>10.3f} | {:>10.4f} {:>9.0f}\n",
+                             size, om, P90(o), mib_s(size, om), pm, P90(p), mib_s(size, pm), pm > 0 ? om / pm : 0, mm,
+                             mib_s(size, mm));
+    if (size == sizes.back()) target_met = om < 1.0;
+  }
+  std::cout << fmt::format("target: 1.8 MiB one-way median under 1 ms through nextview: {}\n", target_met ? "met" : "MISSED");
+  return 0;
+}
