@@ -2,12 +2,14 @@
 # One entry point for a new machine (Debian 12, as root) and for CI:
 #   bash deploy/setup.sh demo   install what is missing, build, run the demo
 #   bash deploy/setup.sh test   install what is missing, build, run every test (ctest)
+#   bash deploy/setup.sh deps   only install what is missing (Debian packages, test npm packages)
+#   bash deploy/setup.sh build  install what is missing and build
 # Environment: NEXTVIEW_BUILD_DIR (default build), NEXTVIEW_JOBS (default: all cores),
 # CI=true turns compiler warnings into errors.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode=${1:-}
-case "$mode" in demo|test|build) ;; *) echo "usage: bash deploy/setup.sh demo|test|build" >&2; exit 2 ;; esac
+case "$mode" in demo|test|deps|build) ;; *) echo "usage: bash deploy/setup.sh demo|test|deps|build" >&2; exit 2 ;; esac
 shift || true
 
 build_dir=${NEXTVIEW_BUILD_DIR:-build}
@@ -31,6 +33,15 @@ if [ ${#missing[@]} -gt 0 ]; then
   apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
 
+install_npm_packages() {
+  # Foxglove's readers, the independent decoders the wire tests check us against.
+  (cd tests/interop/js && npm ci --no-audit --no-fund --loglevel=error)
+}
+if [ "$mode" = deps ]; then
+  install_npm_packages
+  exit 0
+fi
+
 # 2. Configure and build (Release; warnings are errors under CI).
 werror=OFF
 [ "${CI:-}" = "true" ] && werror=ON
@@ -43,8 +54,7 @@ case "$mode" in
     exec "$build_dir/nextview" demo "$@"
     ;;
   test)
-    # Foxglove's readers, the independent decoders the wire tests check us against.
-    (cd tests/interop/js && npm ci --no-audit --no-fund --loglevel=error)
+    install_npm_packages
     cd "$build_dir"
     exec ctest --output-on-failure --timeout 600 -j "$jobs" "$@"
     ;;

@@ -184,6 +184,10 @@ Gaussian6 Canonicalize(const Gaussian6& gaussian) {
   return gaussian.mean.tail<3>().norm() > kPi ? DualGaussian(gaussian) : gaussian;
 }
 
+Gaussian6 KeepNearWorkingPoint(const Gaussian6& gaussian) {
+  return gaussian.mean.tail<3>().norm() > kMaxStateRotationAngle ? DualGaussian(gaussian) : gaussian;
+}
+
 Gaussian6 AlignToWorkingPoint(const Gaussian6& gaussian, const Eigen::Vector3d& r_working_point,
                               const Symmetry& symmetry) {
   Gaussian6 g = gaussian;

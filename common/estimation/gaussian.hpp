@@ -93,8 +93,18 @@ GaussianMixture ConditionOnClass(const GaussianMixture& mixture, ClassId class_i
 /// flipping twice is exact).
 /// @pre |rotation| > 1e-9.
 Gaussian6 DualGaussian(const Gaussian6& gaussian);
-/// Writes the Gaussian with |rotation| <= pi (dual flip when it is longer).
+/// Writes the Gaussian with |rotation| <= pi (dual flip when it is longer). For reporting
+/// and for producers of measurements; stored states use KeepNearWorkingPoint.
 Gaussian6 Canonicalize(const Gaussian6& gaussian);
+
+/// Largest rotation angle a stored state keeps before it is flipped to its dual. Above pi
+/// on purpose: a state near theta = pi keeps its working point instead of flipping back
+/// and forth across pi (each flip re-linearises its covariance, which made the filter
+/// measurably over-confident there); at 4*pi/3 the chart is still well conditioned (a
+/// flip scales the tangential spread by 1/2 or 2).
+inline constexpr double kMaxStateRotationAngle = 4.0 * kPi / 3.0;
+/// Flips to the dual only when |rotation| > kMaxStateRotationAngle.
+Gaussian6 KeepNearWorkingPoint(const Gaussian6& gaussian);
 /// Re-writes `gaussian` in the chart nearest to the working point `r_working_point`:
 /// first (for a symmetric class) the symmetric equivalent orientation nearest to it, then
 /// whichever of the rotation vector and its dual is closer. Use before combining two

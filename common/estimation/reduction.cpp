@@ -44,7 +44,7 @@ MixtureComponent MergeComponents(const MixtureComponent& a, const MixtureCompone
   merged.gaussian.covariance = wh * (heavy.gaussian.covariance + dh * dh.transpose()) +
                                wl * (light_aligned.covariance + dl * dl.transpose());
   merged.gaussian.covariance = 0.5 * (merged.gaussian.covariance + merged.gaussian.covariance.transpose());
-  merged.gaussian = Canonicalize(merged.gaussian);
+  merged.gaussian = KeepNearWorkingPoint(merged.gaussian);
   return merged;
 }
 
@@ -69,7 +69,7 @@ GaussianMixture ReduceMixture(const GaussianMixture& mixture, const EstimationCo
   for (const MixtureComponent& c : mixture.components) {
     const bool is_heaviest = !kept_heaviest && c.weight == heaviest;
     if (c.weight > 0.0 && (c.weight >= config.prune_weight * total || is_heaviest)) {
-      comps.push_back({c.weight, Canonicalize(c.gaussian), c.class_id});
+      comps.push_back({c.weight, KeepNearWorkingPoint(c.gaussian), c.class_id});
       kept_heaviest = kept_heaviest || is_heaviest;
     }
   }

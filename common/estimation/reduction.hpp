@@ -24,7 +24,7 @@ MixtureComponent MergeComponents(const MixtureComponent& a, const MixtureCompone
 ///    the cheapest cost is below merge_cost_threshold.
 /// 3. If more classes than max_components remain, drops the lightest component (and
 ///    renormalises) until the limit holds.
-/// Output weights sum to one; means canonical (|rotation| <= pi).
+/// Output weights sum to one; |rotation| <= kMaxStateRotationAngle.
 /// @pre mixture valid, config valid.
 GaussianMixture ReduceMixture(const GaussianMixture& mixture, const EstimationConfig& config);
 

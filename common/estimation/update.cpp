@@ -39,7 +39,7 @@ GaussianProduct Multiply(const Gaussian6& a, const Gaussian6& b, const Symmetry&
   product.posterior.mean = a.mean + gain * innovation;
   const Matrix6d covariance = gain * b_aligned.covariance;
   product.posterior.covariance = 0.5 * (covariance + covariance.transpose());
-  product.posterior = Canonicalize(product.posterior);
+  product.posterior = KeepNearWorkingPoint(product.posterior);
   return product;
 }
 
@@ -49,7 +49,7 @@ GaussianMixture BayesUpdate(const GaussianMixture& prior, const GaussianMixture&
   if (prior.components.empty()) {
     // Uniform prior: the posterior is the likelihood itself (the constant cancels).
     for (const MixtureComponent& c : likelihood.components) {
-      if (c.weight > 0.0) posterior.components.push_back({c.weight, Canonicalize(c.gaussian), c.class_id});
+      if (c.weight > 0.0) posterior.components.push_back({c.weight, KeepNearWorkingPoint(c.gaussian), c.class_id});
     }
     if (posterior.components.empty()) throw InvalidInput(InvalidInputKind::kEmptyMixture, "detection has no mass");
     double total = 0.0;
@@ -73,14 +73,14 @@ GaussianMixture BayesUpdate(const GaussianMixture& prior, const GaussianMixture&
       }
     } else if (config.class_confusion_probability > 0.0) {
       log_weights.push_back(std::log(p.weight) + std::log(config.class_confusion_probability) + log_uniform);
-      posterior.components.push_back({0.0, Canonicalize(p.gaussian), p.class_id});
+      posterior.components.push_back({0.0, KeepNearWorkingPoint(p.gaussian), p.class_id});
     }
   }
   if (config.unseen_class_prior > 0.0) {
     for (const MixtureComponent& m : likelihood.components) {
       if (!(m.weight > 0.0) || HasClass(prior, m.class_id)) continue;
       log_weights.push_back(std::log(config.unseen_class_prior) + std::log(m.weight) + log_uniform);
-      posterior.components.push_back({0.0, Canonicalize(m.gaussian), m.class_id});
+      posterior.components.push_back({0.0, KeepNearWorkingPoint(m.gaussian), m.class_id});
     }
   }
 
@@ -147,13 +147,13 @@ void Validate(const TransitionModel& model) {
 GaussianMixture TransitionUpdate(const GaussianMixture& mixture, const TransitionModel& model) {
   GaussianMixture out = mixture;
   for (MixtureComponent& c : out.components) {
-    Gaussian6 g = Canonicalize(c.gaussian);
+    Gaussian6 g = KeepNearWorkingPoint(c.gaussian);
     Matrix6d map = Matrix6d::Identity();
     map.bottomRightCorner<3, 3>() = LeftJacobianInverse(g.mean.tail<3>());
     g.covariance += map * model.noise_covariance * map.transpose();
     g.covariance = 0.5 * (g.covariance + g.covariance.transpose());
     g.mean += model.mean_shift;
-    c.gaussian = Canonicalize(g);
+    c.gaussian = KeepNearWorkingPoint(g);
   }
   return out;
 }

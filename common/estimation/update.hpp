@@ -15,8 +15,8 @@
 /// With an empty prior the result is the detection itself: fusion with a uniform prior.
 ///
 /// Every detection component is aligned to the prior component's working point (symmetric
-/// equivalent, then dual flip) before the product, and results are canonicalised to
-/// |rotation| <= pi.
+/// equivalent, then dual flip) before the product; results stay in the prior's chart
+/// unless |rotation| exceeds kMaxStateRotationAngle (gaussian.hpp).
 ///
 /// Thread-safety: pure functions.
 

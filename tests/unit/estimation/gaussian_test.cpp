@@ -122,7 +122,7 @@ TEST(GaussianTest, AlignmentPicksTheDualOnlyWhenItIsCloserToTheWorkingPoint) {
   EXPECT_NEAR((near_pi.mean.tail<3>() - (kPi + 0.1) * e).norm(), 0.0, 1e-12);
   const Gaussian6 near_zero = AlignToWorkingPoint(g, -0.5 * e);
   EXPECT_EQ(near_zero.mean, g.mean);
-  EXPECT_EQ(Canonicalize(near_pi).mean, g.mean);
+  EXPECT_LT((Canonicalize(near_pi).mean - g.mean).norm(), 1e-12);
 }
 
 TEST(GaussianTest, SymmetricAlignmentMovesAQuarterTurnOntoTheWorkingPoint) {

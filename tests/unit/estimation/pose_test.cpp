@@ -141,10 +141,11 @@ TEST(PoseTest, AxesNearEachOthersNegationAtPiAreCloseOrientations) {
     const double eps = 1e-3;
     // pi - eps about e and pi - eps about -e differ by 2 eps; raw vectors are 2 pi apart.
     EXPECT_NEAR(AngularDistance((kPi - eps) * e, -(kPi - eps) * e), 2 * eps, 1e-9);
-    // Axes 1e-6 rad from exact negation, both at pi: about 1e-6 * pi apart.
+    // Axes 1e-6 rad from exact negation, both at pi: two half turns about axes 1e-6 apart
+    // compose to a rotation by 2e-6.
     const Eigen::Vector3d n = e.unitOrthogonal();
     const Eigen::Vector3d f = -(Eigen::AngleAxisd(1e-6, n) * e);
-    EXPECT_NEAR(AngularDistance(kPi * e, kPi * f), kPi * 1e-6, 1e-9);
+    EXPECT_NEAR(AngularDistance(kPi * e, kPi * f), 2e-6, 1e-12);
   }
 }
 

@@ -133,7 +133,7 @@ TEST(UpdateTest, FusionAcrossThePiBoundaryLandsBetweenTheTwoOrientations) {
   const Eigen::Vector3d r = post.components[0].gaussian.mean.tail<3>();
   EXPECT_NEAR(AngularDistance(r, prior_g.mean.tail<3>()), 0.02, 1e-6);
   EXPECT_NEAR(AngularDistance(r, meas.mean.tail<3>()), 0.02, 1e-6);
-  EXPECT_LE(r.norm(), kPi + 1e-12);
+  EXPECT_LE(r.norm(), kMaxStateRotationAngle);
 }
 
 TEST(UpdateTest, ClassHistogramIsPriorTimesClassLikelihoodWhenPosesAgree) {
