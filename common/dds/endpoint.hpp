@@ -85,15 +85,13 @@ class ReaderBase {
   std::shared_ptr<DecodeStats> stats_;
 };
 
-/// A DataReader of message type `Msg` on the ROS topic `ros_topic`. Take from one thread.
-template <class Msg>
-class Reader : public ReaderBase {
+/// Taking samples of type `Sample` (a message, or raw bytes). Take from one thread.
+template <class Sample>
+class SampleReader : public ReaderBase {
  public:
-  Reader(Participant& participant, const std::string& ros_topic, const Qos& qos = Qos::Default())
-      : ReaderBase(participant, participant.TopicFor<Msg>(ros_topic), qos,
-                   participant.StatsFor(idl::TypeSupportOf<Msg>::kDdsName)) {}
+  using ReaderBase::ReaderBase;
 
-  /// Takes every available sample, calling `on_sample(const Msg&, const SampleInfo&)` for
+  /// Takes every available sample, calling `on_sample(const Sample&, const SampleInfo&)` for
   /// each one with data. Malformed samples never arrive here (they are counted in
   /// decode_stats()). @return the number of samples passed on.
   template <class F>
@@ -102,37 +100,46 @@ class Reader : public ReaderBase {
     eprosima::fastdds::dds::SampleInfo info;
     while (reader_->take_next_sample(&scratch_, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
-      on_sample(static_cast<const Msg&>(scratch_), static_cast<const eprosima::fastdds::dds::SampleInfo&>(info));
+      on_sample(static_cast<const Sample&>(scratch_), static_cast<const eprosima::fastdds::dds::SampleInfo&>(info));
       ++taken;
     }
     return taken;
   }
 
   /// Takes the next sample with data, if any.
-  std::optional<Msg> TakeOne() {
+  std::optional<Sample> TakeOne() {
     eprosima::fastdds::dds::SampleInfo info;
-    Msg message;
-    while (reader_->take_next_sample(&message, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
-      if (info.valid_data) return message;
+    Sample sample;
+    while (reader_->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) return sample;
     }
     return std::nullopt;
   }
 
   /// Waits up to `timeout` for a sample (for tests and tools; components use a WaitSetLoop).
-  std::optional<Msg> WaitTakeOne(std::chrono::milliseconds timeout) {
+  std::optional<Sample> WaitTakeOne(std::chrono::milliseconds timeout) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     while (true) {
       const auto now = std::chrono::steady_clock::now();
-      if (auto message = TakeOne()) return message;
+      if (auto sample = TakeOne()) return sample;
       if (now >= deadline) return std::nullopt;
-      const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - now);
-      reader_->wait_for_unread_message(eprosima::fastrtps::Duration_t(
-          static_cast<std::int32_t>(left.count() / 1'000'000'000), static_cast<std::uint32_t>(left.count() % 1'000'000'000)));
+      const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - now).count();
+      reader_->wait_for_unread_message(eprosima::fastrtps::Duration_t(static_cast<std::int32_t>(left / 1'000'000'000),
+                                                                      static_cast<std::uint32_t>(left % 1'000'000'000)));
     }
   }
 
  private:
-  Msg scratch_;  // reused: large messages keep their buffers between takes
+  Sample scratch_;  // reused: large messages keep their buffers between takes
+};
+
+/// A DataReader of message type `Msg` on the ROS topic `ros_topic`.
+template <class Msg>
+class Reader : public SampleReader<Msg> {
+ public:
+  Reader(Participant& participant, const std::string& ros_topic, const Qos& qos = Qos::Default())
+      : SampleReader<Msg>(participant, participant.TopicFor<Msg>(ros_topic), qos,
+                          participant.StatsFor(idl::TypeSupportOf<Msg>::kDdsName)) {}
 };
 
 }  // namespace nextview::dds

@@ -50,6 +50,6 @@ RawWriter::RawWriter(Participant& participant, const std::string& ros_topic, con
 
 RawReader::RawReader(Participant& participant, const std::string& ros_topic, const std::string& type_name,
                      const Qos& qos)
-    : ReaderBase(participant, RawTopic(participant, ros_topic, type_name), qos, participant.StatsFor(type_name)) {}
+    : SampleReader(participant, RawTopic(participant, ros_topic, type_name), qos, participant.StatsFor(type_name)) {}
 
 }  // namespace nextview::dds

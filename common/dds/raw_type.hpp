@@ -41,24 +41,10 @@ class RawWriter : public WriterBase {
 };
 
 /// Reads raw samples of any type on `ros_topic` under the DDS type name `type_name`.
-class RawReader : public ReaderBase {
+class RawReader : public SampleReader<RawSample> {
  public:
   RawReader(Participant& participant, const std::string& ros_topic, const std::string& type_name,
             const Qos& qos = Qos::Default());
-  template <class F>
-  std::size_t TakeAll(F&& on_sample) {
-    std::size_t taken = 0;
-    eprosima::fastdds::dds::SampleInfo info;
-    while (reader_->take_next_sample(&scratch_, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) continue;
-      on_sample(static_cast<const RawSample&>(scratch_), static_cast<const eprosima::fastdds::dds::SampleInfo&>(info));
-      ++taken;
-    }
-    return taken;
-  }
-
- private:
-  RawSample scratch_;
 };
 
 }  // namespace nextview::dds
