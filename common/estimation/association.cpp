@@ -12,7 +12,7 @@
 namespace nextview::estimation {
 
 double MahalanobisSquared(const GaussianMixture& hypothesis, const GaussianMixture& detection,
-                          const ShapeLookup& shapes) {
+                          const ShapeLookup& shapes, double cutoff) {
   double best = std::numeric_limits<double>::infinity();
   for (const MixtureComponent& h : hypothesis.components) {
     if (!(h.weight > 0.0)) continue;
@@ -20,6 +20,14 @@ double MahalanobisSquared(const GaussianMixture& hypothesis, const GaussianMixtu
     Symmetry symmetry;
     for (const MixtureComponent& d : detection.components) {
       if (d.class_id != h.class_id || !(d.weight > 0.0)) continue;
+      // The marginal (translation) distance bounds the full one from below and needs no
+      // alignment (flips and symmetries leave the translation alone): most pairs in a
+      // scene stop here.
+      const Eigen::Vector3d dt = d.gaussian.mean.head<3>() - h.gaussian.mean.head<3>();
+      const Eigen::Matrix3d st = h.gaussian.covariance.topLeftCorner<3, 3>() + d.gaussian.covariance.topLeftCorner<3, 3>();
+      const Eigen::LLT<Eigen::Matrix3d> llt_t(st);
+      NEXTVIEW_EST_CHECK(llt_t.info() == Eigen::Success, "sum of valid covariances is not positive definite");
+      if (llt_t.matrixL().solve(dt).squaredNorm() >= std::min(best, cutoff)) continue;
       if (!symmetry_known) {
         symmetry = SymmetryOf(shapes, h.class_id);
         symmetry_known = true;
@@ -30,7 +38,7 @@ double MahalanobisSquared(const GaussianMixture& hypothesis, const GaussianMixtu
       best = std::min(best, llt.matrixL().solve(aligned.mean - h.gaussian.mean).squaredNorm());
     }
   }
-  return best;
+  return best < cutoff ? best : std::numeric_limits<double>::infinity();
 }
 
 std::vector<DetectionAssociation> Associate(std::span<const ObjectHypothesis> hypotheses,
@@ -47,8 +55,8 @@ std::vector<DetectionAssociation> Associate(std::span<const ObjectHypothesis> hy
   Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(static_cast<Eigen::Index>(nd), static_cast<Eigen::Index>(nh + nd), inf);
   for (std::size_t d = 0; d < nd; ++d) {
     for (std::size_t h = 0; h < nh; ++h) {
-      const double m = MahalanobisSquared(hypotheses[h].belief, detections[d].likelihood, shapes);
-      if (m <= gate) cost(static_cast<Eigen::Index>(d), static_cast<Eigen::Index>(h)) = m;
+      const double m = MahalanobisSquared(hypotheses[h].belief, detections[d].likelihood, shapes, gate);
+      if (m < gate) cost(static_cast<Eigen::Index>(d), static_cast<Eigen::Index>(h)) = m;
     }
     cost(static_cast<Eigen::Index>(d), static_cast<Eigen::Index>(nh + d)) = gate;
   }

@@ -51,10 +51,14 @@ struct DetectionAssociation {
 };
 
 /// Least squared Mahalanobis distance over same-class component pairs of the two
-/// mixtures; infinity when they share no class. Symmetries from `shapes` when given.
+/// mixtures (detection components aligned to the hypothesis component's working point);
+/// infinity when they share no class. Symmetries from `shapes` when given. Pairs whose
+/// translational distance alone (a lower bound) reaches `cutoff` are skipped, so the
+/// result is exact below `cutoff` and infinity otherwise.
 /// @throws InvalidInput (kUnknownClass) when `shapes` does not know a class.
 double MahalanobisSquared(const GaussianMixture& hypothesis, const GaussianMixture& detection,
-                          const ShapeLookup& shapes = {});
+                          const ShapeLookup& shapes = {},
+                          double cutoff = std::numeric_limits<double>::infinity());
 
 /// Associates all detections of one measurement at once (see the file comment). The
 /// geometric stages run when config.geometry_samples > 0 and `shapes` is set.

@@ -3,6 +3,8 @@
 /// Structured logging for every component: one stderr sink, a named logger per component,
 /// and rate-limited reporting of bad input ("logged once per kind").
 
+#include "common/config/config.hpp"
+
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -12,6 +14,16 @@
 #include <string>
 
 namespace nextview::log {
+
+/// The `log:` config section.
+struct LogConfig {
+  std::string level{"info"};
+  template <class V>
+  void Visit(V& v) {
+    v("level", level, "log level of every component",
+      config::OneOf{{"trace", "debug", "info", "warn", "error", "critical", "off"}});
+  }
+};
 
 /// The logger named `name` ("camera", "runner", ...), created on first use with the
 /// project's format: ISO time, level, [name], message. Thread-safe.

@@ -20,7 +20,7 @@ using nextview::config::ConfigError;
 YAML::Node BuildConfig(const std::string& config_file, const std::vector<std::string>& overrides) {
   YAML::Node root = config_file.empty() ? YAML::Node(YAML::NodeType::Map) : nextview::config::LoadFile(config_file);
   for (const auto& assignment : overrides) nextview::config::ApplyOverride(root, assignment);
-  if (root["log"] && root["log"]["level"]) nextview::log::SetLevel(root["log"]["level"].as<std::string>());
+  nextview::log::SetLevel(nextview::config::Load<nextview::log::LogConfig>(root, "log").level);
   return root;
 }
 
@@ -80,6 +80,7 @@ int main(int argc, char** argv) {
         for (const auto& info : nextview::app::AllComponents().all())
           std::cout << info.name << ": " << info.summary << "\n" << info.describe_config();
         std::cout << "dds:\n" << nextview::config::Describe<nextview::dds::DdsConfig>("dds");
+        std::cout << "log:\n" << nextview::config::Describe<nextview::log::LogConfig>("log");
         return 0;
       }
       nextview::component::RunOptions options{names, root, std::nullopt};

@@ -34,6 +34,14 @@ TEST(Cli, UnknownOptionKeyIsRejected) {
       << p.Stderr();
 }
 
+TEST(Cli, UnknownLogLevelListsTheLevels) {
+  Process p({kNextview, "run", "echo", "--set", "log.level=loud"});
+  EXPECT_EQ(p.Wait(std::chrono::seconds(10)), 2);
+  EXPECT_NE(p.Stderr().find("log.level: \"loud\" is not one of [trace, debug, info, warn, error, critical, off]"),
+            std::string::npos)
+      << p.Stderr();
+}
+
 TEST(Cli, BrokenConfigFileIsRejectedWithItsPath) {
   const std::string path = ::testing::TempDir() + "/broken_nextview.yaml";
   std::ofstream(path) << "dds: {domain_id: [1, 2\n";

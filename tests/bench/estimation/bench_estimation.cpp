@@ -41,7 +41,7 @@ Matrix6d Covariance(double sigma_t, double sigma_r) {
 
 Vector6d GridPose(int index, int columns) {
   Vector6d pose;
-  pose << kSpacingM * (index % columns), kSpacingM * (index / columns), 0.04, 0.0, 0.0, 0.1 * index;
+  pose << kSpacingM * (index % columns), kSpacingM * (index / columns), 0.04, 0.0, 0.0, 0.1 * (index % 30);
   return pose;
 }
 
@@ -116,6 +116,8 @@ BENCHMARK(BM_SceneUpdate)
 // Collects the medians for the growth table while printing as usual.
 class TableReporter : public benchmark::ConsoleReporter {
  public:
+  TableReporter() : ConsoleReporter(OO_Tabular) {}
+
   void ReportRuns(const std::vector<Run>& runs) override {
     ConsoleReporter::ReportRuns(runs);
     for (const Run& run : runs) {

@@ -159,6 +159,25 @@ TEST(AssociationTest, TwentyObjectsOfEightClassesFromSeveralViewsAreAssociatedCo
   EXPECT_GT(total, 700);
 }
 
+TEST(AssociationTest, MahalanobisCutoffSkipsOnlyPairsThatCannotBeatIt) {
+  std::mt19937_64 rng(82);
+  for (int i = 0; i < 500; ++i) {
+    GaussianMixture h;
+    GaussianMixture d;
+    for (int k = 0; k < 3; ++k) h.components.push_back({1.0 / 3, testing::RandomGaussian(rng, 0.02, 0.1, 3.0), ClassId(k % 2)});
+    for (int k = 0; k < 2; ++k) d.components.push_back({0.5, testing::RandomGaussian(rng, 0.02, 0.1, 3.0), ClassId(k)});
+    const double exact = MahalanobisSquared(h, d);
+    for (double cutoff : {5.0, 50.0, 500.0, 5000.0}) {
+      const double cut = MahalanobisSquared(h, d, {}, cutoff);
+      if (exact < cutoff) {
+        EXPECT_DOUBLE_EQ(cut, exact);
+      } else {
+        EXPECT_EQ(cut, std::numeric_limits<double>::infinity());
+      }
+    }
+  }
+}
+
 struct TwoBoxes : ::testing::Test {
   std::vector<ObjectShape> shapes{ObjectShape::Box({0.04, 0.04, 0.06}), ObjectShape::Cylinder(0.03, 0.1)};
   ShapeLookup lookup = LookupFor(shapes);
