@@ -35,6 +35,11 @@ fi
 
 install_npm_packages() {
   # Foxglove's readers, the independent decoders the wire tests check us against.
+  # Node.js trusts only its bundled CAs; add the system's (a proxy's or company's CA installed
+  # with update-ca-certificates then works for npm too).
+  if [ -z "${NODE_EXTRA_CA_CERTS:-}" ] && [ -f /etc/ssl/certs/ca-certificates.crt ]; then
+    export NODE_EXTRA_CA_CERTS=/etc/ssl/certs/ca-certificates.crt
+  fi
   (cd tests/interop/js && npm ci --no-audit --no-fund --loglevel=error)
 }
 if [ "$mode" = deps ]; then
