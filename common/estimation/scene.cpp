@@ -11,20 +11,25 @@ SceneUpdateReport UpdateScene(Scene& scene, std::span<const Detection> detection
   report.associations = Associate(scene.objects, detections, shapes, config, rng);
   report.instance_of_detection.assign(detections.size(), 0);
 
-  // Work on a copy so that a throw leaves the scene as it was.
-  std::vector<ObjectHypothesis> objects = scene.objects;
+  // Compute every new hypothesis first (this may throw), then commit with moves only, so
+  // that a throw leaves the scene as it was without copying the untouched objects.
+  std::vector<std::pair<std::size_t, ObjectHypothesis>> updated;
+  std::vector<ObjectHypothesis> created;
   InstanceId next_id = scene.next_instance_id;
   for (std::size_t d = 0; d < detections.size(); ++d) {
     const DetectionAssociation& a = report.associations[d];
     if (a.kind == AssociationKind::kExisting) {
-      objects[a.hypothesis_index] = UpdateHypothesis(scene.objects[a.hypothesis_index], detections[d], config, shapes);
-      report.instance_of_detection[d] = objects[a.hypothesis_index].instance_id;
+      const ObjectHypothesis& prior = scene.objects[a.hypothesis_index];
+      updated.emplace_back(a.hypothesis_index, UpdateHypothesis(prior, detections[d], config, shapes));
+      report.instance_of_detection[d] = prior.instance_id;
     } else if (a.kind == AssociationKind::kNewInstance) {
-      objects.push_back(NewHypothesis(next_id, detections[d], config));
+      created.push_back(NewHypothesis(next_id, detections[d], config));
       report.instance_of_detection[d] = next_id++;
     }
   }
-  scene.objects = std::move(objects);
+  scene.objects.reserve(scene.objects.size() + created.size());  // the last step that may throw
+  for (auto& [index, hypothesis] : updated) scene.objects[index] = std::move(hypothesis);
+  for (ObjectHypothesis& hypothesis : created) scene.objects.push_back(std::move(hypothesis));
   scene.next_instance_id = next_id;
   return report;
 }

@@ -2,7 +2,10 @@
 // 1 KiB, 1 MiB and 1.8 MiB (a 640x480 RGB stereo pair) sent to an echo process and back,
 // through nextview's wrappers and through a plain Fast DDS program with the same XML profile,
 // interleaved in rounds in the same run, next to a memcpy of the same size.
-// One-way latency = round trip / 2. Usage: bench_dds_latency [--iterations N] [--profile XML]
+// Two one-way figures: measured directly (the ping carries its CLOCK_MONOTONIC send time, which
+// every process on a host shares, and the echo reports its arrival time back), and round
+// trip / 2 (which also counts the echo's own take-and-write).
+// Usage: bench_dds_latency [--iterations N] [--profile XML]
 #include "common/dds/endpoint.hpp"
 #include "common/dds/waitset_loop.hpp"
 
@@ -104,6 +107,27 @@ struct Plain {
   }
 };
 
+std::int64_t MonotonicNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+// The ping's send time travels in header.stamp; the echo answers with the arrival delay in
+// header.frame_id.
+void StampSend(Image& image) {
+  const auto ns = MonotonicNs();
+  image.header().stamp().sec(static_cast<std::int32_t>(ns / 1'000'000'000));
+  image.header().stamp().nanosec(static_cast<std::uint32_t>(ns % 1'000'000'000));
+}
+std::int64_t ArrivalNs(const Image& image) {
+  const auto sent = static_cast<std::int64_t>(image.header().stamp().sec()) * 1'000'000'000 +
+                    image.header().stamp().nanosec();
+  return MonotonicNs() - sent;
+}
+void MarkArrival(Image& image, std::int64_t arrival_ns) { image.header().frame_id(std::to_string(arrival_ns)); }
+double ArrivalMs(const Image& image) { return static_cast<double>(std::stoll(image.header().frame_id())) / 1e6; }
+
 volatile sig_atomic_t g_stop = 0;
 
 int RunEcho(const std::string& impl, std::size_t size, const std::string& profile) {
@@ -112,7 +136,10 @@ int RunEcho(const std::string& impl, std::size_t size, const std::string& profil
     Plain plain(profile, PongTopic(impl, size), PingTopic(impl, size));
     Image image;
     while (!g_stop) {
-      if (plain.Take(image, std::chrono::milliseconds(100))) plain.writer->write(&image);
+      if (plain.Take(image, std::chrono::milliseconds(100))) {
+        MarkArrival(image, ArrivalNs(image));
+        plain.writer->write(&image);
+      }
     }
     return 0;
   }
@@ -123,7 +150,15 @@ int RunEcho(const std::string& impl, std::size_t size, const std::string& profil
   nextview::dds::Reader<Image> pings(participant, PingTopic(impl, size), nextview::dds::Qos::Default().KeepLast(2));
   nextview::dds::Writer<Image> pongs(participant, PongTopic(impl, size), nextview::dds::Qos::Default().KeepLast(2));
   nextview::dds::WaitSetLoop loop;
-  loop.OnData(pings, [&] { pings.TakeAll([&](const Image& image, const auto&) { pongs.Write(image); }); });
+  Image pong;
+  loop.OnData(pings, [&] {
+    pings.TakeAll([&](const Image& image, const auto&) {
+      const auto arrival_ns = ArrivalNs(image);  // before the copy below, which only the bench needs
+      pong = image;
+      MarkArrival(pong, arrival_ns);
+      pongs.Write(pong);
+    });
+  });
   loop.Every(std::chrono::milliseconds(50), [&] {
     if (g_stop) loop.Stop();
   });
@@ -205,24 +240,26 @@ int main(int argc, char** argv) {
     }
   }
 
-  std::map<std::pair<std::string, std::size_t>, std::vector<double>> one_way_ms;
+  std::map<std::pair<std::string, std::size_t>, std::vector<double>> one_way_ms, half_round_trip_ms;
   std::map<std::size_t, std::vector<double>> memcpy_ms;
   const int rounds = 10;
   const int warmup = 5;
   Image received;
   for (int round = 0; round < rounds; ++round) {
     for (const auto size : sizes) {
-      const Image ping = MakeImage(size);
+      Image ping = MakeImage(size);
       for (const auto& impl : impls) {
         for (int i = 0; i < iterations / rounds + (round == 0 ? warmup : 0); ++i) {
           const auto t0 = Clock::now();
+          StampSend(ping);
           bool ok;
           if (impl == "nextview") {
             ours[size].writer->Write(ping);
             auto back = ours[size].reader->WaitTakeOne(std::chrono::seconds(2));
             ok = back.has_value();
+            if (ok) received = std::move(*back);
           } else {
-            plain[size]->writer->write(const_cast<Image*>(&ping));
+            plain[size]->writer->write(&ping);
             ok = plain[size]->Take(received, std::chrono::seconds(2));
           }
           const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / 2;
@@ -230,7 +267,10 @@ int main(int argc, char** argv) {
             std::cerr << impl << " " << size << ": lost a sample\n";
             continue;
           }
-          if (round > 0 || i >= warmup) one_way_ms[{impl, size}].push_back(ms);
+          if (round > 0 || i >= warmup) {
+            half_round_trip_ms[{impl, size}].push_back(ms);
+            one_way_ms[{impl, size}].push_back(ArrivalMs(received));
+          }
         }
       }
       std::vector<std::uint8_t> destination(size);
@@ -246,21 +286,24 @@ int main(int argc, char** argv) {
   for (const pid_t pid : children) waitpid(pid, nullptr, 0);
 
   const auto mib_s = [](std::size_t bytes, double ms) { return ms > 0 ? static_cast<double>(bytes) / (1 << 20) / (ms / 1000) : 0; };
-  std::cout << fmt::format("{} iterations per size and implementation, interleaved in {} rounds; one-way = round trip / 2\n",
+  std::cout << fmt::format("{} samples per size and implementation, interleaved in {} rounds, medians (p90)\n",
                            iterations, rounds);
-  std::cout << fmt::format("{:>10} | {:>12} {:>10} {:>9} | {:>12} {:>10} {:>9} | {:>10} | {:>10} {:>9}\n", "bytes",
-                           "nextview ms", "p90 ms", "MiB/s", "plain ms", "p90 ms", "MiB/s", "ours/plain", "memcpy ms",
-                           "MiB/s");
+  std::cout << "one-way: send to the echo's take, on the host's shared monotonic clock; rt/2: round trip / 2\n";
+  std::cout << fmt::format("{:>8} | {:>17} {:>7} {:>7} | {:>17} {:>7} {:>7} | {:>10} | {:>7} {:>6}\n", "bytes",
+                           "nextview one-way", "MiB/s", "rt/2", "plain one-way", "MiB/s", "rt/2", "ours/plain",
+                           "memcpy", "GiB/s");
   bool target_met = true;
   for (const auto size : sizes) {
     const auto& o = one_way_ms[{"nextview", size}];
     const auto& p = one_way_ms[{"plain", size}];
     const double om = Median(o), pm = Median(p), mm = Median(memcpy_ms[size]);
-    std::cout << fmt::format("{:>10} | {:>12.4f} {:>10.4f} {:>9.0f} | {:>12.4f} {:>10.4f} {:>9.0f} | {:>10.3f} | {:>10.4f} {:>9.0f}\n",
-                             size, om, P90(o), mib_s(size, om), pm, P90(p), mib_s(size, pm), pm > 0 ? om / pm : 0, mm,
-                             mib_s(size, mm));
+    std::cout << fmt::format(
+        "{:>8} | {:>8.3f} ({:>6.3f}) {:>7.0f} {:>7.3f} | {:>8.3f} ({:>6.3f}) {:>7.0f} {:>7.3f} | {:>10.3f} | {:>7.4f} {:>6.1f}\n",
+        size, om, P90(o), mib_s(size, om), Median(half_round_trip_ms[{"nextview", size}]), pm, P90(p), mib_s(size, pm),
+        Median(half_round_trip_ms[{"plain", size}]), pm > 0 ? om / pm : 0, mm, mib_s(size, mm) / 1024);
     if (size == sizes.back()) target_met = om < 1.0;
   }
-  std::cout << fmt::format("target: 1.8 MiB one-way median under 1 ms through nextview: {}\n", target_met ? "met" : "MISSED");
+  std::cout << fmt::format("target: a 1.8 MiB sample one-way in under 1 ms (median) through nextview: {}\n",
+                           target_met ? "met" : "MISSED");
   return 0;
 }
