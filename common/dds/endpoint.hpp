@@ -106,27 +106,39 @@ class SampleReader : public ReaderBase {
     return taken;
   }
 
-  /// Takes the next sample with data, if any.
-  std::optional<Sample> TakeOne() {
+  /// Takes the next sample with data into `out`, reusing its buffers. @return false if none.
+  bool TakeOne(Sample& out) {
     eprosima::fastdds::dds::SampleInfo info;
-    Sample sample;
-    while (reader_->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
-      if (info.valid_data) return sample;
+    while (reader_->take_next_sample(&out, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) return true;
     }
-    return std::nullopt;
+    return false;
   }
 
-  /// Waits up to `timeout` for a sample (for tests and tools; components use a WaitSetLoop).
-  std::optional<Sample> WaitTakeOne(std::chrono::milliseconds timeout) {
+  /// Waits up to `timeout` for a sample and takes it into `out` (for tools and loops that own
+  /// their thread; components usually use a WaitSetLoop). @return false on timeout.
+  bool WaitTakeOne(Sample& out, std::chrono::milliseconds timeout) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     while (true) {
       const auto now = std::chrono::steady_clock::now();
-      if (auto sample = TakeOne()) return sample;
-      if (now >= deadline) return std::nullopt;
+      if (TakeOne(out)) return true;
+      if (now >= deadline) return false;
       const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - now).count();
       reader_->wait_for_unread_message(eprosima::fastrtps::Duration_t(static_cast<std::int32_t>(left / 1'000'000'000),
                                                                       static_cast<std::uint32_t>(left % 1'000'000'000)));
     }
+  }
+
+  /// The same, returning a new sample (convenient in tests; allocates).
+  std::optional<Sample> TakeOne() {
+    Sample sample;
+    if (TakeOne(sample)) return sample;
+    return std::nullopt;
+  }
+  std::optional<Sample> WaitTakeOne(std::chrono::milliseconds timeout) {
+    Sample sample;
+    if (WaitTakeOne(sample, timeout)) return sample;
+    return std::nullopt;
   }
 
  private:

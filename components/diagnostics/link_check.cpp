@@ -56,6 +56,7 @@ void Ping::Run() {
   ping.data().assign(static_cast<std::size_t>(config_.payload_bytes), 0x5a);
   auto& lost = status().Counter("lost");
   auto last_report = Clock::now();
+  sensor_msgs::msg::Image pong;
   while (!stop_ && (config_.count == 0 || sent_ < static_cast<std::size_t>(config_.count))) {
     ping.header().frame_id(std::to_string(sent_));  // the sequence number travels in the frame id
     const auto sent_at = Clock::now();
@@ -63,8 +64,8 @@ void Ping::Run() {
     ++sent_;
     bool answered = false;
     while (!answered && !stop_ && Clock::now() - sent_at < std::chrono::milliseconds(config_.timeout_ms)) {
-      if (auto pong = pongs_.WaitTakeOne(std::chrono::milliseconds(50))) {
-        if (pong->header().frame_id() != ping.header().frame_id()) continue;  // a late echo of a lost ping
+      if (pongs_.WaitTakeOne(pong, std::chrono::milliseconds(50))) {
+        if (pong.header().frame_id() != ping.header().frame_id()) continue;  // a late echo of a lost ping
         one_way_ms_.push_back(std::chrono::duration<double, std::milli>(Clock::now() - sent_at).count() / 2);
         answered = true;
       }

@@ -150,14 +150,13 @@ int RunEcho(const std::string& impl, std::size_t size, const std::string& profil
   nextview::dds::Reader<Image> pings(participant, PingTopic(impl, size), nextview::dds::Qos::Default().KeepLast(2));
   nextview::dds::Writer<Image> pongs(participant, PongTopic(impl, size), nextview::dds::Qos::Default().KeepLast(2));
   nextview::dds::WaitSetLoop loop;
-  Image pong;
+  // Take into our own sample (as the plain echo does) so the pong needs no extra copy.
+  Image image;
   loop.OnData(pings, [&] {
-    pings.TakeAll([&](const Image& image, const auto&) {
-      const auto arrival_ns = ArrivalNs(image);  // before the copy below, which only the bench needs
-      pong = image;
-      MarkArrival(pong, arrival_ns);
-      pongs.Write(pong);
-    });
+    while (pings.TakeOne(image)) {
+      MarkArrival(image, ArrivalNs(image));
+      pongs.Write(image);
+    }
   });
   loop.Every(std::chrono::milliseconds(50), [&] {
     if (g_stop) loop.Stop();
@@ -255,9 +254,7 @@ int main(int argc, char** argv) {
           bool ok;
           if (impl == "nextview") {
             ours[size].writer->Write(ping);
-            auto back = ours[size].reader->WaitTakeOne(std::chrono::seconds(2));
-            ok = back.has_value();
-            if (ok) received = std::move(*back);
+            ok = ours[size].reader->WaitTakeOne(received, std::chrono::seconds(2));
           } else {
             plain[size]->writer->write(&ping);
             ok = plain[size]->Take(received, std::chrono::seconds(2));
