@@ -1,3 +1,6 @@
+# Node.js runs the independent decoders (Foxglove's readers) in tests/interop/js.
+find_program(NODE node REQUIRED)
+
 add_subdirectory(support)
 add_subdirectory(unit)
 add_subdirectory(component)

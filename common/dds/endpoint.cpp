@@ -45,6 +45,13 @@ std::size_t WriterBase::Matched() const {
   return static_cast<std::size_t>(status.current_count);
 }
 
+bool WriterBase::WaitForAcknowledgments(std::chrono::milliseconds timeout) const {
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout).count();
+  return writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(
+             static_cast<std::int32_t>(ns / 1'000'000'000), static_cast<std::uint32_t>(ns % 1'000'000'000))) ==
+         eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+}
+
 std::size_t ReaderBase::Matched() const {
   eprosima::fastdds::dds::SubscriptionMatchedStatus status;
   reader_->get_subscription_matched_status(status);

@@ -41,6 +41,9 @@ class WriterBase {
   bool WaitForMatched(std::size_t n, std::chrono::milliseconds timeout) const {
     return detail::WaitFor([this] { return Matched(); }, n, timeout);
   }
+  /// Waits until every matched reliable reader acknowledged all samples written (call before
+  /// tearing a writer down right after its last write). @return false on timeout.
+  bool WaitForAcknowledgments(std::chrono::milliseconds timeout) const;
   eprosima::fastdds::dds::DataWriter& native() { return *writer_; }
 
  protected:

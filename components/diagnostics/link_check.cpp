@@ -43,7 +43,7 @@ Ping::Ping(const std::string& name, component::Context& context)
 
 void Ping::Run() {
   using Clock = std::chrono::steady_clock;
-  if (!pings_.WaitForMatched(1, std::chrono::milliseconds(config_.wait_for_echo_ms)) ||
+  if (!pings_.WaitForMatched(static_cast<std::size_t>(config_.readers), std::chrono::milliseconds(config_.wait_for_echo_ms)) ||
       !pongs_.WaitForMatched(1, std::chrono::milliseconds(config_.wait_for_echo_ms))) {
     throw std::runtime_error("no echo component answered on " + config_.ping_topic + " within " +
                              std::to_string(config_.wait_for_echo_ms) + " ms");

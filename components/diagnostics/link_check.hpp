@@ -54,6 +54,7 @@ class Ping final : public component::Component {
     int count{0};
     int timeout_ms{1000};
     int wait_for_echo_ms{10000};
+    int readers{1};
     template <class V>
     void Visit(V& v) {
       v("ping_topic", ping_topic, "topic pings are sent on");
@@ -64,6 +65,8 @@ class Ping final : public component::Component {
         config::Range<int>{1, 60'000});
       v("wait_for_echo_ms", wait_for_echo_ms, "how long to wait for an echo component to appear",
         config::Range<int>{0, 600'000});
+      v("readers", readers, "readers of the ping topic to wait for before starting (echo, recorders, ...)",
+        config::Range<int>{1, 1000});
     }
   };
   Ping(const std::string& name, component::Context& context);

@@ -5,11 +5,13 @@
 #include "common/dds/discovery.hpp"
 #include "components/nextview/demo.hpp"
 #include "components/nextview/registry.hpp"
+#include "components/recorder/recorder.hpp"
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
 #include <iostream>
+#include <thread>
 
 namespace {
 
@@ -26,7 +28,7 @@ YAML::Node BuildConfig(const std::string& config_file, const std::vector<std::st
 
 void AddConfigOptions(CLI::App& command, std::string& config_file, std::vector<std::string>& overrides) {
   command.add_option("-c,--config", config_file, "YAML config file (sections per component, plus dds: and log:)");
-  command.add_option("-s,--set", overrides, "override one option: section.key=value (repeatable)");
+  command.add_option("-s,--set", overrides, "override one option: section.key=value (repeatable)")->allow_extra_args(false);
 }
 
 std::string ComponentList() {
@@ -71,6 +73,31 @@ int main(int argc, char** argv) {
   demo->add_option("--pings", demo_options.pings, "link-check round trips")->check(CLI::Range(1, 1000000));
   AddConfigOptions(*demo, config_file, overrides);
 
+  auto* record = app.add_subcommand("record", "record topics into an MCAP file (ROS 2 profile: ros2msg + cdr)");
+  nextview::recorder::RecordOptions record_options;
+  std::string compression = "zstd";
+  double record_duration_s = 0;
+  record->add_option("topics", record_options.topics, "ROS topic names; none: every topic of a known type");
+  record->add_option("-o,--output", record_options.output_path, "MCAP file to write");
+  record->add_option("--compression", compression, "chunk compression")->check(CLI::IsMember({"zstd", "lz4", "none"}));
+  record->add_option("--chunk-size", record_options.chunk_size_bytes, "uncompressed bytes per chunk")
+      ->check(CLI::Range(std::size_t{1024}, std::size_t{1} << 30));
+  record->add_option("--duration-s", record_duration_s, "stop after this many seconds (0: at SIGINT/SIGTERM)")
+      ->check(CLI::NonNegativeNumber);
+  AddConfigOptions(*record, config_file, overrides);
+
+  auto* replay = app.add_subcommand("replay", "publish an MCAP recording again, with its original timing");
+  nextview::recorder::ReplayOptions replay_options;
+  replay->add_option("file", replay_options.input_path, "MCAP file")->required()->check(CLI::ExistingFile);
+  replay->add_option("--rate", replay_options.rate, "playback speed factor")->check(CLI::PositiveNumber);
+  replay->add_flag("--loop", replay_options.loop, "start again at the end");
+  replay->add_option("--topics", replay_options.topics, "only these ROS topics (repeatable)")->allow_extra_args(false);
+  replay->add_option("--start-offset-s", replay_options.start_offset_s, "skip this much of the recording's start")
+      ->check(CLI::NonNegativeNumber);
+  replay->add_option("--wait-for-readers-s", replay_options.wait_for_readers_s,
+                     "wait up to this long for readers before playing")->check(CLI::NonNegativeNumber);
+  AddConfigOptions(*replay, config_file, overrides);
+
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -97,12 +124,55 @@ int main(int argc, char** argv) {
       if (found.empty()) std::cerr << "no topics discovered in " << wait_s << " s\n";
       return 0;
     }
+    if (*record) {
+      record_options.compression = nextview::recorder::ParseCompression(compression);
+      nextview::recorder::Recorder recorder(nextview::config::Load<nextview::dds::DdsConfig>(root, "dds"),
+                                            record_options);
+      std::thread worker([&] { recorder.Run(); });
+      const auto start = std::chrono::steady_clock::now();
+      while (!nextview::component::WaitForShutdownSignal(std::chrono::milliseconds(50))) {
+        if (record_duration_s > 0 &&
+            std::chrono::steady_clock::now() - start >= std::chrono::duration<double>(record_duration_s))
+          break;
+      }
+      recorder.Stop();
+      worker.join();
+      for (const auto& [topic, count] : recorder.stats().messages_per_topic)
+        std::cout << fmt::format("{:<32} {} messages\n", topic, count);
+      std::cout << fmt::format("{} messages written to {}\n", recorder.stats().messages, record_options.output_path);
+      return 0;
+    }
+    if (*replay) {
+      std::atomic<bool> stop{false};
+      nextview::recorder::ReplayStats stats;
+      std::exception_ptr failure;
+      std::atomic<bool> done{false};
+      std::thread worker([&] {
+        try {
+          stats = nextview::recorder::Replay(nextview::config::Load<nextview::dds::DdsConfig>(root, "dds"),
+                                             replay_options, stop);
+        } catch (...) {
+          failure = std::current_exception();
+        }
+        done = true;
+      });
+      while (!done && !nextview::component::WaitForShutdownSignal(std::chrono::milliseconds(50))) {
+      }
+      stop = true;
+      worker.join();
+      if (failure) std::rethrow_exception(failure);
+      std::cout << fmt::format("{} messages published in {:.2f} s\n", stats.published, stats.duration_s);
+      return 0;
+    }
     if (*demo) {
       demo_options.config_root = root;
       return nextview::app::RunDemo(demo_options);
     }
   } catch (const ConfigError& e) {
     std::cerr << "nextview: config error: " << e.what() << "\n";
+    return 2;
+  } catch (const nextview::recorder::McapError& e) {
+    std::cerr << "nextview: " << e.what() << "\n";
     return 2;
   } catch (const UsageError& e) {
     std::cerr << "nextview: " << e.what() << "\n";

@@ -1,3 +1,4 @@
 # Benchmarks: built with the tests, run by hand (see README, "Benchmarks"); never timed in ctest.
 add_subdirectory(dds)
 add_subdirectory(estimation)
+add_subdirectory(sim)

@@ -4,7 +4,6 @@
 #    (@foxglove/rosmsg2-serialization) with ROS 2's own message definitions.
 add_executable(wire_fixture wire_fixture.cpp)
 target_link_libraries(wire_fixture PRIVATE nextview_test_support nextview_warnings)
-find_program(NODE node REQUIRED)
 add_test(NAME wire.write_fixtures COMMAND wire_fixture ${CMAKE_CURRENT_BINARY_DIR}/wire_fixtures)
 set_tests_properties(wire.write_fixtures PROPERTIES FIXTURES_SETUP wire_fixtures)
 add_test(NAME wire.foxglove_rosmsg2_decodes_every_type

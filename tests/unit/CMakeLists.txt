@@ -3,3 +3,8 @@ target_link_libraries(nextview_common_tests PRIVATE nextview_component GTest::gt
 gtest_discover_tests(nextview_common_tests DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(estimation)
+add_subdirectory(sim)
+
+add_executable(nextview_recorder_unit_tests recorder/mcap_test.cpp)
+target_link_libraries(nextview_recorder_unit_tests PRIVATE nextview_mcap GTest::gtest_main nextview_warnings)
+gtest_discover_tests(nextview_recorder_unit_tests DISCOVERY_TIMEOUT 60)
