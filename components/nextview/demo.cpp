@@ -4,6 +4,7 @@
 #include "common/dds/discovery.hpp"
 #include "common/dds/endpoint.hpp"
 #include "components/diagnostics/link_check.hpp"
+#include "components/recorder/recorder.hpp"
 
 #include <fmt/format.h>
 #include <signal.h>
@@ -47,11 +48,21 @@ int RunDemo(const DemoOptions& options) {
   say(fmt::format("1. started `nextview run echo` as a second process on DDS domain {}", dds_config.domain_id));
   const pid_t child = SpawnEcho(dds_config.domain_id);
 
+  std::filesystem::create_directories(options.out_dir);
+  const std::string recording = (std::filesystem::path(options.out_dir) / "demo.mcap").string();
+  recorder::RecordOptions record_options;
+  record_options.output_path = recording;
+  recorder::Recorder recorder(dds_config, record_options);
+  std::thread recording_thread([&] { recorder.Run(); });
+  // The echo's pong and status writers are recorded before the first ping goes out.
+  for (int i = 0; i < 100 && recorder.subscribed() < 2; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+
   dds::TopicDiscovery discovery(dds_config);
   dds::Participant participant(dds_config, "nextview_demo");
   dds::Reader<nextview_msgs::msg::ComponentStatus> status(participant, "nextview/status", dds::Qos::Status());
   YAML::Node root = options.config_root;
   config::ApplyOverride(root, "ping.count=" + std::to_string(options.pings));
+  config::ApplyOverride(root, "ping.readers=2");  // the echo and the recorder
   component::Context context{participant, root};
   diagnostics::Ping ping("ping", context);
   int rc = 0;
@@ -95,7 +106,14 @@ int RunDemo(const DemoOptions& options) {
   say(fmt::format("5. sent SIGINT to echo: it exited with status {} after {:.0f} ms", child_rc, stop_ms));
   if (child_rc != 0) rc = 1;
 
-  std::filesystem::create_directories(options.out_dir);
+  recorder.Stop();
+  recording_thread.join();
+  std::string recorded;
+  for (const auto& [topic, count] : recorder.stats().messages_per_topic)
+    recorded += fmt::format("{}{} {}", recorded.empty() ? "" : ", ", topic, count);
+  say(fmt::format("6. recorded the run into {} (MCAP, ROS 2 profile), messages per topic: {}", recording, recorded));
+  say("   open it in Foxglove (Open local file) or play it with `nextview replay` / `ros2 bag play`");
+
   const auto report_path = std::filesystem::path(options.out_dir) / "demo.txt";
   std::ofstream(report_path) << report.str();
   std::cout << (rc == 0 ? "demo finished; " : "demo FAILED; ") << "report written to " << report_path.string()
