@@ -98,7 +98,12 @@ int main(int argc, char** argv) {
                      "wait up to this long for readers before playing")->check(CLI::NonNegativeNumber);
   AddConfigOptions(*replay, config_file, overrides);
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version exit 0; every other command-line error exits 2, as bad config does.
+    return app.exit(e) == 0 ? 0 : 2;
+  }
 
   try {
     const YAML::Node root = BuildConfig(config_file, overrides);

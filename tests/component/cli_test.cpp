@@ -57,8 +57,22 @@ TEST(Cli, UnknownComponentListsTheKnownOnes) {
       << p.Stderr();
 }
 
+TEST(Cli, ReplayOfAFileThatIsNotMcapNamesIt) {
+  const std::string path = ::testing::TempDir() + "/not_a_recording.mcap";
+  std::ofstream(path) << "just text";
+  Process p({kNextview, "replay", path});
+  EXPECT_EQ(p.Wait(std::chrono::seconds(10)), 2);
+  EXPECT_NE(p.Stderr().find("'" + path + "' is not an MCAP file"), std::string::npos) << p.Stderr();
+}
+
+TEST(Cli, BadCommandLineOptionExitsWith2) {
+  Process p({kNextview, "record", "--compression", "gzip"});
+  EXPECT_EQ(p.Wait(std::chrono::seconds(10)), 2);
+  EXPECT_NE(p.Stderr().find("--compression"), std::string::npos) << p.Stderr();
+}
+
 TEST(Cli, EverySubcommandHasHelp) {
-  for (const char* sub : {"run", "topics", "demo"}) {
+  for (const char* sub : {"run", "topics", "demo", "record", "replay"}) {
     Process p({kNextview, sub, "--help"});
     EXPECT_EQ(p.Wait(std::chrono::seconds(10)), 0) << sub;
     EXPECT_NE(p.Stdout().find("--config"), std::string::npos) << sub << ": " << p.Stdout();

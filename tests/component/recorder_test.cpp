@@ -154,6 +154,25 @@ TEST(Recorder, ReplayRepublishesTheSameBytesWithTheOriginalTiming) {
   const double span = std::chrono::duration<double>(received.back().second - received.front().second).count();
   EXPECT_GT(span, 0.7);
   EXPECT_LT(span, 1.6);
+
+  // --start-offset-s skips the recording's first second (frames 0..9 were logged in it).
+  Process later({kNextview, "replay", file, "--set", Domain(222), "--rate", "4", "--start-offset-s", "1.0"});
+  EXPECT_EQ(later.Wait(std::chrono::seconds(20)), 0) << later.Stderr();
+  std::vector<std::uint32_t> frames;
+  while (reader.WaitTakeOne(image, std::chrono::milliseconds(300)))
+    frames.push_back(static_cast<std::uint32_t>(std::stoul(image.header().frame_id().substr(5))));
+  ASSERT_FALSE(frames.empty());
+  EXPECT_GE(frames.front(), 9u);  // reception times jitter around the 100 ms grid
+  EXPECT_LE(frames.front(), 11u);
+  EXPECT_EQ(frames.back(), 19u);
+  EXPECT_EQ(frames.size(), 20u - frames.front());
+
+  // --topics keeps only the named topics: none of this recording's.
+  Process filtered({kNextview, "replay", file, "--set", Domain(222), "--topics", "/camera/right/image_raw",
+                    "--wait-for-readers-s", "0"});
+  EXPECT_EQ(filtered.Wait(std::chrono::seconds(20)), 0) << filtered.Stderr();
+  EXPECT_NE(filtered.Stdout().find("0 messages published"), std::string::npos) << filtered.Stdout();
+  EXPECT_FALSE(reader.WaitTakeOne(image, std::chrono::milliseconds(300)));
   std::filesystem::remove(file);
 }
 
