@@ -103,20 +103,22 @@ Vector6d Sample(const Gaussian6& gaussian, std::mt19937_64& rng) {
   return gaussian.mean + llt.matrixL() * z;
 }
 
+std::size_t PickComponent(const GaussianMixture& mixture, double total_weight, std::mt19937_64& rng) {
+  NEXTVIEW_EST_CHECK(!mixture.components.empty(), "sampling an empty mixture");
+  std::uniform_real_distribution<double> uniform(0.0, total_weight);
+  double u = uniform(rng);
+  for (std::size_t k = 0; k < mixture.components.size(); ++k) {
+    u -= mixture.components[k].weight;
+    if (u < 0.0) return k;
+  }
+  return mixture.components.size() - 1;  // rounding: u ran past the last weight
+}
+
 Vector6d Sample(const GaussianMixture& mixture, std::mt19937_64& rng, ClassId* class_out) {
   NEXTVIEW_EST_CHECK(!mixture.components.empty(), "sampling an empty mixture");
   double total = 0.0;
   for (const MixtureComponent& c : mixture.components) total += c.weight;
-  std::uniform_real_distribution<double> uniform(0.0, total);
-  double u = uniform(rng);
-  std::size_t pick = mixture.components.size() - 1;
-  for (std::size_t k = 0; k < mixture.components.size(); ++k) {
-    u -= mixture.components[k].weight;
-    if (u < 0.0) {
-      pick = k;
-      break;
-    }
-  }
+  const std::size_t pick = PickComponent(mixture, total, rng);
   if (class_out != nullptr) *class_out = mixture.components[pick].class_id;
   return Sample(mixture.components[pick].gaussian, rng);
 }

@@ -72,6 +72,11 @@ Vector6d Sample(const Gaussian6& gaussian, std::mt19937_64& rng);
 /// @pre the mixture is valid (Validate).
 Vector6d Sample(const GaussianMixture& mixture, std::mt19937_64& rng, ClassId* class_out = nullptr);
 
+/// Draws a component index with probability proportional to its weight (`total_weight` is
+/// the sum of the weights, passed in so repeated draws need not sum again).
+/// @pre the mixture is not empty.
+std::size_t PickComponent(const GaussianMixture& mixture, double total_weight, std::mt19937_64& rng);
+
 /// First two moments of a mixture. Rotation parts are first aligned to the working point of
 /// the heaviest component (dual flip), so a mixture straddling theta = pi is not averaged
 /// across the boundary.

@@ -192,16 +192,7 @@ class MixtureSampler {
 
   // Returns the component index; writes the pose.
   std::size_t Draw(std::mt19937_64& rng, Vector6d& pose) const {
-    std::uniform_real_distribution<double> uniform(0.0, total_);
-    double u = uniform(rng);
-    std::size_t k = mixture_.components.size() - 1;
-    for (std::size_t i = 0; i < mixture_.components.size(); ++i) {
-      u -= mixture_.components[i].weight;
-      if (u < 0.0) {
-        k = i;
-        break;
-      }
-    }
+    const std::size_t k = PickComponent(mixture_, total_, rng);
     std::normal_distribution<double> normal(0.0, 1.0);
     Vector6d z;
     for (int i = 0; i < 6; ++i) z(i) = normal(rng);
