@@ -16,3 +16,14 @@ target_link_libraries(nextview_recorder_tests PRIVATE nextview_dds nextview_mcap
   nextview_warnings)
 add_dependencies(nextview_recorder_tests nextview)
 gtest_discover_tests(nextview_recorder_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# The camera component (issue 4, part 4): in-process over real DDS domains 171-176, plus the
+# `nextview run camera` start-up failure; a small database cached in the build tree.
+add_executable(nextview_camera_tests camera_test.cpp)
+target_compile_definitions(nextview_camera_tests PRIVATE NEXTVIEW_BINARY="$<TARGET_FILE:nextview>"
+  NEXTVIEW_CAMERA_TEST_CACHE="${CMAKE_CURRENT_BINARY_DIR}/camera-test-db")
+target_link_libraries(nextview_camera_tests PRIVATE nextview_camera nextview_sim_opencv nextview_test_support
+  GTest::gtest_main nextview_warnings)
+target_include_directories(nextview_camera_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+add_dependencies(nextview_camera_tests nextview)
+gtest_discover_tests(nextview_camera_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

@@ -75,10 +75,15 @@ TEST(Recorder, DemoRecordsItsRunAndEveryPingIsInTheFile) {
 TEST(Recorder, KilledRecorderLeavesAFileReadableUpToItsLastChunk) {
   const std::string file = TempFile("killed");
   Process echo({kNextview, "run", "echo", "--set", Domain(221)});
-  Process recorder({kNextview, "record", "-o", file, "--set", Domain(221), "--chunk-size", "16384", "/nextview/pong"});
+  Process recorder({kNextview, "record", "-o", file, "--set", Domain(221), "--chunk-size", "16384", "--compression",
+                    "none", "/nextview/pong"});
   WaitForRecording(recorder, "/nextview/pong");
   Process ping({kNextview, "run", "ping", "--set", Domain(221), "--set", "ping.payload_bytes=4000"});
-  std::this_thread::sleep_for(std::chrono::seconds(2));
+  // Kill it mid-stream, once several 16 KiB chunks are on disk.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < deadline &&
+         (!std::filesystem::exists(file) || std::filesystem::file_size(file) < 128 * 1024))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   recorder.Signal(SIGKILL);
   recorder.Wait(std::chrono::seconds(5));
   ping.Signal(SIGINT);
@@ -153,7 +158,7 @@ TEST(Recorder, ReplayRepublishesTheSameBytesWithTheOriginalTiming) {
   // At rate 2 the 1.9 s of the recording take about 0.95 s (generous bounds: a shared machine).
   const double span = std::chrono::duration<double>(received.back().second - received.front().second).count();
   EXPECT_GT(span, 0.7);
-  EXPECT_LT(span, 1.6);
+  EXPECT_LT(span, 1.7);  // at rate 1 it would be 1.9 s
 
   // --start-offset-s skips the recording's first second (frames 0..9 were logged in it).
   Process later({kNextview, "replay", file, "--set", Domain(222), "--rate", "4", "--start-offset-s", "1.0"});

@@ -1,0 +1,221 @@
+#include "components/camera/camera.hpp"
+
+#include <cmath>
+#include <cstdlib>
+
+namespace nextview::camera {
+namespace {
+
+void Rethrow(const char* prefix, const config::ConfigError& e) {
+  throw config::ConfigError(prefix + e.field(), std::string(e.what()).substr(e.field().size() + 2));
+}
+
+std::filesystem::path DefaultDatabaseDir() {
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg)
+    return std::filesystem::path(xdg) / "nextview" / "db";
+  if (const char* home = std::getenv("HOME"); home && *home)
+    return std::filesystem::path(home) / ".cache" / "nextview" / "db";
+  return "out/db";
+}
+
+std::unique_ptr<CameraSource> MakeSource(const Camera::Config& c) {
+  if (c.source == "files") return MakeFilesSource(c.files_dir, c.calibration_file, c.files_loop);
+  if (c.source == "v4l2") {
+    Calibration calibration{c.camera.width, c.camera.height, c.camera.fx,        c.camera.fy,
+                            c.camera.cx,    c.camera.cy,     c.camera.baseline_m};
+    if (!c.calibration_file.empty()) calibration = LoadCalibration(c.calibration_file);
+    return MakeV4l2Source(c.v4l2_device, c.v4l2_layout == "side_by_side", calibration);
+  }
+  SimSourceOptions options;
+  options.database_dir = c.database_dir.empty() ? DefaultDatabaseDir() : std::filesystem::path(c.database_dir);
+  options.database_seed = c.database_seed;
+  options.database_classes = c.database_classes;
+  options.scene = c.scene;
+  options.camera = c.camera;
+  options.renderer = c.renderer;
+  options.noise_seed = c.pixel_noise_seed;
+  return MakeSimSource(options);
+}
+
+void ToPose(const Eigen::Isometry3d& X, geometry_msgs::msg::Pose& pose) {
+  const Eigen::Quaterniond q(X.rotation());
+  pose.position().x(X.translation().x());
+  pose.position().y(X.translation().y());
+  pose.position().z(X.translation().z());
+  pose.orientation().w(q.w());
+  pose.orientation().x(q.x());
+  pose.orientation().y(q.y());
+  pose.orientation().z(q.z());
+}
+
+sensor_msgs::msg::CameraInfo MakeCameraInfo(const Calibration& c, bool right) {
+  sensor_msgs::msg::CameraInfo info;
+  info.header().frame_id(right ? "camera_right_optical" : "camera_left_optical");
+  info.width(static_cast<std::uint32_t>(c.width));
+  info.height(static_cast<std::uint32_t>(c.height));
+  info.distortion_model("plumb_bob");
+  info.d(std::vector<double>(5, 0.0));
+  info.k({c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1});
+  info.r({1, 0, 0, 0, 1, 0, 0, 0, 1});
+  info.p({c.fx, 0, c.cx, right ? -c.fx * c.baseline_m : 0.0, 0, c.fy, c.cy, 0, 0, 0, 1, 0});
+  return info;
+}
+
+void FillImage(const sim::ImageU8& image, const char* frame_id, const builtin_interfaces::msg::Time& stamp,
+               sensor_msgs::msg::Image& msg) {
+  msg.header().frame_id(frame_id);
+  msg.header().stamp(stamp);
+  msg.width(static_cast<std::uint32_t>(image.width));
+  msg.height(static_cast<std::uint32_t>(image.height));
+  msg.encoding("rgb8");
+  msg.is_bigendian(0);
+  msg.step(static_cast<std::uint32_t>(image.width * 3));
+  msg.data().assign(image.data.begin(), image.data.end());
+}
+
+}  // namespace
+
+void Camera::Config::Validate() const {
+  try {
+    camera.Validate();
+  } catch (const config::ConfigError& e) {
+    Rethrow("camera_", e);
+  }
+  try {
+    viewpoints.Validate();
+  } catch (const config::ConfigError& e) {
+    Rethrow("viewpoint_", e);
+  }
+  if (source == "files" && files_dir.empty())
+    throw config::ConfigError("files_dir", "must be set when source is files");
+  if (source == "v4l2" && v4l2_device.empty())
+    throw config::ConfigError("v4l2_device", "must be set when source is v4l2");
+}
+
+Camera::Camera(const std::string& name, component::Context& context)
+    : Component(name, context),
+      config_(config::Load<Config>(context.config_root, name)),
+      source_([&] {
+        try {
+          return MakeSource(config_);
+        } catch (const config::ConfigError& e) {
+          Rethrow((name + ".").c_str(), e);
+        }
+        return std::unique_ptr<CameraSource>();
+      }()),
+      viewpoints_(sim::MakeViewpoints(config_.viewpoints)),
+      motion_noise_(config_.motion_noise_seed, config_.motion_noise_xy_sigma_m, config_.motion_noise_yaw_sigma_rad),
+      left_image_(participant(), "camera/left/image_raw", dds::Qos::Default().KeepLast(2)),
+      right_image_(participant(), "camera/right/image_raw", dds::Qos::Default().KeepLast(2)),
+      left_info_(participant(), "camera/left/camera_info", dds::Qos::Default().KeepLast(2)),
+      right_info_(participant(), "camera/right/camera_info", dds::Qos::Default().KeepLast(2)),
+      pose_(participant(), "camera/pose", dds::Qos::Latched()),
+      goto_(participant(), "camera/goto", dds::Qos::Default().KeepLast(10)),
+      captures_(status().Counter("captures")),
+      commands_(status().Counter("commands")) {
+  if (source_->scene() && config_.publish_ground_truth)
+    ground_truth_ = std::make_unique<dds::Writer<nextview_msgs::msg::GroundTruth>>(participant(), "sim/ground_truth",
+                                                                                   dds::Qos::Latched());
+  const auto& start = viewpoints_.at(static_cast<std::size_t>(config_.viewpoints.start_viewpoint - 1));
+  viewpoint_id_ = start.id;
+  X_world_camera_commanded_ = start.X_world_camera;
+  X_world_camera_true_ = start.X_world_camera;  // the robot starts exactly where it believes it is
+  WatchDecoding(goto_, "camera/goto");
+  loop().OnData(goto_, [this] { OnCommands(); });
+  if (config_.rate_hz > 0)
+    loop().Every(std::chrono::duration_cast<dds::WaitSetLoop::Clock::duration>(
+                     std::chrono::duration<double>(1.0 / config_.rate_hz)),
+                 [this] { CaptureAndPublish(); });
+  log().info("camera: source {}, {} viewpoints, starting at viewpoint {}", config_.source, viewpoints_.size(),
+             viewpoint_id_);
+}
+
+Camera::~Camera() = default;
+
+void Camera::Run() {
+  struct ThreadScope {
+    CameraSource& source;
+    explicit ThreadScope(CameraSource& s) : source(s) { source.BeginThread(); }
+    ~ThreadScope() { source.EndThread(); }
+  } scope(*source_);
+  CaptureAndPublish();  // one capture at start: late joiners get the pose (and ground truth) latched
+  loop().Run();
+}
+
+void Camera::OnCommands() {
+  goto_.TakeAll([this](const nextview_msgs::msg::ViewpointCommand& command, const auto&) {
+    commands_.fetch_add(1);
+    Eigen::Isometry3d X_world_target;
+    if (command.viewpoint_id() == kCustomViewpoint) {
+      const auto& p = command.target().position();
+      const auto& o = command.target().orientation();
+      const Eigen::Vector3d position(p.x(), p.y(), p.z());
+      const Eigen::Vector4d q(o.w(), o.x(), o.y(), o.z());
+      if (auto problem = CheckTargetPose(position, q)) {
+        status().Reject("bad_target", *problem + " (command " + std::to_string(command.sequence_number()) + ")");
+        return;
+      }
+      X_world_target = Eigen::Translation3d(position) * Eigen::Quaterniond(q(0), q(1), q(2), q(3)).normalized();
+    } else {
+      const auto id = command.viewpoint_id();
+      if (id > viewpoints_.size()) {
+        status().Reject("unknown_viewpoint", "viewpoint " + std::to_string(id) + " is not one of 1.." +
+                                                 std::to_string(viewpoints_.size()) + " or " +
+                                                 std::to_string(kCustomViewpoint) + " (custom target)");
+        return;
+      }
+      X_world_target = viewpoints_[id - 1].X_world_camera;
+    }
+    viewpoint_id_ = command.viewpoint_id();
+    X_world_camera_commanded_ = X_world_target;
+    // Only the simulated robot has a true pose apart from the believed one (DESIGN.md §3).
+    X_world_camera_true_ = source_->scene() ? motion_noise_.Apply(X_world_target) : X_world_target;
+    CaptureAndPublish();
+  });
+}
+
+void Camera::CaptureAndPublish() {
+  const StereoImages images = source_->Capture(X_world_camera_true_);
+  builtin_interfaces::msg::Time stamp;
+  component::StampNow(stamp);
+  const auto& calibration = source_->calibration();
+
+  FillImage(images.left, "camera_left_optical", stamp, image_msg_);
+  left_image_.Write(image_msg_);
+  auto info = MakeCameraInfo(calibration, false);
+  info.header().stamp(stamp);
+  left_info_.Write(info);
+  if (source_->stereo()) {
+    FillImage(images.right, "camera_right_optical", stamp, image_msg_);
+    right_image_.Write(image_msg_);
+    info = MakeCameraInfo(calibration, true);
+    info.header().stamp(stamp);
+    right_info_.Write(info);
+  }
+  geometry_msgs::msg::PoseStamped pose;
+  pose.header().frame_id("world");
+  pose.header().stamp(stamp);
+  ToPose(X_world_camera_commanded_, pose.pose());
+  pose_.Write(pose);
+  if (ground_truth_ && captures_.load() == 0) PublishGroundTruth(stamp);
+  captures_.fetch_add(1);
+}
+
+void Camera::PublishGroundTruth(const builtin_interfaces::msg::Time& stamp) {
+  const sim::Scene& scene = *source_->scene();
+  nextview_msgs::msg::GroundTruth truth;
+  truth.header().frame_id("world");
+  truth.header().stamp(stamp);
+  truth.scene_name(scene.name);
+  for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+    nextview_msgs::msg::GroundTruthObject object;
+    object.instance_id(static_cast<std::uint32_t>(i + 1));
+    object.class_id(static_cast<std::uint16_t>(scene.objects[i].class_id));
+    object.class_name(scene.objects[i].class_name);
+    ToPose(scene.objects[i].X_world_object, object.pose());
+    truth.objects().push_back(std::move(object));
+  }
+  ground_truth_->Write(truth);
+}
+
+}  // namespace nextview::camera

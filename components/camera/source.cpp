@@ -1,0 +1,116 @@
+#include "components/camera/source.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <stdexcept>
+
+namespace nextview::camera {
+
+Calibration LoadCalibration(const std::filesystem::path& path) {
+  const YAML::Node file = config::LoadFile(path.string());
+  YAML::Node root(YAML::NodeType::Map);
+  root["calibration"] = file;
+  try {
+    return config::Load<Calibration>(root, "calibration");
+  } catch (const config::ConfigError& e) {
+    throw config::ConfigError(path.string() + ": " + e.field(), std::string(e.what()).substr(e.field().size() + 2));
+  }
+}
+
+Eigen::Isometry3d MotionNoise::Apply(const Eigen::Isometry3d& X_world_camera_commanded) {
+  const double dx = sigma_xy_m_ * rng_.Normal();
+  const double dy = sigma_xy_m_ * rng_.Normal();
+  const double dyaw = sigma_yaw_rad_ * rng_.Normal();
+  Eigen::Isometry3d X_world_camera = X_world_camera_commanded;
+  // Yaw about the world z axis through the camera, then the shift in the table plane.
+  X_world_camera.linear() =
+      Eigen::AngleAxisd(dyaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * X_world_camera_commanded.linear();
+  X_world_camera.translation() += Eigen::Vector3d(dx, dy, 0.0);
+  return X_world_camera;
+}
+
+std::optional<std::string> CheckTargetPose(const Eigen::Vector3d& position, const Eigen::Vector4d& q,
+                                           double tolerance) {
+  if (!position.allFinite()) return "target position is not finite";
+  if (!q.allFinite()) return "target orientation is not finite";
+  const double norm = q.norm();
+  if (std::abs(norm - 1.0) > tolerance)
+    return "target orientation is not a unit quaternion (norm " + std::to_string(norm) + ")";
+  return std::nullopt;
+}
+
+namespace {
+
+class SimSource final : public CameraSource {
+ public:
+  explicit SimSource(const SimSourceOptions& options) : options_(options) {
+    sim::DatabaseOptions db_options;
+    db_options.only_classes = options.database_classes;
+    db_ = std::make_unique<sim::ObjectDatabase>(
+        sim::BuildDatabase(options.database_seed, options.database_dir, db_options));
+    scene_ = MakeScene(options.scene, *db_);
+    const auto& c = options.camera;
+    calibration_ = Calibration{c.width, c.height, c.fx, c.fy, c.cx, c.cy, c.baseline_m};
+  }
+
+  const Calibration& calibration() const override { return calibration_; }
+  const sim::Scene* scene() const override { return &scene_; }
+  void BeginThread() override {
+    if (!renderer_) renderer_ = std::make_unique<sim::Renderer>(*db_, options_.renderer);
+  }
+  void EndThread() override { renderer_.reset(); }
+  StereoImages Capture(const Eigen::Isometry3d& X_world_left_true) override {
+    BeginThread();
+    const std::uint64_t seed = sim::Mix64(options_.noise_seed + captures_++);
+    auto frame = renderer_->RenderStereo(scene_, X_world_left_true, options_.camera, seed, /*ground_truth=*/false);
+    return {std::move(frame.left.rgb), std::move(frame.right.rgb)};
+  }
+
+ private:
+  static sim::Scene MakeScene(const std::string& text, const sim::ObjectDatabase& db) {
+    try {
+      if (text == "kitchen-fig4") {
+        auto scene = sim::KitchenFig4(db);
+        if (scene.name.empty()) scene.name = "kitchen-fig4";
+        return scene;
+      }
+      if (text.rfind("random:", 0) == 0) {
+        const auto second = text.find(':', 7);
+        std::uint64_t seed = 0;
+        int count = 0;
+        const char* end = text.data() + text.size();
+        if (second == std::string::npos ||
+            std::from_chars(text.data() + 7, text.data() + second, seed).ptr != text.data() + second ||
+            std::from_chars(text.data() + second + 1, end, count).ptr != end || count < 0 || count > 100)
+          throw config::ConfigError("scene", "'" + text + "' is not random:<seed>:<n> with n in [0, 100]");
+        sim::SceneGeneratorConfig generator;
+        generator.object_count = count;
+        auto scene = sim::GenerateScene(db, generator, seed);
+        scene.name = text;
+        return scene;
+      }
+      auto scene = sim::LoadScene(text, db);
+      if (scene.name.empty()) scene.name = std::filesystem::path(text).stem().string();
+      return scene;
+    } catch (const config::ConfigError&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw config::ConfigError("scene", e.what());
+    }
+  }
+
+  SimSourceOptions options_;
+  std::unique_ptr<sim::ObjectDatabase> db_;
+  sim::Scene scene_;
+  Calibration calibration_;
+  std::unique_ptr<sim::Renderer> renderer_;
+  std::uint64_t captures_{0};
+};
+
+}  // namespace
+
+std::unique_ptr<CameraSource> MakeSimSource(const SimSourceOptions& options) {
+  return std::make_unique<SimSource>(options);
+}
+
+}  // namespace nextview::camera
