@@ -1,5 +1,7 @@
 #include "common/sim/database.hpp"
 
+#include <cstdlib>
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -568,6 +570,13 @@ ObjectDatabase BuildDatabase(std::uint64_t seed, const std::filesystem::path& di
   }
   std::filesystem::rename(temp, manifest_path);
   return ObjectDatabase::Load(dir);
+}
+
+std::filesystem::path DefaultDatabaseDir() {
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) return std::filesystem::path(xdg) / "nextview" / "db";
+  if (const char* home = std::getenv("HOME"); home && *home)
+    return std::filesystem::path(home) / ".cache" / "nextview" / "db";
+  return "out/db";
 }
 
 }  // namespace nextview::sim

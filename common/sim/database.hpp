@@ -133,6 +133,13 @@ class ObjectDatabase {
 ObjectDatabase BuildDatabase(std::uint64_t seed, const std::filesystem::path& dir,
                              const DatabaseOptions& options = {}, bool* was_cached = nullptr);
 
+/// Where the database is cached unless told otherwise: $XDG_CACHE_HOME/nextview/db, else
+/// ~/.cache/nextview/db, else out/db.
+std::filesystem::path DefaultDatabaseDir();
+
+/// The seed of the default database (every component builds the same one from it).
+inline constexpr std::uint64_t kDefaultDatabaseSeed = 2010;
+
 /// The database already built in `dir` for this seed and these options, if it is there
 /// complete and intact; nullopt otherwise. Never builds.
 std::optional<ObjectDatabase> LoadCachedDatabase(std::uint64_t seed, const std::filesystem::path& dir,

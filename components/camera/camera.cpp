@@ -10,14 +10,6 @@ void Rethrow(const char* prefix, const config::ConfigError& e) {
   throw config::ConfigError(prefix + e.field(), std::string(e.what()).substr(e.field().size() + 2));
 }
 
-std::filesystem::path DefaultDatabaseDir() {
-  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg)
-    return std::filesystem::path(xdg) / "nextview" / "db";
-  if (const char* home = std::getenv("HOME"); home && *home)
-    return std::filesystem::path(home) / ".cache" / "nextview" / "db";
-  return "out/db";
-}
-
 std::unique_ptr<CameraSource> MakeSource(const Camera::Config& c) {
   if (c.source == "files") return MakeFilesSource(c.files_dir, c.calibration_file, c.files_loop);
   if (c.source == "v4l2") {
@@ -27,7 +19,7 @@ std::unique_ptr<CameraSource> MakeSource(const Camera::Config& c) {
     return MakeV4l2Source(c.v4l2_device, c.v4l2_layout == "side_by_side", calibration);
   }
   SimSourceOptions options;
-  options.database_dir = c.database_dir.empty() ? DefaultDatabaseDir() : std::filesystem::path(c.database_dir);
+  options.database_dir = c.database_dir.empty() ? sim::DefaultDatabaseDir() : std::filesystem::path(c.database_dir);
   options.database_seed = c.database_seed;
   options.database_classes = c.database_classes;
   options.scene = c.scene;

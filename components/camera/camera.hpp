@@ -49,7 +49,7 @@ class Camera final : public component::Component {
     // sim
     /// Object database cache folder; empty: $XDG_CACHE_HOME/nextview/db (else ~/.cache/nextview/db, else out/db).
     std::string database_dir;
-    std::uint64_t database_seed{2010};
+    std::uint64_t database_seed{sim::kDefaultDatabaseSeed};
     /// Classes to build (catalogue names); empty: all 100.
     std::vector<std::string> database_classes;
     std::string scene{"kitchen-fig4"};

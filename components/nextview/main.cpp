@@ -6,6 +6,7 @@
 #include "components/nextview/demo.hpp"
 #include "components/nextview/registry.hpp"
 #include "components/recorder/recorder.hpp"
+#include "common/sim/database.hpp"
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -98,6 +99,14 @@ int main(int argc, char** argv) {
                      "wait up to this long for readers before playing")->check(CLI::NonNegativeNumber);
   AddConfigOptions(*replay, config_file, overrides);
 
+  auto* db = app.add_subcommand("db", "the object database of the simulated world");
+  auto* db_build = db->add_subcommand("build", "build the 100-class database (or find it cached) and say what it holds");
+  db->require_subcommand(1);
+  std::string db_dir;
+  std::uint64_t db_seed = nextview::sim::kDefaultDatabaseSeed;
+  db_build->add_option("--dir", db_dir, "cache folder; default: $XDG_CACHE_HOME/nextview/db or ~/.cache/nextview/db");
+  db_build->add_option("--seed", db_seed, "seed the prints and feature models are drawn from");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -167,6 +176,16 @@ int main(int argc, char** argv) {
       worker.join();
       if (failure) std::rethrow_exception(failure);
       std::cout << fmt::format("{} messages published in {:.2f} s\n", stats.published, stats.duration_s);
+      return 0;
+    }
+    if (*db_build) {
+      const std::filesystem::path dir = db_dir.empty() ? nextview::sim::DefaultDatabaseDir() : std::filesystem::path(db_dir);
+      bool cached = false;
+      const auto start = std::chrono::steady_clock::now();
+      const auto database = nextview::sim::BuildDatabase(db_seed, dir, {}, &cached);
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      std::cout << fmt::format("{} {} classes in {} ({:.1f} s), content hash {:016x}\n", cached ? "found" : "built",
+                               database.classes().size(), dir.string(), seconds, database.content_hash());
       return 0;
     }
     if (*demo) {

@@ -71,8 +71,23 @@ TEST(Cli, BadCommandLineOptionExitsWith2) {
   EXPECT_NE(p.Stderr().find("--compression"), std::string::npos) << p.Stderr();
 }
 
+TEST(Cli, DbBuildBuildsTheDatabaseOnceThenFindsItCached) {
+  const std::string dir = ::testing::TempDir() + "/nextview_db_" + std::to_string(getpid());
+  Process first({kNextview, "db", "build", "--dir", dir});
+  ASSERT_EQ(first.Wait(std::chrono::seconds(120)), 0) << first.Stderr();
+  EXPECT_NE(first.Stdout().find("built 100 classes"), std::string::npos) << first.Stdout();
+  EXPECT_TRUE(std::filesystem::exists(dir + "/database.yaml"));
+  Process second({kNextview, "db", "build", "--dir", dir});
+  ASSERT_EQ(second.Wait(std::chrono::seconds(60)), 0) << second.Stderr();
+  EXPECT_NE(second.Stdout().find("found 100 classes"), std::string::npos) << second.Stdout();
+  // The same content hash both times.
+  const auto hash = [](const std::string& out) { return out.substr(out.find("content hash")); };
+  EXPECT_EQ(hash(first.Stdout()), hash(second.Stdout()));
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Cli, EverySubcommandHasHelp) {
-  for (const char* sub : {"run", "topics", "demo", "record", "replay"}) {
+  for (const char* sub : {"run", "topics", "demo", "record", "replay"}) {  // db build takes no --config
     Process p({kNextview, sub, "--help"});
     EXPECT_EQ(p.Wait(std::chrono::seconds(10)), 0) << sub;
     EXPECT_NE(p.Stdout().find("--config"), std::string::npos) << sub << ": " << p.Stdout();
