@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <filesystem>
 #include <vector>
 
 namespace nextview::sim {
@@ -32,5 +33,10 @@ struct Image {
 using ImageU8 = Image<std::uint8_t>;    ///< RGB (3 channels) or grey (1)
 using ImageF32 = Image<float>;          ///< depth in metres, 0 where nothing was hit
 using ImageU32 = Image<std::uint32_t>;  ///< instance ids (see renderer.hpp)
+
+/// Writes an RGB or grey image as PNG. @throws DatabaseError naming the file.
+void WritePng(const std::filesystem::path& path, const ImageU8& image);
+/// Reads an RGB (or grey) PNG as RGB. @throws DatabaseError naming the file.
+ImageU8 ReadPng(const std::filesystem::path& path);
 
 }  // namespace nextview::sim

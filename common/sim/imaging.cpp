@@ -404,6 +404,10 @@ ImageU8 DrawTableTexture(std::uint64_t seed, int width_px, int height_px) {
   return image;
 }
 
+}  // namespace nextview::sim
+
+namespace nextview::sim {
+
 void WritePng(const std::filesystem::path& path, const ImageU8& image) {
   cv::Mat mat(image.height, image.width, image.channels == 3 ? CV_8UC3 : CV_8UC1,
               const_cast<std::uint8_t*>(image.data.data()));
@@ -424,4 +428,4 @@ ImageU8 ReadPng(const std::filesystem::path& path) {
   return image;
 }
 
-}  // namespace nextview::sim::detail
+}  // namespace nextview::sim

@@ -34,9 +34,7 @@ std::vector<Feature> ExtractFeatures(const ObjectClass& object_class, const Imag
 /// A wood-grain table texture.
 ImageU8 DrawTableTexture(std::uint64_t seed, int width_px, int height_px);
 
-/// @throws DatabaseError naming the file.
-void WritePng(const std::filesystem::path& path, const ImageU8& image);
-/// Reads an RGB (or grey) PNG as RGB. @throws DatabaseError naming the file.
-ImageU8 ReadPng(const std::filesystem::path& path);
+using sim::ReadPng;
+using sim::WritePng;
 
 }  // namespace nextview::sim::detail
