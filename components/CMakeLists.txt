@@ -1,4 +1,10 @@
 add_subdirectory(diagnostics)
 add_subdirectory(recorder)
 add_subdirectory(camera)
+# Components being built in this session (guarded until each folder exists).
+foreach(component recognizer scene_model planner)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt)
+    add_subdirectory(${component})
+  endif()
+endforeach()
 add_subdirectory(nextview)

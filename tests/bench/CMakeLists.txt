@@ -2,3 +2,9 @@
 add_subdirectory(dds)
 add_subdirectory(estimation)
 add_subdirectory(sim)
+
+foreach(component recognizer scene_model planner)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt)
+    add_subdirectory(${component})
+  endif()
+endforeach()

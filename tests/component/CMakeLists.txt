@@ -27,3 +27,9 @@ target_link_libraries(nextview_camera_tests PRIVATE nextview_camera nextview_sim
 target_include_directories(nextview_camera_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_dependencies(nextview_camera_tests nextview)
 gtest_discover_tests(nextview_camera_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+foreach(component recognizer scene_model planner)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt)
+    add_subdirectory(${component})
+  endif()
+endforeach()

@@ -1,0 +1,3 @@
+add_executable(nextview_perception_tests perception_test.cpp)
+target_link_libraries(nextview_perception_tests PRIVATE nextview_perception GTest::gtest_main nextview_warnings)
+gtest_discover_tests(nextview_perception_tests DISCOVERY_TIMEOUT 60)
