@@ -1,6 +1,7 @@
 add_subdirectory(diagnostics)
 add_subdirectory(recorder)
 add_subdirectory(camera)
+add_subdirectory(evaluator)
 # Components being built in this session (guarded until each folder exists).
 foreach(component recognizer scene_model planner)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt)

@@ -6,6 +6,7 @@ gtest_discover_tests(nextview_common_tests DISCOVERY_TIMEOUT 60)
 add_subdirectory(estimation)
 add_subdirectory(sim)
 add_subdirectory(perception)
+add_subdirectory(evaluator)
 
 add_executable(nextview_recorder_unit_tests recorder/mcap_test.cpp)
 target_link_libraries(nextview_recorder_unit_tests PRIVATE nextview_mcap GTest::gtest_main nextview_warnings)
