@@ -4,7 +4,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace nextview::evaluator {
@@ -120,6 +122,117 @@ void WriteCovariancePlot(const std::filesystem::path& path, const estimation::Sc
   DrawPanel(image, true, kPanelW + 10, scene, truth, db, view);
   cv::putText(image, view.title, cv::Point(6, 19), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   if (!cv::imwrite(path.string(), image)) throw std::runtime_error(path.string() + ": cannot write the plot");
+}
+
+namespace {
+
+constexpr int kChartW = 640, kChartH = 420, kLeft = 70, kRight = 20, kTop = 40, kBottom = 60;
+
+const cv::Scalar kSeriesColours[] = {{200, 90, 30}, {40, 140, 230}, {60, 170, 60}, {150, 60, 170}, {30, 30, 200}};
+
+struct Axes {
+  double y_min, y_max;
+  int Y(double v) const {
+    return kTop + static_cast<int>(std::lround((y_max - v) / (y_max - y_min) * (kChartH - kTop - kBottom)));
+  }
+};
+
+Axes DrawFrame(cv::Mat& image, const std::string& title, const std::string& y_label, double y_min, double y_max) {
+  if (!(y_max > y_min)) y_max = y_min + 1.0;
+  const Axes axes{y_min, y_max};
+  cv::putText(image, title, cv::Point(kLeft, 24), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::line(image, {kLeft, kTop}, {kLeft, kChartH - kBottom}, cv::Scalar(0, 0, 0), 1);
+  cv::line(image, {kLeft, kChartH - kBottom}, {kChartW - kRight, kChartH - kBottom}, cv::Scalar(0, 0, 0), 1);
+  for (int i = 0; i <= 5; ++i) {
+    const double v = y_min + (y_max - y_min) * i / 5.0;
+    const int y = axes.Y(v);
+    cv::line(image, {kLeft - 4, y}, {kChartW - kRight, y}, cv::Scalar(225, 225, 225), 1);
+    cv::putText(image, cv::format("%.2f", v), cv::Point(6, y + 4), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1,
+                cv::LINE_AA);
+  }
+  cv::putText(image, y_label, cv::Point(6, kTop - 8), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  return axes;
+}
+
+void Save(const std::filesystem::path& path, const cv::Mat& image) {
+  if (!cv::imwrite(path.string(), image)) throw std::runtime_error(path.string() + ": cannot write the chart");
+}
+
+}  // namespace
+
+void WriteBarChart(const std::filesystem::path& path, const BarChart& chart) {
+  cv::Mat image(kChartH, kChartW, CV_8UC3, cv::Scalar(255, 255, 255));
+  double y_max = 0.0;
+  for (std::size_t i = 0; i < chart.values.size(); ++i) {
+    const double hw = i < chart.half_widths.size() ? chart.half_widths[i] : 0.0;
+    if (std::isfinite(chart.values[i] + hw)) y_max = std::max(y_max, chart.values[i] + hw);
+  }
+  const Axes axes = DrawFrame(image, chart.title, chart.y_label, 0.0, y_max * 1.15);
+  const int n = static_cast<int>(chart.values.size());
+  const int slot = n > 0 ? (kChartW - kLeft - kRight) / n : 1;
+  for (int i = 0; i < n; ++i) {
+    const double v = chart.values[static_cast<std::size_t>(i)];
+    if (!std::isfinite(v)) continue;
+    const int x0 = kLeft + i * slot + slot / 4, x1 = kLeft + (i + 1) * slot - slot / 4;
+    cv::rectangle(image, cv::Point(x0, axes.Y(v)), cv::Point(x1, axes.Y(0.0)), kSeriesColours[i % 5], cv::FILLED);
+    const double hw = static_cast<std::size_t>(i) < chart.half_widths.size() ? chart.half_widths[static_cast<std::size_t>(i)] : 0.0;
+    if (hw > 0.0) {
+      const int xc = (x0 + x1) / 2;
+      cv::line(image, {xc, axes.Y(v - hw)}, {xc, axes.Y(v + hw)}, cv::Scalar(0, 0, 0), 2);
+      cv::line(image, {xc - 8, axes.Y(v - hw)}, {xc + 8, axes.Y(v - hw)}, cv::Scalar(0, 0, 0), 2);
+      cv::line(image, {xc - 8, axes.Y(v + hw)}, {xc + 8, axes.Y(v + hw)}, cv::Scalar(0, 0, 0), 2);
+    }
+    cv::putText(image, cv::format("%.2f", v), cv::Point(x0, axes.Y(v) - 6), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    const std::string& label = chart.labels[static_cast<std::size_t>(i)];
+    cv::putText(image, label, cv::Point(x0, kChartH - kBottom + 20), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0),
+                1, cv::LINE_AA);
+  }
+  Save(path, image);
+}
+
+void WriteLineChart(const std::filesystem::path& path, const LineChart& chart) {
+  cv::Mat image(kChartH, kChartW, CV_8UC3, cv::Scalar(255, 255, 255));
+  double x_max = 1.0, y_min = chart.y_min, y_max = chart.y_max;
+  const bool auto_y = !(chart.y_max > chart.y_min);
+  if (auto_y) {
+    y_min = std::numeric_limits<double>::infinity();
+    y_max = -y_min;
+  }
+  for (const auto& s : chart.series) {
+    for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+      x_max = std::max(x_max, s.x[i]);
+      if (auto_y && std::isfinite(s.y[i])) {
+        y_min = std::min(y_min, s.y[i]);
+        y_max = std::max(y_max, s.y[i]);
+      }
+    }
+  }
+  if (!std::isfinite(y_min)) y_min = 0.0, y_max = 1.0;
+  const Axes axes = DrawFrame(image, chart.title, chart.y_label, y_min, y_max);
+  const auto X = [&](double x) {
+    return kLeft + static_cast<int>(std::lround((x - 1.0) / std::max(x_max - 1.0, 1.0) * (kChartW - kLeft - kRight - 10)));
+  };
+  for (int k = 1; k <= static_cast<int>(x_max); ++k) {
+    cv::putText(image, std::to_string(k), cv::Point(X(k) - 4, kChartH - kBottom + 16), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  cv::putText(image, chart.x_label, cv::Point(kChartW / 2 - 40, kChartH - kBottom + 36), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  for (std::size_t si = 0; si < chart.series.size(); ++si) {
+    const auto& s = chart.series[si];
+    const cv::Scalar colour = kSeriesColours[si % 5];
+    for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+      const cv::Point p(X(s.x[i]), axes.Y(s.y[i]));
+      cv::circle(image, p, 3, colour, cv::FILLED, cv::LINE_AA);
+      if (i > 0) cv::line(image, cv::Point(X(s.x[i - 1]), axes.Y(s.y[i - 1])), p, colour, 2, cv::LINE_AA);
+    }
+    const int ly = kChartH - 16;
+    const int lx = kLeft + static_cast<int>(si) * 150;
+    cv::line(image, {lx, ly - 4}, {lx + 20, ly - 4}, colour, 2);
+    cv::putText(image, s.name, cv::Point(lx + 26, ly), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  Save(path, image);
 }
 
 }  // namespace nextview::evaluator

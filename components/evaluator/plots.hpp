@@ -25,4 +25,25 @@ struct PlotView {
 void WriteCovariancePlot(const std::filesystem::path& path, const estimation::Scene& scene,
                          const std::vector<TrueObject>& truth, const sim::ObjectDatabase& db, const PlotView& view);
 
+/// A bar per group with its 95% interval as an error bar (Fig. 6a/6b).
+struct BarChart {
+  std::string title, y_label;
+  std::vector<std::string> labels;
+  std::vector<double> values, half_widths;
+};
+/// Lines over iterations (Fig. 7a/7b); series of unequal lengths are fine.
+struct LineChart {
+  struct Series {
+    std::string name;
+    std::vector<double> x, y;
+  };
+  std::string title, x_label, y_label;
+  std::vector<Series> series;
+  /// Fixed y range when y_max > y_min (e.g. rates in [0, 1]); else from the data.
+  double y_min{0.0}, y_max{0.0};
+};
+/// @throws std::runtime_error when the file cannot be written.
+void WriteBarChart(const std::filesystem::path& path, const BarChart& chart);
+void WriteLineChart(const std::filesystem::path& path, const LineChart& chart);
+
 }  // namespace nextview::evaluator

@@ -108,3 +108,70 @@ TEST(Metrics, CovariancePlotIsWritten) {
 
 }  // namespace
 }  // namespace nextview::evaluator
+
+#include "components/evaluator/statistics.hpp"
+
+namespace nextview::evaluator {
+namespace {
+
+TEST(Statistics, MeanIntervalMatchesHandComputation) {
+  const std::vector<double> v{1, 2, 3, 4, 5};
+  const auto r = Mean95(v);
+  EXPECT_DOUBLE_EQ(r.mean, 3.0);
+  // sd = sqrt(2.5), t(4) = 2.776: 2.776 * 1.5811 / 2.2361 = 1.963
+  EXPECT_NEAR(r.half_width_95, 1.963, 1e-3);
+  EXPECT_EQ(Mean95(std::vector<double>{7}).half_width_95, 0.0);
+}
+
+TEST(Statistics, WilcoxonAgainstKnownValues) {
+  // Every one of 10 pairs lower: exact two-sided p = 2 / 2^10.
+  std::vector<double> a(10), b(10);
+  for (int i = 0; i < 10; ++i) {
+    a[static_cast<std::size_t>(i)] = i;
+    b[static_cast<std::size_t>(i)] = i + 1 + 0.1 * i;
+  }
+  auto r = WilcoxonSignedRank(a, b);
+  EXPECT_TRUE(r.exact);
+  EXPECT_EQ(r.w_plus, 0.0);
+  EXPECT_NEAR(r.p_two_sided, 2.0 / 1024.0, 1e-12);
+  // Identical samples: nothing to test.
+  EXPECT_EQ(WilcoxonSignedRank(a, a).p_two_sided, 1.0);
+  // A textbook case (differences 1..8 with signs + + - + + + - +): W+ = 1+2+4+5+6+8 = 26,
+  // exact two-sided p = 2 * P(W+ >= 26 | n = 8) = 2 * 40 / 256 = 0.3125 (40 of the 256 sign
+  // patterns have W- <= 10, counted by enumeration).
+  const std::vector<double> x{1, 2, -3, 4, 5, 6, -7, 8}, zero(8, 0.0);
+  r = WilcoxonSignedRank(x, zero);
+  EXPECT_EQ(r.w_plus, 26.0);
+  EXPECT_NEAR(r.p_two_sided, 0.3125, 1e-12);
+  // Large n uses the normal approximation and still finds a clear shift.
+  std::vector<double> big_a(80), big_b(80);
+  for (int i = 0; i < 80; ++i) {
+    big_a[static_cast<std::size_t>(i)] = i % 7;
+    big_b[static_cast<std::size_t>(i)] = i % 7 + (i % 3 == 0 ? 0 : 1);
+  }
+  r = WilcoxonSignedRank(big_a, big_b);
+  EXPECT_FALSE(r.exact);
+  EXPECT_LT(r.p_two_sided, 1e-6);
+  EXPECT_THROW((void)WilcoxonSignedRank(big_a, a), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace nextview::evaluator
+
+namespace nextview::evaluator {
+namespace {
+
+TEST(Charts, BarAndLineChartsAreWritten) {
+  const auto dir = std::filesystem::temp_directory_path() / ("nv-charts-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  WriteBarChart(dir / "bars.png", {"steps", "steps", {"greedy", "random"}, {1.7, 3.2}, {0.2, 0.4}});
+  LineChart lines{"rates", "iteration", "rate", {{"greedy", {1, 2, 3}, {0.5, 0.9, 1.0}}, {"random", {1, 2}, {0.4, 0.6}}}, 0.0, 1.0};
+  WriteLineChart(dir / "lines.png", lines);
+  EXPECT_GT(std::filesystem::file_size(dir / "bars.png"), 1000u);
+  EXPECT_GT(std::filesystem::file_size(dir / "lines.png"), 1000u);
+  EXPECT_THROW(WriteBarChart(dir / "missing-dir" / "x.png", {"t", "y", {"a"}, {1.0}, {0.0}}), std::runtime_error);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace nextview::evaluator
