@@ -1,0 +1,27 @@
+# The planner (issue 7). nextview_planner_core: the core, no DDS (what the unit tests and the
+# benchmark link); nextview_planner: the DDS node on top (what the nextview program links).
+add_library(nextview_planner_core STATIC
+  occupancy.cpp
+  occupancy.hpp
+  planner.cpp
+  planner.hpp
+  worker_pool.cpp
+  worker_pool.hpp
+)
+target_include_directories(nextview_planner_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(nextview_planner_core
+  PUBLIC nextview_perception nextview_sim nextview_estimation nextview_config Threads::Threads
+  PRIVATE nextview_warnings)
+
+# The node: DDS, message conversion, and OctoMap (only in octomap_occupancy.cpp).
+find_package(octomap REQUIRED)
+add_library(nextview_planner STATIC
+  octomap_occupancy.cpp
+  planner_node.cpp
+  planner_node.hpp
+)
+target_include_directories(nextview_planner PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(nextview_planner SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+target_link_libraries(nextview_planner
+  PUBLIC nextview_planner_core nextview_component nextview_msg_convert nextview_idl
+  PRIVATE ${OCTOMAP_LIBRARIES} nextview_warnings)

@@ -1,0 +1,688 @@
+#include "components/planner/planner.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <random>
+#include <stdexcept>
+
+#include "common/estimation/entropy.hpp"
+#include "common/estimation/errors.hpp"
+#include "common/estimation/gaussian.hpp"
+#include "common/estimation/pose.hpp"
+#include "common/estimation/update.hpp"
+#include "components/planner/worker_pool.hpp"
+
+namespace nextview::planner {
+
+using estimation::ClassId;
+using estimation::Matrix6d;
+using estimation::Vector6d;
+
+// ---------------------------------------------------------------------------------------
+// Config
+
+void PlannerConfig::Validate() const {
+  camera.Validate();
+  for (std::size_t i = 0; i < unreachable_viewpoints.size(); ++i) {
+    const std::string& text = unreachable_viewpoints[i];
+    std::size_t used = 0;
+    long long id = -1;
+    try {
+      id = std::stoll(text, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != text.size() || id < 1 || id > 1'000'000)
+      throw config::ConfigError("unreachable_viewpoints[" + std::to_string(i) + "]",
+                                "'" + text + "' is not a viewpoint id (an integer >= 1)");
+  }
+  if (incremental_direction == 0) throw config::ConfigError("incremental_direction", "must be +1 or -1");
+  ParseStrategy(strategy);
+}
+
+std::vector<std::uint32_t> PlannerConfig::UnreachableIds() const {
+  std::vector<std::uint32_t> ids;
+  for (const auto& text : unreachable_viewpoints) ids.push_back(static_cast<std::uint32_t>(std::stoul(text)));
+  return ids;
+}
+
+Strategy ParseStrategy(const std::string& name) {
+  if (name == "greedy") return Strategy::kGreedy;
+  if (name == "random") return Strategy::kRandom;
+  if (name == "incremental") return Strategy::kIncremental;
+  if (name == "lookahead") return Strategy::kLookahead;
+  throw config::ConfigError("strategy", "'" + name + "' is not one of greedy, random, incremental, lookahead");
+}
+
+double MovementCost(const PlannerConfig& config, const Eigen::Isometry3d& X_world_from,
+                    const Eigen::Isometry3d& X_world_to) {
+  const Eigen::AngleAxisd turn(X_world_from.linear().transpose() * X_world_to.linear());
+  const double distance_m = (X_world_to.translation() - X_world_from.translation()).norm();
+  return config.cost_per_rad * std::abs(turn.angle()) + config.cost_per_m * distance_m;
+}
+
+namespace {
+
+// ---------------------------------------------------------------------------------------
+// Small helpers
+
+std::uint64_t Mix(std::uint64_t a, std::uint64_t b) {
+  // splitmix64 over a combination: well-spread seeds from (seed, step, id).
+  std::uint64_t z = a ^ (b + 0x9E3779B97F4A7C15ull + (a << 6) + (a >> 2));
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+Eigen::Isometry3d PoseOf(const Vector6d& x) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = estimation::RotationMatrixFromRotationVector(x.tail<3>());
+  X.translation() = x.head<3>();
+  return X;
+}
+
+bool IsFinite(const Eigen::Isometry3d& X) { return X.matrix().allFinite(); }
+
+bool SamePose(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  const Eigen::AngleAxisd turn(a.linear().transpose() * b.linear());
+  return (a.translation() - b.translation()).norm() < 0.01 && std::abs(turn.angle()) < 0.01;
+}
+
+double SegmentPointDistance(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return (a + t * ab - p).norm();
+}
+
+/// Azimuth of a camera position about the table centre (world z), in [0, 2 pi).
+double Azimuth(const Eigen::Isometry3d& X) {
+  double a = std::atan2(X.translation().y(), X.translation().x());
+  if (a < 0) a += estimation::kTwoPi;
+  return a;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------
+// Per-plan state shared read-only by the workers
+
+struct Planner::Impl {
+  /// One component of an object hypothesis, as a possible truth.
+  struct Component {
+    double weight{0.0};
+    ClassId class_id{0};
+    const sim::ObjectClass* object_class{nullptr};
+    Vector6d mean{Vector6d::Zero()};
+    Eigen::Isometry3d X_world_object{Eigen::Isometry3d::Identity()};
+    bool enumerated{false};
+  };
+  /// One object of a belief, with what predictions need precomputed.
+  struct Object {
+    estimation::ObjectHypothesis hypothesis;  ///< as believed now
+    estimation::ObjectHypothesis moved;       ///< after one move's transition noise (Eq. 14)
+    double entropy_now{0.0};
+    double entropy_moved{0.0};
+    bool satisfied{false};
+    std::vector<Component> components;
+    std::vector<ClassId> classes;  ///< distinct, ascending
+    // As an occluder: the heaviest component's shape at its mean.
+    const estimation::ObjectShape* shape{nullptr};
+    Eigen::Isometry3d X_world_map{Eigen::Isometry3d::Identity()};
+    double bounding_radius_m{0.0};
+  };
+  struct Belief {
+    std::vector<Object> objects;
+    double entropy_now{0.0};
+    bool all_satisfied{false};
+  };
+  /// A candidate's outcomes per object and component (for lookahead).
+  struct ComponentOutcome {
+    double detection_probability{0.0};
+    std::optional<estimation::ObjectHypothesis> posterior;
+  };
+  struct Evaluated {
+    CandidateEvaluation evaluation;
+    std::vector<std::vector<ComponentOutcome>> outcomes;  ///< [object][component]
+  };
+
+  Planner& planner;
+  estimation::EstimationConfig update_config;  ///< the estimation config without geometric checks
+  estimation::TransitionModel transition;
+  estimation::ShapeLookup shapes;
+  sim::CameraIntrinsics intrinsics;
+  std::vector<std::uint32_t> unreachable_ids;
+  /// Per (true class, other class): per feature of the true class, how much it tells the two
+  /// apart (0..1). Filled before the workers start; read only while they run.
+  std::map<std::pair<ClassId, ClassId>, std::vector<float>> discrimination;
+  /// Unknown-space samples of the current plan.
+  std::vector<Eigen::Vector3d> unknown_points;
+  double unknown_cell_m3{0.0};
+
+  explicit Impl(Planner& p) : planner(p) {
+    update_config = p.estimation_;
+    update_config.geometry_samples = 0;  // "what if" updates fuse each object with its own prediction
+    transition = estimation::TransitionModel::FromConfig(p.estimation_);
+    shapes = p.database_.Shapes();
+    intrinsics = p.config_.camera.Intrinsics();
+    unreachable_ids = p.config_.UnreachableIds();
+  }
+
+  const PlannerConfig& config() const { return planner.config_; }
+
+  // ---- class discrimination tables --------------------------------------------------------
+
+  std::vector<float> ComputeDiscrimination(const sim::ObjectClass& truth, const sim::ObjectClass& other) const {
+    // A feature of `truth` is shared with `other` when `other` has a feature at nearly the same
+    // place on the object with a nearly equal descriptor (look-alikes: the same grey print).
+    constexpr double kPlaceToleranceM = 0.004;
+    constexpr double kDescriptorToleranceSq = 150.0 * 150.0;  // SIFT norms are about 512
+    const bool colours_differ = truth.colour != other.colour;
+    const double shared_value = colours_differ ? config().colour_discrimination : 0.0;
+    std::vector<float> d(truth.features.size(), 1.0f);
+    for (std::size_t i = 0; i < truth.features.size(); ++i) {
+      const auto& f = truth.features[i];
+      for (const auto& g : other.features) {
+        if ((f.p_object_m - g.p_object_m).squaredNorm() > kPlaceToleranceM * kPlaceToleranceM) continue;
+        double dist_sq = 0;
+        for (std::size_t b = 0; b < f.descriptor.size(); ++b) {
+          const double diff = static_cast<double>(f.descriptor[b]) - static_cast<double>(g.descriptor[b]);
+          dist_sq += diff * diff;
+        }
+        if (dist_sq < kDescriptorToleranceSq) {
+          d[i] = static_cast<float>(shared_value);
+          break;
+        }
+      }
+    }
+    return d;
+  }
+
+  void EnsureDiscrimination(const Belief& belief) {
+    for (const auto& object : belief.objects) {
+      for (ClassId a : object.classes) {
+        for (ClassId b : object.classes) {
+          if (a == b || discrimination.count({a, b})) continue;
+          const auto* ca = planner.database_.Find(a);
+          const auto* cb = planner.database_.Find(b);
+          discrimination[{a, b}] = ComputeDiscrimination(*ca, *cb);
+        }
+      }
+    }
+  }
+
+  // ---- beliefs ---------------------------------------------------------------------------
+
+  /// The objects of `scene` that can be planned over; invalid ones are reported in `skipped`.
+  Belief MakeBelief(const estimation::Scene& scene, std::vector<std::string>* skipped) const {
+    Belief belief;
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+      const auto& h = scene.objects[i];
+      try {
+        estimation::Validate(h.belief);
+        for (const auto& c : h.belief.components) {
+          if (!planner.database_.Find(c.class_id))
+            throw estimation::InvalidInput(estimation::InvalidInputKind::kUnknownClass,
+                                           "class " + std::to_string(c.class_id) + " is not in the object database");
+        }
+        belief.objects.push_back(MakeObject(h));
+      } catch (const std::exception& e) {
+        if (skipped)
+          skipped->push_back("object " + std::to_string(i) + " (instance " + std::to_string(h.instance_id) +
+                             "): " + e.what());
+      }
+    }
+    FinishBelief(belief);
+    return belief;
+  }
+
+  void FinishBelief(Belief& belief) const {
+    belief.entropy_now = 0;
+    belief.all_satisfied = !belief.objects.empty();
+    for (const auto& o : belief.objects) {
+      belief.entropy_now += o.entropy_now;
+      belief.all_satisfied = belief.all_satisfied && o.satisfied;
+    }
+  }
+
+  /// @throws for a hypothesis the estimation core rejects.
+  Object MakeObject(const estimation::ObjectHypothesis& h) const {
+    Object o;
+    o.hypothesis = h;
+    o.moved = h;
+    o.moved.belief = estimation::TransitionUpdate(h.belief, transition);
+    o.entropy_now = estimation::EntropyUpperBound(h.belief);
+    o.entropy_moved = estimation::EntropyUpperBound(o.moved.belief);
+    o.satisfied = estimation::IsSatisfied(h, planner.estimation_);
+    std::size_t heaviest = 0;
+    for (std::size_t k = 0; k < h.belief.components.size(); ++k) {
+      const auto& c = h.belief.components[k];
+      Component comp;
+      comp.weight = c.weight;
+      comp.class_id = c.class_id;
+      comp.object_class = planner.database_.Find(c.class_id);
+      comp.mean = c.gaussian.mean;
+      comp.X_world_object = PoseOf(c.gaussian.mean);
+      comp.enumerated = c.weight >= config().min_outcome_weight;
+      o.components.push_back(comp);
+      if (std::find(o.classes.begin(), o.classes.end(), c.class_id) == o.classes.end()) o.classes.push_back(c.class_id);
+      if (c.weight > h.belief.components[heaviest].weight) heaviest = k;
+    }
+    std::sort(o.classes.begin(), o.classes.end());
+    const auto& map = o.components[heaviest];
+    o.shape = &map.object_class->shape;
+    o.X_world_map = map.X_world_object;
+    o.bounding_radius_m = o.shape->BoundingRadius();
+    return o;
+  }
+
+  /// The belief after observing from a candidate with a given outcome per object.
+  Belief NextBelief(const Belief& belief, const Evaluated& evaluated, std::mt19937_64* rng) const {
+    Belief next;
+    for (std::size_t i = 0; i < belief.objects.size(); ++i) {
+      const Object& o = belief.objects[i];
+      const auto& outcomes = evaluated.outcomes[i];
+      const estimation::ObjectHypothesis* result = &o.moved;
+      if (!rng) {
+        // Most likely outcome: the heaviest component is the truth; seen when likely.
+        std::size_t best = 0;
+        for (std::size_t k = 1; k < o.components.size(); ++k)
+          if (o.components[k].weight > o.components[best].weight) best = k;
+        if (outcomes[best].posterior && outcomes[best].detection_probability >= 0.5)
+          result = &*outcomes[best].posterior;
+      } else {
+        std::vector<double> weights;
+        for (const auto& c : o.components) weights.push_back(c.weight);
+        std::discrete_distribution<std::size_t> pick(weights.begin(), weights.end());
+        const std::size_t k = pick(*rng);
+        std::uniform_real_distribution<double> u(0.0, 1.0);
+        if (outcomes[k].posterior && u(*rng) < outcomes[k].detection_probability) result = &*outcomes[k].posterior;
+      }
+      next.objects.push_back(MakeObject(*result));
+    }
+    FinishBelief(next);
+    return next;
+  }
+
+  // ---- unknown space ---------------------------------------------------------------------
+
+  void PrepareUnknown(const OccupancyMap* occupancy) {
+    unknown_points.clear();
+    const auto& c = config();
+    if (!occupancy || c.exploration_weight <= 0.0) return;
+    const double g = c.exploration_grid_m;
+    unknown_cell_m3 = g * g * g;
+    for (double x = -c.workspace_half_x_m + g / 2; x < c.workspace_half_x_m; x += g)
+      for (double y = -c.workspace_half_y_m + g / 2; y < c.workspace_half_y_m; y += g)
+        for (double z = g / 2; z < c.workspace_height_m; z += g) {
+          const Eigen::Vector3d p(x, y, z);
+          if (occupancy->Unknown(p)) unknown_points.push_back(p);
+        }
+  }
+
+  double UnknownVolumeInView(const Eigen::Isometry3d& X_world_camera) const {
+    if (unknown_points.empty()) return 0.0;
+    const Eigen::Isometry3d X_camera_world = X_world_camera.inverse();
+    std::size_t seen = 0;
+    for (const auto& p : unknown_points) {
+      const Eigen::Vector3d q = X_camera_world * p;
+      if (q.z() <= 0.05 || q.norm() > config().max_range_m) continue;
+      const Eigen::Vector2d uv = intrinsics.Project(q);
+      if (uv.x() >= 0 && uv.y() >= 0 && uv.x() <= intrinsics.width - 1 && uv.y() <= intrinsics.height - 1) ++seen;
+    }
+    return static_cast<double>(seen) * unknown_cell_m3;
+  }
+
+  // ---- predicted observation ---------------------------------------------------------------
+
+  struct FeaturePrediction {
+    double visible{0.0};
+    double unoccluded{0.0};
+    /// Per class of the object (Object::classes order): summed discrimination of the
+    /// unoccluded features against that class (0 for the true class).
+    std::vector<double> discriminating;
+  };
+
+  FeaturePrediction PredictFeatures(const Belief& belief, std::size_t object_index, const Component& comp,
+                                    const perception::ViewGeometry& view, const OccupancyMap* occupancy) const {
+    const Object& object = belief.objects[object_index];
+    FeaturePrediction out;
+    out.discriminating.assign(object.classes.size(), 0.0);
+    const sim::ObjectClass& cls = *comp.object_class;
+    const auto visible = perception::VisibleFeatureIndices(cls, comp.X_world_object, view);
+    out.visible = static_cast<double>(visible.size());
+    if (visible.empty()) return out;
+
+    const Eigen::Vector3d eye = view.X_world_camera.translation();
+    const Eigen::Vector3d centre = comp.X_world_object.translation();
+    const double radius = cls.shape.BoundingRadius();
+    // Only hypotheses near the sight line to this object can hide any of its features.
+    std::vector<const Object*> occluders;
+    for (std::size_t j = 0; j < belief.objects.size(); ++j) {
+      if (j == object_index) continue;
+      const Object& other = belief.objects[j];
+      if (SegmentPointDistance(eye, centre, other.X_world_map.translation()) < other.bounding_radius_m + radius)
+        occluders.push_back(&other);
+    }
+    std::vector<const std::vector<float>*> tables(object.classes.size(), nullptr);
+    for (std::size_t c = 0; c < object.classes.size(); ++c) {
+      if (object.classes[c] == comp.class_id) continue;
+      tables[c] = &discrimination.at({comp.class_id, object.classes[c]});
+    }
+
+    const std::size_t rays = static_cast<std::size_t>(config().occlusion_rays);
+    const std::size_t stride = (visible.size() + rays - 1) / rays;
+    std::size_t sampled = 0;
+    double unoccluded = 0;
+    std::vector<double> discriminating(object.classes.size(), 0.0);
+    for (std::size_t s = 0; s < visible.size(); s += stride) {
+      ++sampled;
+      const std::uint32_t f = visible[s];
+      const Eigen::Vector3d p = comp.X_world_object * cls.features[f].p_object_m.cast<double>();
+      bool hidden = false;
+      for (const Object* other : occluders) {
+        if (perception::RayHitsShape(eye, p, *other->shape, other->X_world_map, config().occlusion_shrink_m)) {
+          hidden = true;
+          break;
+        }
+      }
+      if (!hidden && occupancy) {
+        const Eigen::Vector3d d = p - eye;
+        const double length = d.norm();
+        const double end = length - config().occupancy_end_margin_m;
+        if (end > 0 && occupancy->SegmentOccupied(eye, eye + d * (end / length))) hidden = true;
+      }
+      if (hidden) continue;
+      unoccluded += 1;
+      for (std::size_t c = 0; c < tables.size(); ++c)
+        if (tables[c]) discriminating[c] += (*tables[c])[f];
+    }
+    const double scale = static_cast<double>(visible.size()) / static_cast<double>(sampled);
+    out.unoccluded = unoccluded * scale;
+    for (std::size_t c = 0; c < discriminating.size(); ++c) out.discriminating[c] = discriminating[c] * scale;
+    return out;
+  }
+
+  /// The predicted detection of `comp` (as the truth) from the view, or nullopt when it
+  /// would not be detected at all.
+  std::optional<estimation::Detection> PredictDetection(const Object& object, const Component& comp,
+                                                        const FeaturePrediction& features,
+                                                        const Eigen::Isometry3d& X_world_camera,
+                                                        double* detection_probability) const {
+    const auto& model = planner.model_;
+    *detection_probability = 0.0;
+    const double matched = model.ExpectedMatchedFeatures(features.unoccluded);
+    if (matched < model.min_matched_features) return std::nullopt;
+    *detection_probability = model.DetectionProbability(features.unoccluded);
+    if (*detection_probability <= 1e-9) return std::nullopt;
+
+    Matrix6d R = model.CovarianceWorld(X_world_camera, comp.mean.head<3>(), comp.mean.tail<3>(), matched);
+    R = 0.5 * (R + R.transpose());
+    // Class likelihoods: the recognizer's evidence for the true class over another grows with
+    // the matched features that tell them apart (see README, "Predicted class likelihood").
+    const double match_share = features.unoccluded > 0 ? matched / features.unoccluded : 0.0;
+    std::vector<double> likelihood(object.classes.size());
+    double total = 0;
+    for (std::size_t c = 0; c < object.classes.size(); ++c) {
+      const double evidence = config().class_evidence_per_feature * match_share * features.discriminating[c];
+      likelihood[c] = std::exp(-evidence);
+      total += likelihood[c];
+    }
+    const double floor = config().class_likelihood_floor;
+    const double n = static_cast<double>(object.classes.size());
+    estimation::Detection detection;
+    for (std::size_t c = 0; c < object.classes.size(); ++c) {
+      estimation::MixtureComponent m;
+      m.weight = (1.0 - floor * n) * likelihood[c] / total + floor;
+      if (n == 1) m.weight = 1.0;
+      m.class_id = object.classes[c];
+      m.gaussian.mean = comp.mean;
+      m.gaussian.covariance = R;
+      detection.likelihood.components.push_back(m);
+    }
+    return detection;
+  }
+
+  // ---- one candidate -----------------------------------------------------------------------
+
+  /// Scores one (already reachable) candidate on `belief`. @throws on a numerical failure
+  /// (the caller reports the candidate failed).
+  Evaluated Evaluate(const Belief& belief, const Candidate& candidate, const Eigen::Isometry3d& X_world_from,
+                     const OccupancyMap* occupancy, bool keep_outcomes) const {
+    Evaluated out;
+    CandidateEvaluation& e = out.evaluation;
+    e.viewpoint_id = candidate.viewpoint_id;
+    e.cost = MovementCost(config(), X_world_from, candidate.X_world_camera);
+    const bool moves = !SamePose(X_world_from, candidate.X_world_camera);
+    perception::ViewGeometry view;
+    view.intrinsics = intrinsics;
+    view.X_world_camera = candidate.X_world_camera;
+    view.max_range_m = config().max_range_m;
+    view.min_feature_size_px = config().min_feature_size_px;
+    view.max_view_angle_rad = config().max_view_angle_rad;
+
+    double expected_total = 0;
+    if (keep_outcomes) out.outcomes.resize(belief.objects.size());
+    for (std::size_t i = 0; i < belief.objects.size(); ++i) {
+      const Object& object = belief.objects[i];
+      const estimation::ObjectHypothesis& prior = moves ? object.moved : object.hypothesis;
+      const double prior_entropy = moves ? object.entropy_moved : object.entropy_now;
+      ObjectPrediction p;
+      p.instance_id = object.hypothesis.instance_id;
+      p.prior_entropy = prior_entropy;
+      double expected = 0;
+      double mass = 0;
+      if (keep_outcomes) out.outcomes[i].resize(object.components.size());
+      for (std::size_t k = 0; k < object.components.size(); ++k) {
+        const Component& comp = object.components[k];
+        if (!comp.enumerated) continue;
+        const FeaturePrediction features = PredictFeatures(belief, i, comp, view, occupancy);
+        double pd = 0;
+        const auto detection = PredictDetection(object, comp, features, candidate.X_world_camera, &pd);
+        double h_detected = prior_entropy;
+        if (detection) {
+          auto posterior = estimation::UpdateHypothesis(prior, *detection, update_config, shapes);
+          h_detected = estimation::EntropyUpperBound(posterior.belief);
+          if (keep_outcomes) out.outcomes[i][k].posterior = std::move(posterior);
+        }
+        if (keep_outcomes) out.outcomes[i][k].detection_probability = pd;
+        expected += comp.weight * (pd * h_detected + (1.0 - pd) * prior_entropy);
+        mass += comp.weight;
+        p.visible_features += comp.weight * features.visible;
+        p.unoccluded_features += comp.weight * features.unoccluded;
+        p.detection_probability += comp.weight * pd;
+      }
+      expected += (1.0 - mass) * prior_entropy;  // components not enumerated: not observed
+      p.expected_entropy = expected;
+      if (!std::isfinite(expected))
+        throw std::runtime_error("object " + std::to_string(p.instance_id) + ": expected entropy is not finite");
+      expected_total += expected;
+      e.objects.push_back(p);
+    }
+    e.expected_entropy = expected_total;
+    e.value = belief.entropy_now - expected_total;
+    e.unknown_volume_m3 = UnknownVolumeInView(candidate.X_world_camera);
+    const double exploration = config().exploration_weight * e.unknown_volume_m3;
+    e.reward = -config().alpha * expected_total - e.cost + exploration;
+    e.lookahead_value = config().alpha * e.value - e.cost + exploration;
+    return out;
+  }
+
+  /// Why a candidate cannot be evaluated from `from_id`/`X_world_from`, or empty.
+  std::string Unavailable(const Candidate& candidate, std::uint32_t from_id, const Eigen::Isometry3d& X_world_from,
+                          const PlanInput& input) const {
+    if (!IsFinite(candidate.X_world_camera)) return "candidate pose is not finite";
+    if (std::find(unreachable_ids.begin(), unreachable_ids.end(), candidate.viewpoint_id) != unreachable_ids.end())
+      return "listed in planner.unreachable_viewpoints";
+    if (input.reachable && !input.reachable(candidate)) return "not reachable";
+    const bool here = (from_id != 0 && candidate.viewpoint_id == from_id) ||
+                      (from_id == 0 && SamePose(candidate.X_world_camera, X_world_from));
+    if (here && !config().allow_stay) return "the current viewpoint (planner.allow_stay is false)";
+    return {};
+  }
+
+  /// Eq. 10 in the value form: the best discounted value of `horizon` more moves from `belief`.
+  double BestValue(const Belief& belief, std::uint32_t from_id, const Eigen::Isometry3d& X_world_from,
+                   const PlanInput& input, int horizon, std::mt19937_64& rng) const {
+    if (horizon <= 0 || belief.all_satisfied) return 0.0;
+    double best = -std::numeric_limits<double>::infinity();
+    for (const auto& candidate : input.candidates) {
+      if (!Unavailable(candidate, from_id, X_world_from, input).empty()) continue;
+      try {
+        best = std::max(best, Q(belief, candidate, X_world_from, input, horizon, rng, nullptr));
+      } catch (const std::exception&) {
+        // A candidate that fails here is simply not an option further down the tree.
+      }
+    }
+    // Not moving on is always possible (worth 0): a later move only adds when it pays.
+    return std::isfinite(best) ? std::max(best, 0.0) : 0.0;
+  }
+
+  double Q(const Belief& belief, const Candidate& candidate, const Eigen::Isometry3d& X_world_from,
+           const PlanInput& input, int horizon, std::mt19937_64& rng, CandidateEvaluation* first) const {
+    Evaluated evaluated = Evaluate(belief, candidate, X_world_from, input.occupancy, horizon > 1);
+    double q = evaluated.evaluation.lookahead_value;
+    if (horizon > 1) {
+      const int samples = config().outcome_samples;
+      double future = 0;
+      for (int s = 0; s < samples; ++s) {
+        const Belief next = NextBelief(belief, evaluated, samples > 1 ? &rng : nullptr);
+        future += BestValue(next, candidate.viewpoint_id, candidate.X_world_camera, input, horizon - 1, rng);
+      }
+      q += config().discount * future / samples;
+    }
+    if (first) {
+      evaluated.evaluation.lookahead_value = q;
+      *first = std::move(evaluated.evaluation);
+    }
+    return q;
+  }
+};
+
+// ---------------------------------------------------------------------------------------
+// Planner
+
+Planner::Planner(PlannerConfig config, estimation::EstimationConfig estimation, perception::MeasurementModel model,
+                 const sim::ObjectDatabase& database)
+    : config_(std::move(config)),
+      estimation_(estimation),
+      model_(std::move(model)),
+      database_(database),
+      strategy_(ParseStrategy(config_.strategy)) {
+  config_.Validate();
+  estimation_.Validate();
+  model_.Validate();
+  pool_ = std::make_unique<WorkerPool>(config_.workers);
+  impl_ = std::make_unique<Impl>(*this);
+}
+
+Planner::~Planner() = default;
+
+Plan Planner::MakePlan(const PlanInput& input) {
+  const auto started = std::chrono::steady_clock::now();
+  Plan plan;
+  plan.strategy = config_.strategy;
+  Impl& impl = *impl_;
+
+  const Impl::Belief belief = impl.MakeBelief(*input.belief, &plan.skipped_objects);
+  plan.current_entropy = belief.entropy_now;
+  impl.EnsureDiscrimination(belief);
+  impl.PrepareUnknown(input.occupancy);
+
+  // Where the camera stands: the given id, else the candidate at the camera's pose.
+  std::uint32_t current_id = input.current_viewpoint_id;
+  const Eigen::Isometry3d X_world_from =
+      IsFinite(input.X_world_camera) ? input.X_world_camera : Eigen::Isometry3d::Identity();
+  if (current_id == 0) {
+    for (const auto& c : input.candidates)
+      if (IsFinite(c.X_world_camera) && SamePose(c.X_world_camera, X_world_from)) current_id = c.viewpoint_id;
+  }
+
+  const std::size_t n = input.candidates.size();
+  plan.candidates.resize(n);
+  pool_->ParallelFor(n, [&](std::size_t i) {
+    const Candidate& candidate = input.candidates[i];
+    CandidateEvaluation& out = plan.candidates[i];
+    out.viewpoint_id = candidate.viewpoint_id;
+    const std::string unavailable = impl.Unavailable(candidate, current_id, X_world_from, input);
+    if (!unavailable.empty()) {
+      out.status = CandidateStatus::kUnreachable;
+      out.reason = unavailable;
+      return;
+    }
+    try {
+      if (strategy_ == Strategy::kLookahead) {
+        std::mt19937_64 rng(Mix(Mix(config_.seed, static_cast<std::uint64_t>(input.step)), candidate.viewpoint_id));
+        impl.Q(belief, candidate, X_world_from, input, config_.lookahead_horizon, rng, &out);
+      } else {
+        out = impl.Evaluate(belief, candidate, X_world_from, input.occupancy, false).evaluation;
+      }
+      out.status = CandidateStatus::kOk;
+    } catch (const std::exception& e) {
+      out = CandidateEvaluation{};
+      out.viewpoint_id = candidate.viewpoint_id;
+      out.status = CandidateStatus::kFailed;
+      out.reason = e.what();
+    }
+  });
+
+  // Termination (paper V.D): every object satisfied, or the step limit.
+  if (belief.all_satisfied && plan.skipped_objects.empty()) {
+    plan.terminate = true;
+    plan.reason = "every object is satisfied";
+  } else if (input.step >= config_.max_steps) {
+    plan.terminate = true;
+    plan.reason = "step limit reached (" + std::to_string(config_.max_steps) + " moves)";
+  }
+
+  std::vector<std::size_t> ok;
+  for (std::size_t i = 0; i < n; ++i)
+    if (plan.candidates[i].status == CandidateStatus::kOk) ok.push_back(i);
+  if (!plan.terminate) {
+    std::optional<std::size_t> chosen;
+    if (ok.empty()) {
+      plan.reason = "no candidate could be evaluated";
+    } else if (strategy_ == Strategy::kGreedy || strategy_ == Strategy::kLookahead) {
+      // First best in candidate order, so ties do not depend on timing.
+      chosen = ok.front();
+      for (std::size_t i : ok) {
+        const auto& c = plan.candidates[i];
+        const auto& b = plan.candidates[*chosen];
+        const bool better =
+            strategy_ == Strategy::kGreedy ? c.reward > b.reward : c.lookahead_value > b.lookahead_value;
+        if (better) chosen = i;
+      }
+    } else if (strategy_ == Strategy::kRandom) {
+      std::mt19937_64 rng(Mix(config_.seed, static_cast<std::uint64_t>(input.step)));
+      std::uniform_int_distribution<std::size_t> pick(0, ok.size() - 1);
+      chosen = ok[pick(rng)];
+    } else {
+      // incremental: the next viewpoint around the table in the configured direction, on the
+      // camera's ring (same height within 5 cm) when there is one.
+      const double from_azimuth = Azimuth(X_world_from);
+      double best_step = std::numeric_limits<double>::infinity();
+      bool best_same_ring = false;
+      for (std::size_t i : ok) {
+        const auto& X = input.candidates[i].X_world_camera;
+        double step = (Azimuth(X) - from_azimuth) * config_.incremental_direction;
+        while (step <= 1e-6) step += estimation::kTwoPi;
+        const bool same_ring = std::abs(X.translation().z() - X_world_from.translation().z()) < 0.05;
+        if ((same_ring && !best_same_ring) || (same_ring == best_same_ring && step < best_step - 1e-9)) {
+          chosen = i;
+          best_step = step;
+          best_same_ring = same_ring;
+        }
+      }
+    }
+    if (chosen) plan.chosen_viewpoint_id = plan.candidates[*chosen].viewpoint_id;
+  }
+  plan.planning_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
+  return plan;
+}
+
+}  // namespace nextview::planner

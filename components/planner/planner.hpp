@@ -1,0 +1,283 @@
+#pragma once
+/// @file
+/// The next-best-view planner's core (paper IV.C, V.D; issue 7): predicted observations per
+/// candidate viewpoint and object hypothesis (visible database features, occlusion by the
+/// other hypotheses and by occupied space, the measurement model), the expected Eq. 13
+/// entropy after a virtual Bayes update, the Eq. 12 reward, and the policies greedy, random,
+/// incremental and lookahead. No DDS: the node (planner_node.hpp) converts messages.
+/// The model and its choices are in components/planner/README.md.
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "common/config/config.hpp"
+#include "common/estimation/config.hpp"
+#include "common/estimation/scene.hpp"
+#include "common/perception/measurement_model.hpp"
+#include "common/perception/visibility.hpp"
+#include "common/sim/database.hpp"
+#include "components/planner/occupancy.hpp"
+
+namespace nextview::planner {
+
+class WorkerPool;
+
+namespace detail {
+/// Visits sim::StereoCameraConfig's fields as camera_<name>.
+template <class V>
+struct CameraPrefixed {
+  V& v;
+  template <class T, class... Check>
+  void operator()(const char* name, T& value, const char* doc, const Check&... check) {
+    const std::string full = std::string("camera_") + name;
+    v(full.c_str(), value, doc, check...);
+  }
+};
+}  // namespace detail
+
+/// Every option of the planner, with its default; the node loads it from the `planner:`
+/// section (nextview run --list prints them).
+struct PlannerConfig {
+  /// greedy (the paper's one-step planner), random, incremental, lookahead.
+  std::string strategy{"greedy"};
+  /// Eq. 12: R = -alpha E[h] - cost (Table II uses 2.0).
+  double alpha{2.0};
+  /// Movement cost = cost_per_rad * angle + cost_per_m * distance between the camera poses
+  /// (angle: of the rotation between the two camera orientations).
+  double cost_per_rad{1.0};
+  double cost_per_m{1.0};
+  /// Threads evaluating candidates (the result does not depend on it).
+  int workers{1};
+  std::uint64_t seed{1};
+  /// Terminate after this many moves even when not every object is satisfied.
+  int max_steps{10};
+  /// Also evaluate (and allow choosing) the viewpoint the camera stands at. Off: a repeated
+  /// view brings no independent information, so it is reported unreachable.
+  bool allow_stay{false};
+  /// Viewpoint ids never to go to (reported unreachable).
+  std::vector<std::string> unreachable_viewpoints;
+  /// incremental: +1 counter-clockwise (seen from above), -1 clockwise.
+  int incremental_direction{1};
+
+  // lookahead (Eq. 10; beyond the paper)
+  int lookahead_horizon{2};
+  double discount{0.9};
+  /// Observation outcomes per (belief, action) carried to the next level: 1 is the most
+  /// likely outcome (no randomness), more are seeded samples of (true component, detected).
+  int outcome_samples{1};
+
+  // exploration (beyond the paper: its stated future work)
+  /// Reward per m^3 of unknown space in a candidate's view (0: off, the paper's planner).
+  double exploration_weight{0.0};
+  /// Grid spacing of the unknown-space samples over the workspace box.
+  double exploration_grid_m{0.04};
+  double workspace_half_x_m{0.6};
+  double workspace_half_y_m{0.4};
+  double workspace_height_m{0.3};
+
+  // predicted observation
+  sim::StereoCameraConfig camera;  ///< camera_*: intrinsics of the left camera
+  double max_range_m{3.0};
+  double min_feature_size_px{2.5};
+  double max_view_angle_rad{1.2};
+  /// Shapes are shrunk by this before the ray test, so stacked neighbours do not hide the
+  /// touching face's rim.
+  double occlusion_shrink_m{0.003};
+  /// Sight lines tested per (object component, candidate): a deterministic subsample of the
+  /// visible features (every k-th) stands for all of them.
+  int occlusion_rays{48};
+  /// Sight lines through the occupancy map end this far before the feature (its own voxels).
+  double occupancy_end_margin_m{0.03};
+  /// Components lighter than this are not enumerated as "the true one" (they count as
+  /// not detected: their share of the expectation keeps the prior entropy).
+  double min_outcome_weight{1e-3};
+  /// Class evidence (nats of log-likelihood ratio) per matched feature that tells the true
+  /// class from another: a feature whose descriptor the other class lacks counts 1, a shared
+  /// (grey-identical) one counts colour_discrimination when the colours differ, else 0.
+  double class_evidence_per_feature{0.25};
+  double colour_discrimination{0.8};
+  /// Predicted class likelihoods keep at least this share per class (recognizer confusion).
+  double class_likelihood_floor{0.02};
+
+  template <class V>
+  void Visit(V& v);
+  /// @throws config::ConfigError naming the field.
+  void Validate() const;
+  /// unreachable_viewpoints as numbers. @pre Validate() passed.
+  [[nodiscard]] std::vector<std::uint32_t> UnreachableIds() const;
+};
+
+enum class Strategy { kGreedy, kRandom, kIncremental, kLookahead };
+/// @throws config::ConfigError for an unknown name.
+Strategy ParseStrategy(const std::string& name);
+
+/// A viewpoint the camera can be sent to.
+struct Candidate {
+  std::uint32_t viewpoint_id{0};
+  Eigen::Isometry3d X_world_camera{Eigen::Isometry3d::Identity()};  ///< left optical frame
+};
+
+/// The same numbers as nextview_msgs/ViewpointEvaluation's STATUS_ constants.
+enum class CandidateStatus : std::uint8_t { kOk = 0, kUnreachable = 1, kFailed = 2 };
+
+/// What the planner predicts for one object from one candidate (expectations over the
+/// object's components as the possible truths).
+struct ObjectPrediction {
+  estimation::InstanceId instance_id{0};
+  /// Database features in view and facing the camera, before occlusion.
+  double visible_features{0.0};
+  /// Of those, not hidden by other hypotheses or occupied space.
+  double unoccluded_features{0.0};
+  double detection_probability{0.0};
+  /// Eq. 13 bound after the move (transition noise), before any observation.
+  double prior_entropy{0.0};
+  /// Expected Eq. 13 bound after observing from this candidate.
+  double expected_entropy{0.0};
+};
+
+/// One row of Table II.
+struct CandidateEvaluation {
+  std::uint32_t viewpoint_id{0};
+  CandidateStatus status{CandidateStatus::kOk};
+  /// Why the candidate was not evaluated (status != kOk).
+  std::string reason;
+  double cost{0.0};
+  /// Expected total Eq. 13 bound after observing from here, nats.
+  double expected_entropy{0.0};
+  /// Current total entropy minus expected_entropy, nats (transition noise included).
+  double value{0.0};
+  /// Eq. 12: -alpha * expected_entropy - cost (+ exploration_weight * unknown_volume_m3).
+  double reward{0.0};
+  /// Unknown space in view (0 when exploration is off).
+  double unknown_volume_m3{0.0};
+  /// lookahead: the discounted value of Eq. 10 with this as the first move (in the value
+  /// form, see README); other strategies: alpha * value - cost + exploration.
+  double lookahead_value{0.0};
+  std::vector<ObjectPrediction> objects;
+};
+
+/// What one plan is made from. Everything is read only; it must stay alive during Plan().
+struct PlanInput {
+  const estimation::Scene* belief{nullptr};
+  std::span<const Candidate> candidates;
+  Eigen::Isometry3d X_world_camera{Eigen::Isometry3d::Identity()};
+  /// The viewpoint the camera stands at; 0: unknown (then matched by pose, 1 cm / 0.01 rad).
+  std::uint32_t current_viewpoint_id{0};
+  /// Moves made so far (for the step limit and the random policy's seed).
+  int step{0};
+  /// Optional occupied / unknown space.
+  const OccupancyMap* occupancy{nullptr};
+  /// Optional: false for a candidate the robot cannot reach now (reported unreachable).
+  /// Called from the worker threads concurrently: it must be safe for that.
+  std::function<bool(const Candidate&)> reachable;
+};
+
+struct Plan {
+  std::string strategy;
+  std::vector<CandidateEvaluation> candidates;  ///< in the order of PlanInput::candidates
+  /// 0 when terminating or when no candidate could be evaluated.
+  std::uint32_t chosen_viewpoint_id{0};
+  bool terminate{false};
+  /// Why it terminates / why nothing was chosen (empty otherwise).
+  std::string reason;
+  /// Total Eq. 13 bound of the objects planned over, before moving.
+  double current_entropy{0.0};
+  /// Objects left out because they were invalid (e.g. "object 3 (instance 7): ...").
+  std::vector<std::string> skipped_objects;
+  double planning_ms{0.0};
+};
+
+/// The planner. Construct once (it keeps its worker threads and per-class tables).
+/// Thread-safety: Plan() is called from one thread at a time.
+class Planner {
+ public:
+  /// @throws config::ConfigError for a bad config, perception::ModelError for a bad model.
+  Planner(PlannerConfig config, estimation::EstimationConfig estimation, perception::MeasurementModel model,
+          const sim::ObjectDatabase& database);
+  ~Planner();
+  Planner(const Planner&) = delete;
+  Planner& operator=(const Planner&) = delete;
+
+  /// Evaluates every candidate and picks one by the configured strategy. Never throws for bad
+  /// input: invalid objects are skipped (Plan::skipped_objects), a candidate that cannot be
+  /// evaluated gets status kFailed with the reason; the others' scores do not change.
+  /// @pre input.belief != nullptr.
+  Plan MakePlan(const PlanInput& input);
+
+  [[nodiscard]] const PlannerConfig& config() const { return config_; }
+  [[nodiscard]] const estimation::EstimationConfig& estimation_config() const { return estimation_; }
+
+  struct Impl;
+
+ private:
+  PlannerConfig config_;
+  estimation::EstimationConfig estimation_;
+  perception::MeasurementModel model_;
+  const sim::ObjectDatabase& database_;
+  Strategy strategy_;
+  std::unique_ptr<WorkerPool> pool_;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Movement cost between two camera poses (PlannerConfig::cost_per_rad / cost_per_m).
+double MovementCost(const PlannerConfig& config, const Eigen::Isometry3d& X_world_from,
+                    const Eigen::Isometry3d& X_world_to);
+
+template <class V>
+void PlannerConfig::Visit(V& v) {
+  using config::OneOf;
+  using config::Range;
+  v("strategy", strategy, "viewpoint selection: greedy (paper), random, incremental, lookahead",
+    OneOf{{"greedy", "random", "incremental", "lookahead"}});
+  v("alpha", alpha, "Eq. 12 weight of the expected entropy against the movement cost", Range<double>{0.0, 1e6});
+  v("cost_per_rad", cost_per_rad, "movement cost per radian of camera rotation", Range<double>{0.0, 1e6});
+  v("cost_per_m", cost_per_m, "movement cost per metre of camera travel", Range<double>{0.0, 1e6});
+  v("workers", workers, "threads evaluating candidates (the plan does not depend on it)", Range<int>{1, 256});
+  v("seed", seed, "seed of the random policy and of sampled lookahead outcomes",
+    Range<std::uint64_t>{0, ~std::uint64_t{0}});
+  v("max_steps", max_steps, "terminate after this many moves", Range<int>{0, 100000});
+  v("allow_stay", allow_stay, "evaluate and allow the current viewpoint too");
+  v("unreachable_viewpoints", unreachable_viewpoints, "viewpoint ids never to go to (reported unreachable)");
+  v("incremental_direction", incremental_direction, "incremental: +1 counter-clockwise, -1 clockwise",
+    Range<int>{-1, 1});
+  v("lookahead_horizon", lookahead_horizon, "lookahead: moves planned ahead (Eq. 10)", Range<int>{1, 3});
+  v("discount", discount, "lookahead: discount gamma of later moves (Eq. 10)", Range<double>{0.0, 1.0});
+  v("outcome_samples", outcome_samples,
+    "lookahead: outcomes followed per move; 1: the most likely one, more: seeded samples", Range<int>{1, 16});
+  v("exploration_weight", exploration_weight, "reward per m^3 of unknown space in view (0: off, as the paper)",
+    Range<double>{0.0, 1e9});
+  v("exploration_grid_m", exploration_grid_m, "spacing of the unknown-space samples (m)", Range<double>{0.005, 1.0});
+  v("workspace_half_x_m", workspace_half_x_m, "exploration box: half length along world x (m)",
+    Range<double>{0.01, 10.0});
+  v("workspace_half_y_m", workspace_half_y_m, "exploration box: half width along world y (m)",
+    Range<double>{0.01, 10.0});
+  v("workspace_height_m", workspace_height_m, "exploration box: height above the table (m)", Range<double>{0.01, 10.0});
+  detail::CameraPrefixed<V> cam{v};
+  camera.Visit(cam);
+  v("max_range_m", max_range_m, "predicted observation: features further away are not seen (m)",
+    Range<double>{0.05, 100.0});
+  v("min_feature_size_px", min_feature_size_px, "predicted observation: smallest projected SIFT diameter (px)",
+    Range<double>{0.0, 100.0});
+  v("max_view_angle_rad", max_view_angle_rad, "predicted observation: most oblique view of a feature (rad)",
+    Range<double>{0.0, 1.5708});
+  v("occlusion_shrink_m", occlusion_shrink_m, "occluding shapes are shrunk by this (m)", Range<double>{0.0, 0.1});
+  v("occlusion_rays", occlusion_rays, "sight lines tested per object component and candidate", Range<int>{1, 100000});
+  v("occupancy_end_margin_m", occupancy_end_margin_m,
+    "sight lines through the occupancy map stop this short of the feature (m)", Range<double>{0.0, 1.0});
+  v("min_outcome_weight", min_outcome_weight, "lighter components are not enumerated as outcomes",
+    Range<double>{0.0, 0.5});
+  v("class_evidence_per_feature", class_evidence_per_feature,
+    "nats of class evidence per matched feature that tells two classes apart", Range<double>{0.0, 100.0});
+  v("colour_discrimination", colour_discrimination,
+    "share of a grey-identical feature's evidence that colour gives when two classes differ in colour",
+    Range<double>{0.0, 1.0});
+  v("class_likelihood_floor", class_likelihood_floor, "least predicted class likelihood per class",
+    Range<double>{0.0, 0.5});
+}
+
+}  // namespace nextview::planner

@@ -1,0 +1,215 @@
+#include "components/planner/planner_node.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "common/convert/msg_convert.hpp"
+#include "common/estimation/errors.hpp"
+
+namespace nextview::planner {
+namespace {
+
+std::string KindOf(const std::exception& e) {
+  if (const auto* invalid = dynamic_cast<const estimation::InvalidInput*>(&e))
+    return std::string(estimation::InvalidInputKindName(invalid->kind()));
+  return "invalid";
+}
+
+/// Validate() errors name the field alone; the node's messages name the section too.
+PlannerNode::Config LoadConfig(const YAML::Node& root, const std::string& section) {
+  try {
+    return config::Load<PlannerNode::Config>(root, section);
+  } catch (const config::ConfigError& e) {
+    if (e.field().rfind(section + ".", 0) == 0) throw;
+    throw config::ConfigError(section + "." + e.field(), std::string(e.what()).substr(e.field().size() + 2));
+  }
+}
+
+sim::ObjectDatabase OpenDatabase(const PlannerNode::Config& c) {
+  sim::DatabaseOptions options;
+  options.only_classes = c.database_classes;
+  const std::filesystem::path dir =
+      c.database_dir.empty() ? sim::DefaultDatabaseDir() : std::filesystem::path(c.database_dir);
+  return sim::BuildDatabase(c.database_seed, dir, options);
+}
+
+nextview_msgs::msg::ViewpointEvaluation ToMsg(const CandidateEvaluation& e) {
+  nextview_msgs::msg::ViewpointEvaluation m;
+  m.viewpoint_id(e.viewpoint_id);
+  m.status(static_cast<std::uint8_t>(e.status));
+  m.reason(e.reason);
+  m.cost(e.cost);
+  m.expected_entropy(e.expected_entropy);
+  m.value(e.value);
+  m.reward(e.reward);
+  return m;
+}
+
+}  // namespace
+
+void PlannerNode::Config::Validate() const {
+  planner.Validate();
+  try {
+    viewpoints.Validate();
+  } catch (const config::ConfigError& e) {
+    throw config::ConfigError("viewpoint_" + e.field(), std::string(e.what()).substr(e.field().size() + 2));
+  }
+  Estimation().Validate();
+}
+
+estimation::EstimationConfig PlannerNode::Config::Estimation() const {
+  estimation::EstimationConfig c;
+  c.entropy_threshold = entropy_threshold;
+  c.motion_sigma_xy_m = motion_sigma_xy_m;
+  c.motion_sigma_yaw_rad = motion_sigma_yaw_rad;
+  c.max_components = max_components;
+  return c;
+}
+
+PlannerNode::PlannerNode(const std::string& name, component::Context& context)
+    : Component(name, context),
+      config_(LoadConfig(context.config_root, name)),
+      database_(OpenDatabase(config_)),
+      viewpoints_(sim::MakeViewpoints(config_.viewpoints)),
+      scene_(participant(), "scene_model/objects", dds::Qos::Latched()),
+      pose_(participant(), "camera/pose", dds::Qos::Latched()),
+      plan_(participant(), "planner/plan", dds::Qos::Default().KeepLast(10)),
+      goto_(participant(), "camera/goto", dds::Qos::Default().KeepLast(10)),
+      plans_(status().Counter("plans")),
+      commands_(status().Counter("commands")),
+      terminations_(status().Counter("terminations")),
+      empty_scenes_(status().Counter("plans.empty_scene")),
+      unreachable_(status().Counter("candidates.unreachable")),
+      failed_(status().Counter("candidates.failed")) {
+  perception::MeasurementModel model = perception::MeasurementModel::Default();
+  if (!config_.measurement_model_file.empty())
+    model = perception::MeasurementModel::Load(config_.measurement_model_file);
+  planner_ = std::make_unique<Planner>(config_.planner, config_.Estimation(), model, database_);
+  for (const auto& vp : viewpoints_) candidates_.push_back({vp.id, vp.X_world_camera});
+  const auto& start = viewpoints_.at(static_cast<std::size_t>(config_.viewpoints.start_viewpoint - 1));
+  X_world_camera_ = start.X_world_camera;  // until camera/pose says otherwise
+  commanded_viewpoint_ = start.id;
+  if (config_.use_octomap) {
+    octomap_ = std::make_unique<dds::Reader<octomap_msgs::msg::Octomap>>(participant(), "scene_model/octomap",
+                                                                         dds::Qos::Latched());
+    WatchDecoding(*octomap_, "scene_model/octomap");
+    loop().OnData(*octomap_, [this] { OnOctomap(); });
+  }
+  WatchDecoding(scene_, "scene_model/objects");
+  WatchDecoding(pose_, "camera/pose");
+  // The pose first: a scene model and the pose it was measured from may arrive together.
+  loop().OnData(pose_, [this] { OnPose(); });
+  loop().OnData(scene_, [this] { OnScene(); });
+  log().info("planner: strategy {}, {} candidates, {} workers", config_.planner.strategy, candidates_.size(),
+             config_.planner.workers);
+}
+
+PlannerNode::~PlannerNode() = default;
+
+void PlannerNode::OnPose() {
+  pose_.TakeAll([this](const geometry_msgs::msg::PoseStamped& msg, const auto&) {
+    try {
+      X_world_camera_ = convert::FromPoseMsg(msg.pose(), "camera/pose.pose");
+      have_pose_ = true;
+    } catch (const std::exception& e) {
+      status().Reject("bad_pose", e.what());
+    }
+  });
+}
+
+void PlannerNode::OnOctomap() {
+  octomap_->TakeAll([this](const octomap_msgs::msg::Octomap& msg, const auto&) {
+    try {
+      occupancy_ = OccupancyFromOctomapMsg(msg);
+    } catch (const std::exception& e) {
+      status().Reject("bad_octomap", std::string("scene_model/octomap: ") + e.what());
+    }
+  });
+}
+
+void PlannerNode::OnScene() {
+  // Only the newest model matters; plan once per measurement.
+  bool have = false;
+  while (scene_.TakeOne(scene_msg_)) have = true;
+  if (!have) return;
+  const auto sequence = scene_msg_.measurement_sequence();
+  if (sequence == 0) return;  // nothing measured yet (a server's initial, empty model)
+  if (last_measurement_sequence_ && *last_measurement_sequence_ == sequence) return;
+  last_measurement_sequence_ = sequence;
+  PlanFor(scene_msg_);
+}
+
+void PlannerNode::PlanFor(const nextview_msgs::msg::SceneModel& msg) {
+  // Decode object by object, so one bad hypothesis costs only itself.
+  estimation::Scene belief;
+  for (std::size_t i = 0; i < msg.objects().size(); ++i) {
+    const std::string field = "scene_model/objects.objects[" + std::to_string(i) + "]";
+    try {
+      auto hypothesis = convert::FromHypothesisMsg(msg.objects()[i], field);
+      for (const auto& other : belief.objects)
+        if (other.instance_id == hypothesis.instance_id)
+          throw estimation::InvalidInput(
+              estimation::InvalidInputKind::kInvalidArgument,
+              field + ".instance_id: instance " + std::to_string(other.instance_id) + " twice");
+      belief.objects.push_back(std::move(hypothesis));
+    } catch (const std::exception& e) {
+      status().Reject(KindOf(e), std::string(e.what()) + " (scene " + std::to_string(msg.sequence_number()) +
+                                     "; planned without it)");
+    }
+  }
+  if (belief.objects.empty()) empty_scenes_.fetch_add(1);
+
+  PlanInput input;
+  input.belief = &belief;
+  input.candidates = candidates_;
+  input.X_world_camera = X_world_camera_;
+  // The camera's pose names the viewpoint it stands at; before any pose, the commanded one.
+  input.current_viewpoint_id = have_pose_ ? 0 : commanded_viewpoint_;
+  input.step = steps_;
+  input.occupancy = occupancy_.get();
+  const Plan plan = planner_->MakePlan(input);
+  plans_.fetch_add(1);
+  for (const auto& skipped : plan.skipped_objects) status().Reject("skipped_object", skipped);
+  for (const auto& c : plan.candidates) {
+    if (c.status == CandidateStatus::kUnreachable) unreachable_.fetch_add(1);
+    if (c.status == CandidateStatus::kFailed) {
+      failed_.fetch_add(1);
+      status().Reject("candidate_failed", "viewpoint " + std::to_string(c.viewpoint_id) + ": " + c.reason);
+    }
+  }
+
+  nextview_msgs::msg::PlanResult result;
+  component::StampNow(result.header().stamp());
+  result.header().frame_id("world");
+  result.scene_sequence(msg.sequence_number());
+  result.strategy(plan.strategy);
+  for (const auto& c : plan.candidates) result.candidates().push_back(ToMsg(c));
+  result.chosen_viewpoint(plan.chosen_viewpoint_id);
+  result.terminate(plan.terminate);
+  result.planning_ms(plan.planning_ms);
+  plan_.Write(result);
+
+  if (plan.terminate) {
+    terminations_.fetch_add(1);
+    log().info("planner: terminate after {} moves ({})", steps_, plan.reason);
+    return;
+  }
+  if (plan.chosen_viewpoint_id == 0) {
+    status().Reject("no_candidate", plan.reason + " (scene " + std::to_string(msg.sequence_number()) + ")");
+    return;
+  }
+  nextview_msgs::msg::ViewpointCommand command;
+  component::StampNow(command.header().stamp());
+  command.header().frame_id("world");
+  command.sequence_number(++command_sequence_);
+  command.viewpoint_id(plan.chosen_viewpoint_id);
+  command.target(convert::ToPoseMsg(viewpoints_.at(plan.chosen_viewpoint_id - 1).X_world_camera));
+  goto_.Write(command);
+  commanded_viewpoint_ = plan.chosen_viewpoint_id;
+  ++steps_;
+  commands_.fetch_add(1);
+  log().info("planner: scene {} -> viewpoint {} ({:.1f} ms)", msg.sequence_number(), plan.chosen_viewpoint_id,
+             plan.planning_ms);
+}
+
+}  // namespace nextview::planner

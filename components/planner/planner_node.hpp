@@ -1,0 +1,132 @@
+#pragma once
+/// @file
+/// `nextview run planner`: the planner's DDS node (issue 7). On every new scene model (a new
+/// measurement_sequence on `scene_model/objects`) it plans from where the camera stands
+/// (`camera/pose`), with the scene model's OctoMap (`scene_model/octomap`) when there is one,
+/// publishes `planner/plan` (Table II) and, unless it terminates, `camera/goto`.
+/// Topics and choices: components/planner/README.md.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/component/component.hpp"
+#include "common/sim/camera.hpp"
+#include "common/sim/database.hpp"
+#include "components/planner/planner.hpp"
+#include "geometry_msgs/msg/PoseStamped.h"
+#include "nextview_msgs/msg/PlanResult.h"
+#include "nextview_msgs/msg/SceneModel.h"
+#include "nextview_msgs/msg/ViewpointCommand.h"
+#include "octomap_msgs/msg/Octomap.h"
+
+namespace nextview::planner {
+
+namespace detail {
+template <class V>
+struct PrefixedVisitor {
+  V& v;
+  const char* prefix;
+  template <class T, class... Check>
+  void operator()(const char* name, T& value, const char* doc, const Check&... check) {
+    const std::string full = std::string(prefix) + name;
+    v(full.c_str(), value, doc, check...);
+  }
+};
+}  // namespace detail
+
+/// An OctoMap (binary octomap_msgs/Octomap) as the planner's OccupancyMap.
+/// @throws std::invalid_argument naming what is wrong with the message.
+std::unique_ptr<OccupancyMap> OccupancyFromOctomapMsg(const octomap_msgs::msg::Octomap& msg);
+
+class PlannerNode final : public component::Component {
+ public:
+  struct Config {
+    PlannerConfig planner;
+    /// Object database (its feature model predicts what a viewpoint sees).
+    std::string database_dir;
+    std::uint64_t database_seed{sim::kDefaultDatabaseSeed};
+    std::vector<std::string> database_classes;
+    /// The recognizer's measurement model (YAML, `nextview calibrate`); empty: the built-in default.
+    std::string measurement_model_file;
+    /// The candidate viewpoints: the camera's (keep equal to camera.viewpoint_*).
+    sim::ViewpointConfig viewpoints;
+    /// Use scene_model/octomap for occlusion (and exploration) when it is published.
+    bool use_octomap{true};
+    // The estimation settings a "what if" update needs (keep equal to the scene model's).
+    double entropy_threshold{-12.0};
+    double motion_sigma_xy_m{0.0168};
+    double motion_sigma_yaw_rad{0.019};
+    int max_components{5};
+
+    template <class V>
+    void Visit(V& v) {
+      using config::Range;
+      planner.Visit(v);
+      v("database_dir", database_dir,
+        "object database cache folder (built there on first use); empty: $XDG_CACHE_HOME/nextview/db, else "
+        "~/.cache/nextview/db, else out/db");
+      v("database_seed", database_seed, "seed the object database is built from",
+        Range<std::uint64_t>{0, ~std::uint64_t{0}});
+      v("database_classes", database_classes, "catalogue class names to build (small test databases); empty: all");
+      v("measurement_model_file", measurement_model_file,
+        "the recognizer's measurement model (YAML); empty: the built-in default");
+      detail::PrefixedVisitor<V> vp{v, "viewpoint_"};
+      viewpoints.Visit(vp);
+      v("use_octomap", use_octomap, "let occupied space in scene_model/octomap occlude (and unknown space explore)");
+      v("entropy_threshold", entropy_threshold, "an object is satisfied under this Eq. 13 bound (nats; as scene_model)",
+        Range<double>{-100.0, 100.0});
+      v("motion_sigma_xy_m", motion_sigma_xy_m, "transition noise per move, world x and y (m; paper V.C)",
+        Range<double>{0.0, 1.0});
+      v("motion_sigma_yaw_rad", motion_sigma_yaw_rad, "transition noise per move about world z (rad; paper V.C)",
+        Range<double>{0.0, 3.1416});
+      v("max_components", max_components, "components a predicted posterior keeps (as scene_model)", Range<int>{1, 64});
+    }
+    /// @throws config::ConfigError naming the field.
+    void Validate() const;
+    [[nodiscard]] estimation::EstimationConfig Estimation() const;
+  };
+
+  PlannerNode(const std::string& name, component::Context& context);
+  ~PlannerNode() override;
+
+  [[nodiscard]] const std::vector<sim::Viewpoint>& viewpoints() const { return viewpoints_; }
+
+ private:
+  void OnScene();
+  void OnPose();
+  void OnOctomap();
+  void PlanFor(const nextview_msgs::msg::SceneModel& msg);
+
+  Config config_;
+  sim::ObjectDatabase database_;
+  std::vector<sim::Viewpoint> viewpoints_;
+  std::vector<Candidate> candidates_;
+  std::unique_ptr<Planner> planner_;
+
+  dds::Reader<nextview_msgs::msg::SceneModel> scene_;
+  dds::Reader<geometry_msgs::msg::PoseStamped> pose_;
+  std::unique_ptr<dds::Reader<octomap_msgs::msg::Octomap>> octomap_;
+  dds::Writer<nextview_msgs::msg::PlanResult> plan_;
+  dds::Writer<nextview_msgs::msg::ViewpointCommand> goto_;
+
+  Eigen::Isometry3d X_world_camera_{Eigen::Isometry3d::Identity()};
+  bool have_pose_{false};
+  std::uint32_t commanded_viewpoint_{0};
+  std::unique_ptr<OccupancyMap> occupancy_;
+  std::optional<std::uint64_t> last_measurement_sequence_;
+  std::uint64_t command_sequence_{0};
+  int steps_{0};
+
+  std::atomic<std::uint64_t>& plans_;
+  std::atomic<std::uint64_t>& commands_;
+  std::atomic<std::uint64_t>& terminations_;
+  std::atomic<std::uint64_t>& empty_scenes_;
+  std::atomic<std::uint64_t>& unreachable_;
+  std::atomic<std::uint64_t>& failed_;
+  nextview_msgs::msg::SceneModel scene_msg_;  // reused between takes
+};
+
+}  // namespace nextview::planner

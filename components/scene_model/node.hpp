@@ -1,0 +1,72 @@
+#pragma once
+/// @file
+/// `nextview run scene_model`: the scene-model server node (issue 6). Subscribes
+/// recognizer/measurement, recognizer/points and camera/pose; publishes scene_model/objects
+/// (SceneModel, latched), scene_model/octomap (octomap_msgs/Octomap binary, latched) and
+/// scene_model/markers (MarkerArray). The Bayes filter, the map and persistence are the core's
+/// (server.hpp); this class converts messages and counts rejections on the status topic.
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "common/component/component.hpp"
+#include "components/scene_model/server.hpp"
+#include "geometry_msgs/msg/PoseStamped.h"
+#include "nextview_msgs/msg/Measurement.h"
+#include "nextview_msgs/msg/SceneModel.h"
+#include "octomap_msgs/msg/Octomap.h"
+#include "sensor_msgs/msg/PointCloud2.h"
+#include "visualization_msgs/msg/MarkerArray.h"
+
+namespace nextview::scene_model {
+
+class SceneModelNode final : public component::Component {
+ public:
+  using Config = ServerConfig;
+
+  /// Restores the snapshot when config.snapshot_file names one that exists.
+  /// @throws config::ConfigError for bad config, std::runtime_error for a corrupt snapshot.
+  SceneModelNode(const std::string& name, component::Context& context);
+  ~SceneModelNode() override;
+  /// Publishes the (restored or empty) model and map once, then runs the loop.
+  void Run() override;
+
+  /// The core, for in-process tests. Not thread-safe against a running loop.
+  const SceneModelServer& server() const { return server_; }
+
+  /// Builders, public for tests and tools.
+  static visualization_msgs::msg::MarkerArray MakeMarkers(const estimation::Scene& scene);
+  static octomap_msgs::msg::Octomap MakeOctomapMsg(const OccupancyMap& map);
+
+ private:
+  void OnMeasurements();
+  void OnClouds();
+  void OnCameraPose();
+  void HandleMeasurement(const nextview_msgs::msg::Measurement& msg);
+  void HandleCloud(const sensor_msgs::msg::PointCloud2& msg);
+  void PublishModel();
+  void PublishMap();
+  void Snapshot(bool with_map);
+
+  SceneModelServer server_;
+  std::optional<Eigen::Isometry3d> X_world_camera_latest_;
+
+  dds::Reader<nextview_msgs::msg::Measurement> measurements_;
+  dds::Reader<sensor_msgs::msg::PointCloud2> clouds_;
+  dds::Reader<geometry_msgs::msg::PoseStamped> camera_pose_;
+  dds::Writer<nextview_msgs::msg::SceneModel> objects_;
+  dds::Writer<octomap_msgs::msg::Octomap> octomap_;
+  std::unique_ptr<dds::Writer<visualization_msgs::msg::MarkerArray>> markers_;
+
+  std::atomic<std::uint64_t>& measurement_count_;
+  std::atomic<std::uint64_t>& update_count_;
+  std::atomic<std::uint64_t>& cloud_count_;
+  std::atomic<std::uint64_t>& detections_fused_;
+  std::atomic<std::uint64_t>& instances_removed_;
+  std::atomic<std::uint64_t>& transitions_;
+  std::atomic<std::uint64_t>& camera_poses_;
+  std::atomic<std::uint64_t> instances_{0};
+};
+
+}  // namespace nextview::scene_model

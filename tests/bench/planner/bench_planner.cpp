@@ -1,0 +1,162 @@
+// Planning time of the planner core (issue 7 benchmark): kitchen-fig4-like belief (ground-truth
+// poses, uncertainty growing with the distance from viewpoint 6, the lower soup box blue or
+// green), the full 100-class database, 8 and 64 candidates, 1 and 2 workers in the same run,
+// and how the time grows with objects and candidates. Run by hand:
+//   build/bench_planner [--reps N] [--quick] [--lookahead64 WORKERS]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "planner_test_util.hpp"
+
+namespace {
+
+using namespace nextview;
+using planner::testing::Candidates;
+using planner::testing::KitchenBelief;
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
+}
+
+sim::ViewpointConfig RingConfig(int candidates) {
+  sim::ViewpointConfig c;
+  c.count = std::min(candidates, 16);
+  c.rings = std::max(1, candidates / c.count);
+  c.ring_height_step_m = 0.15;
+  return c;
+}
+
+/// Median wall time of MakePlan (ms) over `reps` calls (after one warm-up call).
+double TimePlan(planner::Planner& p, const estimation::Scene& belief, const std::vector<planner::Candidate>& candidates,
+                int reps, std::uint32_t* chosen = nullptr) {
+  planner::PlanInput input;
+  input.belief = &belief;
+  input.candidates = candidates;
+  input.X_world_camera = candidates.at(5).X_world_camera;  // viewpoint 6
+  input.current_viewpoint_id = 6;
+  const auto first = p.MakePlan(input);
+  if (chosen) *chosen = first.chosen_viewpoint_id;
+  std::vector<double> ms;
+  for (int r = 0; r < reps; ++r) {
+    const auto start = std::chrono::steady_clock::now();
+    const auto plan = p.MakePlan(input);
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+  }
+  return Median(ms);
+}
+
+planner::Planner MakePlanner(const sim::ObjectDatabase& db, int workers, const char* strategy = "greedy") {
+  planner::PlannerConfig config;
+  config.workers = workers;
+  config.strategy = strategy;
+  return planner::Planner(config, estimation::EstimationConfig{}, perception::MeasurementModel::Default(), db);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int reps = 15;
+  bool quick = false;
+  int only_lookahead_workers = 0;  // --lookahead64 W: just that case (for CPU-time profiling)
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--reps") && i + 1 < argc)
+      reps = std::max(1, std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--quick"))
+      quick = true;
+    else if (!std::strcmp(argv[i], "--lookahead64") && i + 1 < argc)
+      only_lookahead_workers = std::atoi(argv[++i]);
+    else {
+      std::fprintf(stderr, "usage: %s [--reps N] [--quick] [--lookahead64 WORKERS]\n", argv[0]);
+      return 2;
+    }
+  }
+  if (quick) reps = 1;
+  const auto db_start = std::chrono::steady_clock::now();
+  const sim::ObjectDatabase db = sim::BuildDatabase(sim::kDefaultDatabaseSeed, sim::DefaultDatabaseDir());
+  std::printf("database: %zu classes (%.2f s to load/build), hardware threads: %u, reps: %d (median)\n",
+              db.classes().size(), std::chrono::duration<double>(std::chrono::steady_clock::now() - db_start).count(),
+              std::thread::hardware_concurrency(), reps);
+
+  const estimation::Scene kitchen = KitchenBelief(db);
+  if (only_lookahead_workers > 0) {
+    auto p = MakePlanner(db, only_lookahead_workers, "lookahead");
+    std::printf("lookahead, 64 candidates, %d workers: %.2f ms\n", only_lookahead_workers,
+                TimePlan(p, kitchen, Candidates(RingConfig(64)), reps));
+    return 0;
+  }
+  {
+    auto p = MakePlanner(db, 1);
+    const auto candidates = Candidates(RingConfig(8));
+    planner::PlanInput input;
+    input.belief = &kitchen;
+    input.candidates = candidates;
+    input.X_world_camera = candidates.at(5).X_world_camera;
+    input.current_viewpoint_id = 6;
+    const auto plan = p.MakePlan(input);
+    std::printf("\n## Table II for the kitchen-fig4 belief from viewpoint 6 (alpha 2), total entropy %.2f nats\n\n",
+                plan.current_entropy);
+    std::printf("| viewpoint | cost | expected entropy | value | reward | status |\n|---|---|---|---|---|---|\n");
+    for (const auto& c : plan.candidates)
+      std::printf("| %u%s | %.2f | %.2f | %.2f | %.2f | %s |\n", c.viewpoint_id,
+                  c.viewpoint_id == plan.chosen_viewpoint_id ? " (chosen)" : "", c.cost, c.expected_entropy, c.value,
+                  c.reward, c.status == planner::CandidateStatus::kOk ? "ok" : c.reason.c_str());
+  }
+  std::printf("\n## kitchen-fig4 belief (11 objects), greedy, from viewpoint 6\n\n");
+  std::printf(
+      "| candidates | 1 worker (ms) | 2 workers (ms) | speed-up | target | chosen |\n|---|---|---|---|---|---|\n");
+  for (int n : {8, 64}) {
+    const auto candidates = Candidates(RingConfig(n));
+    auto one = MakePlanner(db, 1);
+    auto two = MakePlanner(db, 2);
+    std::uint32_t chosen1 = 0, chosen2 = 0;
+    // Interleave so that load from other processes hits both alike.
+    std::vector<double> t1, t2;
+    for (int round = 0; round < 3; ++round) {
+      t1.push_back(TimePlan(one, kitchen, candidates, reps, &chosen1));
+      t2.push_back(TimePlan(two, kitchen, candidates, reps, &chosen2));
+    }
+    const double m1 = Median(t1), m2 = Median(t2);
+    std::printf("| %d | %.2f | %.2f | %.2fx | < %d ms | %u%s |\n", n, m1, m2, m1 / m2, n == 8 ? 100 : 500, chosen1,
+                chosen1 == chosen2 ? "" : " (workers disagree!)");
+  }
+
+  std::printf("\n## lookahead (horizon 2, most likely outcome), kitchen: work enough to share\n\n");
+  std::printf("| candidates | 1 worker (ms) | 2 workers (ms) | speed-up |\n|---|---|---|---|\n");
+  for (int n : {8, 64}) {
+    const auto candidates = Candidates(RingConfig(n));
+    auto one = MakePlanner(db, 1, "lookahead");
+    auto two = MakePlanner(db, 2, "lookahead");
+    const int r = n == 8 ? std::max(1, reps / 3) : std::max(1, reps / 5);
+    std::vector<double> t1, t2;
+    for (int round = 0; round < 3; ++round) {
+      t1.push_back(TimePlan(one, kitchen, candidates, r));
+      t2.push_back(TimePlan(two, kitchen, candidates, r));
+    }
+    const double m1 = Median(t1), m2 = Median(t2);
+    std::printf("| %d | %.2f | %.2f | %.2fx |\n", n, m1, m2, m1 / m2);
+  }
+
+  std::printf("\n## time (ms, 1 worker) vs objects and candidates\n\n");
+  const std::vector<int> candidate_counts = quick ? std::vector<int>{8, 64} : std::vector<int>{8, 16, 32, 64};
+  const std::vector<std::size_t> object_counts =
+      quick ? std::vector<std::size_t>{1, 11} : std::vector<std::size_t>{1, 3, 6, 11, 22, 33};
+  std::printf("| objects \\ candidates |");
+  for (int n : candidate_counts) std::printf(" %d |", n);
+  std::printf("\n|---|");
+  for (std::size_t i = 0; i < candidate_counts.size(); ++i) std::printf("---|");
+  std::printf("\n");
+  auto one = MakePlanner(db, 1);
+  for (std::size_t objects : object_counts) {
+    const estimation::Scene belief = KitchenBelief(db, objects);
+    std::printf("| %zu |", objects);
+    for (int n : candidate_counts) std::printf(" %.2f |", TimePlan(one, belief, Candidates(RingConfig(n)), reps));
+    std::printf("\n");
+  }
+  return 0;
+}

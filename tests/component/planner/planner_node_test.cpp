@@ -1,0 +1,230 @@
+// The planner node over a real DDS domain (in-process: one participant, the node's Run() on a
+// thread): SceneModel in -> PlanResult + ViewpointCommand out, and bad input. Domains 160-169
+// (the assigned 260-269 minus 100: Fast DDS computes ports only for ids up to 232).
+#include "components/planner/planner_node.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <limits>
+#include <thread>
+
+#include "common/convert/msg_convert.hpp"
+#include "dds_test_util.hpp"
+#include "planner_test_util.hpp"
+
+namespace nextview::planner {
+namespace {
+
+using namespace std::chrono_literals;
+using nextview_msgs::msg::PlanResult;
+using nextview_msgs::msg::SceneModel;
+using nextview_msgs::msg::ViewpointCommand;
+
+const sim::ObjectDatabase& Db() { return testing::TestDatabase(NEXTVIEW_PLANNER_TEST_DB); }
+
+YAML::Node NodeConfig() {
+  Db();  // built (or found) before the node looks for it
+  YAML::Node root;
+  root["planner"]["database_dir"] = NEXTVIEW_PLANNER_TEST_DB;
+  std::vector<std::string> classes = sim::KitchenFig4ClassNames();
+  for (const char* extra : {"cereal_corn", "juice_carton_orange", "soup_box_red"}) classes.push_back(extra);
+  root["planner"]["database_classes"] = classes;
+  root["planner"]["workers"] = 2;
+  return root;
+}
+
+/// A planner node with its Run() on a thread, and the endpoints of its peers.
+struct Rig {
+  Rig(int domain, const YAML::Node& root)
+      : participant(test::DomainConfig(domain), "planner_test"),
+        root_(root),
+        context{participant, root_},
+        node(std::make_unique<PlannerNode>("planner", context)),
+        scene(participant, "scene_model/objects", dds::Qos::Latched()),
+        pose(participant, "camera/pose", dds::Qos::Latched()),
+        octomap(participant, "scene_model/octomap", dds::Qos::Latched()),
+        plans(participant, "planner/plan", dds::Qos::Default().KeepLast(10)),
+        commands(participant, "camera/goto", dds::Qos::Default().KeepLast(10)) {
+    EXPECT_TRUE(scene.WaitForMatched(1, 5s));
+    EXPECT_TRUE(pose.WaitForMatched(1, 5s));
+    EXPECT_TRUE(plans.WaitForMatched(1, 5s));
+    EXPECT_TRUE(commands.WaitForMatched(1, 5s));
+    thread = std::thread([this] {
+      try {
+        node->Run();
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << "planner failed: " << e.what();
+      }
+    });
+  }
+  ~Rig() {
+    node->Stop();
+    thread.join();
+    node.reset();
+  }
+  std::uint64_t Count(const std::string& counter) { return node->status().Counter(counter).load(); }
+  void SendPose(std::uint32_t viewpoint_id) {
+    geometry_msgs::msg::PoseStamped msg;
+    msg.header().frame_id("world");
+    msg.pose(convert::ToPoseMsg(node->viewpoints().at(viewpoint_id - 1).X_world_camera));
+    pose.Write(msg);
+  }
+  void SendScene(const estimation::Scene& belief, std::uint64_t sequence, std::uint64_t measurement) {
+    SceneModel msg;
+    convert::ToSceneModelMsg(belief, estimation::EstimationConfig{}, msg);
+    msg.sequence_number(sequence);
+    msg.measurement_sequence(measurement);
+    scene.Write(msg);
+  }
+
+  dds::Participant participant;
+  YAML::Node root_;
+  component::Context context;
+  std::unique_ptr<PlannerNode> node;
+  dds::Writer<SceneModel> scene;
+  dds::Writer<geometry_msgs::msg::PoseStamped> pose;
+  dds::Writer<octomap_msgs::msg::Octomap> octomap;
+  dds::Reader<PlanResult> plans;
+  dds::Reader<ViewpointCommand> commands;
+  std::thread thread;
+};
+
+TEST(PlannerNodeTest, SceneModelInPlanAndCommandOut) {
+  Rig rig(160, NodeConfig());
+  rig.SendPose(6);
+  rig.SendScene(testing::KitchenBelief(Db()), 1, 1);
+
+  const auto plan = rig.plans.WaitTakeOne(20s);
+  ASSERT_TRUE(plan);
+  EXPECT_EQ(plan->scene_sequence(), 1u);
+  EXPECT_EQ(plan->strategy(), "greedy");
+  EXPECT_FALSE(plan->terminate());
+  ASSERT_EQ(plan->candidates().size(), 8u);
+  EXPECT_GT(plan->planning_ms(), 0.0);
+  const auto& six = plan->candidates()[5];
+  EXPECT_EQ(six.viewpoint_id(), 6u);
+  EXPECT_EQ(six.status(), nextview_msgs::msg::ViewpointEvaluation_Constants::STATUS_UNREACHABLE);
+  double best = -std::numeric_limits<double>::infinity();
+  std::uint32_t best_id = 0;
+  for (const auto& c : plan->candidates()) {
+    if (c.status() != nextview_msgs::msg::ViewpointEvaluation_Constants::STATUS_OK) continue;
+    EXPECT_NEAR(c.reward(), -2.0 * c.expected_entropy() - c.cost(), 1e-9);
+    if (c.reward() > best) {
+      best = c.reward();
+      best_id = c.viewpoint_id();
+    }
+  }
+  EXPECT_EQ(plan->chosen_viewpoint(), best_id);
+
+  const auto command = rig.commands.WaitTakeOne(10s);
+  ASSERT_TRUE(command);
+  EXPECT_EQ(command->viewpoint_id(), plan->chosen_viewpoint());
+  EXPECT_EQ(command->sequence_number(), 1u);
+  const Eigen::Isometry3d target = convert::FromPoseMsg(command->target());
+  EXPECT_TRUE(target.isApprox(rig.node->viewpoints().at(best_id - 1).X_world_camera, 1e-6));
+
+  // The same measurement again (a re-published model) is not planned twice; a new one is,
+  // from where the camera now stands.
+  rig.SendScene(testing::KitchenBelief(Db()), 2, 1);
+  rig.SendPose(best_id);
+  rig.SendScene(testing::KitchenBelief(Db()), 3, 2);
+  const auto second = rig.plans.WaitTakeOne(20s);
+  ASSERT_TRUE(second);
+  EXPECT_EQ(second->scene_sequence(), 3u);
+  EXPECT_EQ(second->candidates()[best_id - 1].status(),
+            nextview_msgs::msg::ViewpointEvaluation_Constants::STATUS_UNREACHABLE);
+  EXPECT_EQ(rig.Count("plans"), 2u);
+  const auto next_command = rig.commands.WaitTakeOne(10s);
+  ASSERT_TRUE(next_command);
+  EXPECT_EQ(next_command->sequence_number(), 2u);
+}
+
+TEST(PlannerNodeTest, SatisfiedModelTerminatesWithoutACommand) {
+  Rig rig(161, NodeConfig());
+  rig.SendPose(6);
+  estimation::Scene belief;
+  belief.objects.push_back(
+      testing::Hypothesis(1, testing::Placed({0, 0, 0.07}, 0.0), {{Db().Get("salt_box").id, 1.0}}, 0.001, 0.005));
+  rig.SendScene(belief, 1, 1);
+  const auto plan = rig.plans.WaitTakeOne(20s);
+  ASSERT_TRUE(plan);
+  EXPECT_TRUE(plan->terminate());
+  EXPECT_EQ(plan->chosen_viewpoint(), 0u);
+  EXPECT_FALSE(rig.commands.WaitTakeOne(500ms));
+  EXPECT_EQ(rig.Count("terminations"), 1u);
+}
+
+TEST(PlannerNodeTest, BadInputGivesAClearStatusAndASanePlan) {
+  YAML::Node root = NodeConfig();
+  root["planner"]["unreachable_viewpoints"] = std::vector<std::string>{"5"};
+  Rig rig(162, root);
+  rig.SendPose(6);
+
+  // 1. An empty scene model: a plan (the cheapest reachable move), counted.
+  rig.SendScene(estimation::Scene{}, 1, 1);
+  auto plan = rig.plans.WaitTakeOne(20s);
+  ASSERT_TRUE(plan);
+  EXPECT_FALSE(plan->terminate());
+  EXPECT_EQ(plan->chosen_viewpoint(), 7u);  // 5 is as near, but unreachable
+  EXPECT_EQ(plan->candidates()[4].status(), nextview_msgs::msg::ViewpointEvaluation_Constants::STATUS_UNREACHABLE);
+  EXPECT_FALSE(plan->candidates()[4].reason().empty());
+  EXPECT_EQ(rig.Count("plans.empty_scene"), 1u);
+  EXPECT_GE(rig.Count("candidates.unreachable"), 2u);  // 5 and the current viewpoint 6
+
+  // 2. A scene model with a NaN in one object: that object is rejected, the rest is planned.
+  const estimation::Scene clean = testing::KitchenBelief(Db());
+  SceneModel bad;
+  convert::ToSceneModelMsg(clean, estimation::EstimationConfig{}, bad);
+  bad.objects()[2].components()[0].mean()[0] = std::numeric_limits<double>::quiet_NaN();
+  bad.sequence_number(2);
+  bad.measurement_sequence(2);
+  rig.scene.Write(bad);
+  plan = rig.plans.WaitTakeOne(20s);
+  ASSERT_TRUE(plan);
+  EXPECT_FALSE(plan->terminate());
+  EXPECT_NE(plan->chosen_viewpoint(), 0u);
+  EXPECT_EQ(rig.Count("rejected.non_finite"), 1u);
+  EXPECT_NE(rig.node->status().last_error().find("objects[2]"), std::string::npos) << rig.node->status().last_error();
+
+  // 3. A broken OctoMap message: rejected, planning goes on without a map.
+  octomap_msgs::msg::Octomap map;
+  map.binary(true);
+  map.id("ColorOcTree");
+  map.resolution(0.01);
+  rig.octomap.Write(map);
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (rig.Count("rejected.bad_octomap") == 0 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(5ms);
+  EXPECT_EQ(rig.Count("rejected.bad_octomap"), 1u);
+  rig.SendScene(clean, 3, 3);
+  plan = rig.plans.WaitTakeOne(20s);
+  ASSERT_TRUE(plan);
+  EXPECT_NE(plan->chosen_viewpoint(), 0u);
+  EXPECT_EQ(rig.Count("plans"), 3u);
+}
+
+TEST(PlannerNodeTest, BadConfigNamesTheField) {
+  dds::Participant participant(test::DomainConfig(163), "planner_test");
+  YAML::Node root = NodeConfig();
+  root["planner"]["unreachable_viewpoints"] = std::vector<std::string>{"x"};
+  component::Context context{participant, root};
+  try {
+    PlannerNode node("planner", context);
+    FAIL() << "no error";
+  } catch (const config::ConfigError& e) {
+    EXPECT_EQ(e.field(), "planner.unreachable_viewpoints[0]");
+  }
+}
+
+TEST(PlannerNodeTest, EveryOptionIsDescribedWithItsDefault) {
+  const std::string help = config::Describe<PlannerNode::Config>("planner");
+  for (const char* option :
+       {"planner.strategy = \"greedy\"", "planner.alpha = 2", "planner.workers = 1", "planner.lookahead_horizon = 2",
+        "planner.exploration_weight = 0", "planner.camera_fx = 525", "planner.viewpoint_start_viewpoint = 6",
+        "planner.entropy_threshold = -12"})
+    EXPECT_NE(help.find(option), std::string::npos) << option << " in\n" << help;
+}
+
+}  // namespace
+}  // namespace nextview::planner

@@ -1,0 +1,359 @@
+// The scene_model node over real DDS domains kDomainBase + 0..3 (224-227): a scripted measurement sequence,
+// bad input, the OctoMap from a cloud, and a restart after SIGKILL (child process).
+#include "components/scene_model/node.hpp"
+
+#include <gtest/gtest.h>
+#include <octomap/OcTree.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include "common/convert/msg_convert.hpp"
+#include "dds_test_util.hpp"
+#include "fixtures.hpp"
+#include "process.hpp"
+
+namespace nextview::scene_model {
+namespace {
+
+using namespace std::chrono_literals;
+using nextview_msgs::msg::Measurement;
+using nextview_msgs::msg::SceneModel;
+using testing::ClassIdOf;
+using testing::LookAt;
+using testing::MakeDetection;
+
+// The task assigned 250-259, but Fast DDS allows domain ids up to 232 only (port mapping):
+// 224-227 here, one constant to move them.
+constexpr int kDomainBase = 224;
+
+const Eigen::Isometry3d kCamera = LookAt({0.8, 0.0, 0.5}, Eigen::Vector3d::Zero());
+
+Measurement MakeMeasurement(std::uint64_t sequence, const Eigen::Isometry3d& X_world_camera,
+                            const std::vector<estimation::Detection>& detections) {
+  Measurement m;
+  m.header().frame_id("world");
+  m.header().stamp(convert::NowMsg());
+  m.sequence_number(sequence);
+  m.viewpoint_id(6);
+  m.camera_pose(convert::ToPoseMsg(X_world_camera));
+  for (const auto& d : detections) m.detections().push_back(convert::ToDetectionMsg(d, 50, 60));
+  return m;
+}
+
+float ProbabilityOf(const nextview_msgs::msg::ObjectHypothesis& object, estimation::ClassId id) {
+  for (const auto& c : object.classes())
+    if (c.class_id() == id) return c.probability();
+  return 0.0f;
+}
+
+/// The node in this process on its own participant, and a second participant for the test.
+struct Rig {
+  Rig(int domain, YAML::Node root)
+      : node_participant(test::DomainConfig(domain), "scene_model_node"),
+        participant(test::DomainConfig(domain), "scene_model_test"),
+        root_(std::move(root)),
+        context{node_participant, root_},
+        node(std::make_unique<SceneModelNode>("scene_model", context)),
+        measurements(participant, "recognizer/measurement", dds::Qos::Default().KeepLast(10)),
+        objects(participant, "scene_model/objects", dds::Qos::Latched().KeepLast(10)) {
+    EXPECT_TRUE(measurements.WaitForMatched(1, 10s));
+    EXPECT_TRUE(objects.WaitForMatched(1, 10s));
+    thread = std::thread([this] {
+      try {
+        node->Run();
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << "scene_model failed: " << e.what();
+      }
+    });
+  }
+  ~Rig() {
+    node->Stop();
+    thread.join();
+  }
+  /// The first SceneModel whose measurement_sequence is `sequence`.
+  std::optional<SceneModel> WaitModel(std::uint64_t sequence, std::chrono::milliseconds timeout = 10s) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    SceneModel model;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (objects.WaitTakeOne(model, 100ms) && model.measurement_sequence() == sequence) return model;
+    }
+    return std::nullopt;
+  }
+  std::uint64_t Counter(const std::string& name) {
+    const auto snapshot = node->status().Snapshot(1);
+    for (const auto& c : snapshot.counters())
+      if (c.name() == name) return c.value();
+    return 0;
+  }
+  bool WaitCounter(const std::string& name, std::uint64_t n, std::chrono::milliseconds timeout = 10s) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (Counter(name) < n) {
+      if (std::chrono::steady_clock::now() > deadline) return false;
+      std::this_thread::sleep_for(5ms);  // polling a counter: there is no sample to wait on
+    }
+    return true;
+  }
+
+  dds::Participant node_participant;
+  dds::Participant participant;
+  YAML::Node root_;
+  component::Context context;
+  std::unique_ptr<SceneModelNode> node;
+  dds::Writer<Measurement> measurements;
+  dds::Reader<SceneModel> objects;
+  std::thread thread;
+};
+
+TEST(SceneModelNode, ScriptedSequenceGivesInstancesClassesEntropiesAndResolvesLookAlikes) {
+  Rig rig(kDomainBase + 0, YAML::Node());
+  const auto green = ClassIdOf("soup_box_green"), blue = ClassIdOf("soup_box_blue"), salt = ClassIdOf("salt_box");
+  const Eigen::Vector3d p_soup(0.0, 0.1, 0.08), p_salt(0.1, -0.15, 0.08);
+  // The empty model is latched at start.
+  const auto initial = rig.WaitModel(0);
+  ASSERT_TRUE(initial);
+  EXPECT_TRUE(initial->objects().empty());
+
+  rig.measurements.Write(MakeMeasurement(1, kCamera,
+                                         {MakeDetection({{green, 0.5}, {blue, 0.5}}, p_soup, {0, 0, 0.2}, 0.03, 0.2),
+                                          MakeDetection({{salt, 1.0}}, p_salt, {0, 0, 1.0}, 0.03, 0.2)}));
+  const auto first = rig.WaitModel(1);
+  ASSERT_TRUE(first);
+  EXPECT_EQ(first->sequence_number(), 1u);
+  ASSERT_EQ(first->objects().size(), 2u);
+  EXPECT_NEAR(ProbabilityOf(first->objects()[0], green), 0.5, 0.02);
+  EXPECT_NEAR(ProbabilityOf(first->objects()[1], salt), 1.0, 1e-3);
+  EXPECT_FALSE(first->all_satisfied());
+
+  const auto X_other = LookAt({0.0, 0.8, 0.5}, Eigen::Vector3d::Zero());
+  rig.measurements.Write(MakeMeasurement(2, X_other,
+                                         {MakeDetection({{green, 0.95}, {blue, 0.05}}, p_soup, {0, 0, 0.2}, 0.01, 0.05),
+                                          MakeDetection({{salt, 1.0}}, p_salt, {0, 0, 1.0}, 0.01, 0.05)}));
+  const auto second = rig.WaitModel(2);
+  ASSERT_TRUE(second);
+  EXPECT_EQ(second->sequence_number(), 2u);
+  ASSERT_EQ(second->objects().size(), 2u);
+  EXPECT_GT(ProbabilityOf(second->objects()[0], green), 0.9);  // the look-alike resolved
+  for (std::size_t i = 0; i < 2; ++i)
+    EXPECT_LT(second->objects()[i].entropy_upper_bound(), first->objects()[i].entropy_upper_bound() - 3.0);
+  EXPECT_NEAR(second->total_entropy(),
+              second->objects()[0].entropy_upper_bound() + second->objects()[1].entropy_upper_bound(), 1e-9);
+  EXPECT_TRUE(second->objects()[1].satisfied());
+  EXPECT_EQ(rig.Counter("transitions"), 1u);
+}
+
+TEST(SceneModelNode, BadInputIsRejectedCountedAndLeavesTheModelUnchanged) {
+  Rig rig(kDomainBase + 1, YAML::Node());
+  const auto salt = ClassIdOf("salt_box");
+  const auto good = MakeDetection({{salt, 1.0}}, {0.1, 0.1, 0.08}, {0, 0, 0.3});
+  rig.measurements.Write(MakeMeasurement(1, kCamera, {good}));
+  const auto before = rig.WaitModel(1);
+  ASSERT_TRUE(before);
+
+  auto msg = MakeMeasurement(2, kCamera, {good, good, good, good, good});
+  msg.detections()[0].components()[0].mean()[2] = std::numeric_limits<double>::quiet_NaN();
+  msg.detections()[1].components()[0].covariance()[0] = -1.0;
+  msg.detections()[2].components()[0].class_id(999);
+  msg.detections()[2].classes()[0].class_id(999);
+  msg.detections()[3].classes()[0].probability(0.6f);
+  msg.detections()[4].components()[0].weight(0.5);
+  rig.measurements.Write(msg);
+  const auto after = rig.WaitModel(2);
+  ASSERT_TRUE(after);
+  ASSERT_EQ(after->objects().size(), before->objects().size());
+  EXPECT_EQ(after->objects()[0].components()[0].mean(), before->objects()[0].components()[0].mean());
+  EXPECT_EQ(after->objects()[0].components()[0].covariance(), before->objects()[0].components()[0].covariance());
+  EXPECT_EQ(after->objects()[0].observations(), 1u);
+  EXPECT_EQ(rig.Counter("rejected.non_finite"), 1u);
+  EXPECT_EQ(rig.Counter("rejected.not_positive_definite"), 1u);
+  EXPECT_EQ(rig.Counter("rejected.unknown_class"), 1u);
+  EXPECT_GE(rig.Counter("rejected.weights_not_normalized") + rig.Counter("rejected.incompatible"), 2u);
+  EXPECT_NE(rig.node->status().last_error().find("measurement 2: detections["), std::string::npos)
+      << rig.node->status().last_error();
+
+  rig.measurements.Write(MakeMeasurement(2, kCamera, {good}));  // repeated sequence number
+  rig.measurements.Write(MakeMeasurement(1, kCamera, {good}));  // old
+  ASSERT_TRUE(rig.WaitCounter("rejected.old_sequence", 2));
+  // The server runs on: the next good measurement is fused.
+  rig.measurements.Write(MakeMeasurement(3, kCamera, {good}));
+  const auto later = rig.WaitModel(3);
+  ASSERT_TRUE(later);
+  EXPECT_EQ(later->sequence_number(), 3u);
+  EXPECT_EQ(later->objects()[0].observations(), 2u);
+}
+
+TEST(SceneModelNode, MarkersStartWithDeleteAllAndShowEveryComponent) {
+  SceneModelServer server{ServerConfig{}};
+  const auto green = ClassIdOf("soup_box_green"), blue = ClassIdOf("soup_box_blue");
+  Observation o;
+  o.sequence = 1;
+  o.X_world_camera = kCamera;
+  o.detections = {MakeDetection({{green, 0.6}, {blue, 0.4}}, {0.0, 0.1, 0.08}, {0, 0, 0.2})};
+  ASSERT_TRUE(server.Apply(o).applied);
+  const std::size_t components = server.scene().objects[0].belief.components.size();
+  ASSERT_EQ(components, 2u);
+  const auto array = SceneModelNode::MakeMarkers(server.scene());
+  ASSERT_EQ(array.markers().size(), 1 + 3 * components + 1);
+  EXPECT_EQ(array.markers()[0].action(), visualization_msgs::msg::Marker_Constants::DELETEALL);
+  std::map<std::string, int> by_namespace;
+  for (const auto& m : array.markers()) ++by_namespace[m.ns()];
+  EXPECT_EQ(by_namespace["translation_97"], 2);
+  EXPECT_EQ(by_namespace["rotation_97"], 2);
+  EXPECT_EQ(by_namespace["rotation_axis"], 2);
+  EXPECT_EQ(by_namespace["label"], 1);
+  // Transparency by weight: the heavier component is the more opaque one.
+  const auto& c = server.scene().objects[0].belief.components;
+  EXPECT_EQ(c[0].weight > c[1].weight, array.markers()[1].color().a() > array.markers()[4].color().a());
+  EXPECT_NE(array.markers()[1].color().a(), array.markers()[4].color().a());
+  EXPECT_NE(array.markers().back().text().find("soup_box_green"), std::string::npos) << array.markers().back().text();
+  EXPECT_EQ(array.markers().back().type(), visualization_msgs::msg::Marker_Constants::TEXT_VIEW_FACING);
+}
+
+sensor_msgs::msg::PointCloud2 MakeCloud(const std::vector<Eigen::Vector3f>& points) {
+  sensor_msgs::msg::PointCloud2 cloud;
+  cloud.header().frame_id("world");
+  cloud.height(1);
+  cloud.width(static_cast<std::uint32_t>(points.size()));
+  for (const auto& [name, offset] : {std::pair{"x", 0u}, {"y", 4u}, {"z", 8u}}) {
+    sensor_msgs::msg::PointField f;
+    f.name(name);
+    f.offset(offset);
+    f.datatype(sensor_msgs::msg::PointField_Constants::FLOAT32);
+    f.count(1);
+    cloud.fields().push_back(f);
+  }
+  cloud.point_step(12);
+  cloud.row_step(12 * cloud.width());
+  cloud.data().resize(points.size() * 12);
+  for (std::size_t i = 0; i < points.size(); ++i) std::memcpy(&cloud.data()[i * 12], points[i].data(), 12);
+  cloud.is_dense(true);
+  return cloud;
+}
+
+TEST(SceneModelNode, CloudOfABoxGivesAnOctomapFreeInFrontUnknownBehind) {
+  Rig rig(kDomainBase + 2, YAML::Node());
+  dds::Writer<geometry_msgs::msg::PoseStamped> pose(rig.participant, "camera/pose", dds::Qos::Latched());
+  dds::Writer<sensor_msgs::msg::PointCloud2> points(rig.participant, "recognizer/points",
+                                                    dds::Qos::Default().KeepLast(2));
+  dds::Reader<octomap_msgs::msg::Octomap> octomap(rig.participant, "scene_model/octomap",
+                                                  dds::Qos::Latched().KeepLast(4));
+  ASSERT_TRUE(points.WaitForMatched(1, 10s));
+  ASSERT_TRUE(pose.WaitForMatched(1, 10s));
+  geometry_msgs::msg::PoseStamped camera;
+  camera.header().frame_id("world");
+  camera.pose(convert::ToPoseMsg(LookAt({-0.55, 0.0, 0.05}, {0.0, 0.0, 0.05})));
+  pose.Write(camera);
+  ASSERT_TRUE(rig.WaitCounter("camera_poses", 1));
+  // A malformed cloud first: rejected and counted, the node runs on.
+  auto bad = MakeCloud({{0, 0, 0}});
+  bad.fields()[0].datatype(sensor_msgs::msg::PointField_Constants::FLOAT64);
+  points.Write(bad);
+  ASSERT_TRUE(rig.WaitCounter("rejected.invalid_argument", 1));
+  points.Write(MakeCloud(testing::BoxFrontFace({0.0, -0.1, 0.0}, {0.1, 0.1, 0.2}, 0.004)));
+  ASSERT_TRUE(rig.WaitCounter("clouds", 1));
+  // The latched map of the empty tree came first; the one after the cloud has data.
+  octomap_msgs::msg::Octomap map;
+  std::optional<octomap_msgs::msg::Octomap> received;
+  while (!received && octomap.WaitTakeOne(map, 10s))
+    if (!map.data().empty()) received = map;
+  ASSERT_TRUE(received);
+  EXPECT_TRUE(received->binary());
+  EXPECT_EQ(received->id(), "OcTree");
+  EXPECT_DOUBLE_EQ(received->resolution(), ServerConfig{}.octomap_resolution_m);
+  octomap::OcTree tree(received->resolution());
+  std::stringstream bytes(std::string(received->data().begin(), received->data().end()));
+  tree.readBinaryData(bytes);
+  auto state = [&](double x, double y, double z) {
+    const auto* n = tree.search(x, y, z);
+    return n == nullptr ? 'u' : tree.isNodeOccupied(n) ? 'o' : 'f';
+  };
+  EXPECT_EQ(state(-0.3, 0.0, 0.05), 'f');
+  EXPECT_EQ(state(0.003, 0.0, 0.1), 'o');
+  EXPECT_EQ(state(0.3, 0.0, 0.1), 'u');
+}
+
+TEST(SceneModelNode, RestartAfterSigkillPublishesTheSameModel) {
+  const auto dir = std::filesystem::temp_directory_path() / ("scene_model_restart_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const auto config_file = dir / "config.yaml";
+  {
+    std::ofstream out(config_file);
+    out << "dds:\n  domain_id: " << kDomainBase + 3
+        << "\n  profiles_file: \"\"\nscene_model:\n  snapshot_file: " << (dir / "model.txt").string() << "\n";
+  }
+  dds::Participant participant(test::DomainConfig(kDomainBase + 3), "scene_model_restart_test");
+  dds::Writer<Measurement> measurements(participant, "recognizer/measurement", dds::Qos::Default().KeepLast(10));
+  const auto green = ClassIdOf("soup_box_green"), blue = ClassIdOf("soup_box_blue"), salt = ClassIdOf("salt_box");
+  auto wait_model = [&](dds::Reader<SceneModel>& reader, std::uint64_t sequence) -> std::optional<SceneModel> {
+    const auto deadline = std::chrono::steady_clock::now() + 15s;
+    SceneModel model;
+    while (std::chrono::steady_clock::now() < deadline)
+      if (reader.WaitTakeOne(model, 100ms) && model.measurement_sequence() == sequence) return model;
+    return std::nullopt;
+  };
+
+  std::optional<SceneModel> before;
+  {
+    test::Process server({SCENE_MODEL_RUNNER, config_file.string()});
+    dds::Reader<SceneModel> objects(participant, "scene_model/objects", dds::Qos::Latched().KeepLast(10));
+    ASSERT_TRUE(measurements.WaitForMatched(1, 15s));
+    const std::vector<std::vector<estimation::Detection>> script = {
+        {MakeDetection({{green, 0.5}, {blue, 0.5}}, {0.0, 0.1, 0.08}, {0, 0, 0.2}, 0.03, 0.2)},
+        {MakeDetection({{green, 0.8}, {blue, 0.2}}, {0.002, 0.1, 0.08}, {0, 0, 0.21}, 0.02, 0.1),
+         MakeDetection({{salt, 1.0}}, {0.1, -0.15, 0.08}, {0, 0, 1.0})},
+        {MakeDetection({{salt, 1.0}}, {0.101, -0.15, 0.08}, {0, 0, 1.01})}};
+    const Eigen::Isometry3d cameras[3] = {kCamera, LookAt({0.0, 0.8, 0.5}, Eigen::Vector3d::Zero()),
+                                          LookAt({-0.8, 0.0, 0.5}, Eigen::Vector3d::Zero())};
+    for (std::uint64_t s = 1; s <= 3; ++s) {
+      measurements.Write(MakeMeasurement(s, cameras[s - 1], script[s - 1]));
+      before = wait_model(objects, s);
+      ASSERT_TRUE(before) << "no model for measurement " << s << "; server stderr:\n" << server.Stderr();
+    }
+    server.Signal(SIGKILL);
+    ASSERT_TRUE(server.Wait(5s));
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "model.txt.tmp"));
+  ASSERT_TRUE(std::filesystem::exists(dir / "model.txt"));
+
+  test::Process server({SCENE_MODEL_RUNNER, config_file.string()});
+  dds::Reader<SceneModel> objects(participant, "scene_model/objects", dds::Qos::Latched().KeepLast(10));
+  const auto after = wait_model(objects, 3);
+  ASSERT_TRUE(after) << server.Stderr();
+  EXPECT_EQ(after->sequence_number(), before->sequence_number());
+  ASSERT_EQ(after->objects().size(), before->objects().size());
+  for (std::size_t i = 0; i < after->objects().size(); ++i) {
+    const auto& a = after->objects()[i];
+    const auto& b = before->objects()[i];
+    EXPECT_EQ(a.instance_id(), b.instance_id());
+    EXPECT_EQ(a.observations(), b.observations());
+    EXPECT_EQ(a.entropy_upper_bound(), b.entropy_upper_bound());
+    ASSERT_EQ(a.components().size(), b.components().size());
+    for (std::size_t k = 0; k < a.components().size(); ++k) {
+      EXPECT_EQ(a.components()[k].class_id(), b.components()[k].class_id());
+      EXPECT_EQ(a.components()[k].weight(), b.components()[k].weight());
+      EXPECT_EQ(a.components()[k].mean(), b.components()[k].mean());
+      EXPECT_EQ(a.components()[k].covariance(), b.components()[k].covariance());
+    }
+  }
+  EXPECT_EQ(after->total_entropy(), before->total_entropy());
+  // It carries on from there: a repeated measurement is old, a new one is fused.
+  measurements.Write(MakeMeasurement(3, kCamera, {}));
+  measurements.Write(MakeMeasurement(4, kCamera, {MakeDetection({{salt, 1.0}}, {0.1, -0.15, 0.08}, {0, 0, 1.0})}));
+  const auto next = wait_model(objects, 4);
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->sequence_number(), 4u);
+  server.Signal(SIGINT);
+  EXPECT_EQ(server.Wait(10s), 0);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace nextview::scene_model

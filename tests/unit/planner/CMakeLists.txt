@@ -1,0 +1,6 @@
+# The planner's core (issue 7); a small object database cached in the build tree.
+add_executable(nextview_planner_unit_tests planner_test.cpp worker_pool_test.cpp)
+target_compile_definitions(nextview_planner_unit_tests PRIVATE
+  NEXTVIEW_PLANNER_TEST_DB="${CMAKE_BINARY_DIR}/planner-test-db")
+target_link_libraries(nextview_planner_unit_tests PRIVATE nextview_planner_core GTest::gtest_main nextview_warnings)
+gtest_discover_tests(nextview_planner_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

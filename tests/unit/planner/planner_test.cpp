@@ -1,0 +1,385 @@
+// The planner's core (issue 7): predicted observations, value, policies, workers, bad input.
+#include "components/planner/planner.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <set>
+
+#include "planner_test_util.hpp"
+
+namespace nextview::planner {
+namespace {
+
+using estimation::ClassId;
+using testing::Candidates;
+using testing::Hypothesis;
+using testing::Placed;
+
+const sim::ObjectDatabase& Db() { return testing::TestDatabase(NEXTVIEW_PLANNER_TEST_DB); }
+
+ClassId Id(const char* name) { return Db().Get(name).id; }
+
+Planner MakePlanner(PlannerConfig config = {}) {
+  return Planner(config, estimation::EstimationConfig{}, perception::MeasurementModel::Default(), Db());
+}
+
+const CandidateEvaluation& Row(const Plan& plan, std::uint32_t id) {
+  for (const auto& c : plan.candidates)
+    if (c.viewpoint_id == id) return c;
+  throw std::runtime_error("no candidate " + std::to_string(id));
+}
+
+const ObjectPrediction& ObjectRow(const CandidateEvaluation& e, estimation::InstanceId id) {
+  for (const auto& o : e.objects)
+    if (o.instance_id == id) return o;
+  throw std::runtime_error("no object " + std::to_string(id));
+}
+
+PlanInput Input(const estimation::Scene& belief, const std::vector<Candidate>& candidates, std::uint32_t from_id) {
+  PlanInput input;
+  input.belief = &belief;
+  input.candidates = candidates;
+  input.current_viewpoint_id = from_id;
+  input.X_world_camera = candidates.at(from_id - 1).X_world_camera;
+  return input;
+}
+
+void ExpectSameEvaluation(const CandidateEvaluation& a, const CandidateEvaluation& b) {
+  EXPECT_EQ(a.viewpoint_id, b.viewpoint_id);
+  EXPECT_EQ(a.status, b.status);
+  EXPECT_EQ(a.cost, b.cost);
+  EXPECT_EQ(a.expected_entropy, b.expected_entropy);
+  EXPECT_EQ(a.value, b.value);
+  EXPECT_EQ(a.reward, b.reward);
+  EXPECT_EQ(a.lookahead_value, b.lookahead_value);
+}
+
+// --- look-alikes -----------------------------------------------------------------------------
+
+// An upright soup box, blue or green (the same grey print), shows its wide faces to +y and -y;
+// two cereal boxes wall off the -y face. Only the +y side sees enough of it to tell the colours
+// apart (and to pin its pose), so the planner must go there, not to the mirrored -y side.
+// Without transition noise and with walls already certain, only the soup box has anything to gain.
+TEST(PlannerTest, GoesToTheSideThatTellsLookAlikesApart) {
+  estimation::Scene belief;
+  belief.objects.push_back(
+      Hypothesis(1, Placed({0, 0, 0.08}, 0.0), {{Id("soup_box_blue"), 0.5}, {Id("soup_box_green"), 0.5}}, 0.01, 0.1));
+  belief.objects.push_back(Hypothesis(2, Placed({-0.1, -0.09, 0.14}, 0.0), {{Id("cereal_corn"), 1.0}}, 0.0005, 0.002));
+  belief.objects.push_back(Hypothesis(3, Placed({0.1, -0.09, 0.14}, 0.0), {{Id("cereal_corn"), 1.0}}, 0.0005, 0.002));
+  const auto candidates = Candidates();
+  estimation::EstimationConfig still;
+  still.motion_sigma_xy_m = 0;
+  still.motion_sigma_yaw_rad = 0;
+  Planner planner(PlannerConfig{}, still, perception::MeasurementModel::Default(), Db());
+  const Plan plan = planner.MakePlan(Input(belief, candidates, 1));
+
+  ASSERT_FALSE(plan.terminate) << plan.reason;
+  const Eigen::Vector3d chosen = candidates.at(plan.chosen_viewpoint_id - 1).X_world_camera.translation();
+  EXPECT_GT(chosen.y(), 0.2) << "chose viewpoint " << plan.chosen_viewpoint_id;
+  // Mirror pairs about the x axis: 2 <-> 8, 3 <-> 7, 4 <-> 6 (same cost from viewpoint 1).
+  for (const auto& [open, walled] : {std::pair{2u, 8u}, {3u, 7u}, {4u, 6u}}) {
+    const auto& a = ObjectRow(Row(plan, open), 1);
+    const auto& b = ObjectRow(Row(plan, walled), 1);
+    EXPECT_NEAR(Row(plan, open).cost, Row(plan, walled).cost, 1e-9);
+    EXPECT_NEAR(a.visible_features, b.visible_features, 0.25 * a.visible_features) << open << " vs " << walled;
+    EXPECT_GT(a.unoccluded_features, 1.5 * b.unoccluded_features) << open << " vs " << walled;
+    EXPECT_LT(a.expected_entropy, b.expected_entropy - 0.3) << open << " vs " << walled;
+  }
+}
+
+// The class part of the value: the Eq. 13 bound of a blue-or-green hypothesis exceeds that of
+// a single-class one at the same pose by its class entropy (log 2 at 50/50). A predicted
+// detection removes most of it only where colour is seen on enough features: broadside
+// (viewpoint 3) more than end-on (viewpoint 1), and not at all for a colour-blind recognizer.
+TEST(PlannerTest, ClassEntropyDropsOnlyWhereTheObjectIsSeenWell) {
+  const Eigen::Isometry3d X = Placed({0, 0, 0.08}, 0.0);
+  estimation::Scene pair;
+  pair.objects.push_back(Hypothesis(1, X, {{Id("soup_box_blue"), 0.5}, {Id("soup_box_green"), 0.5}}, 0.01, 0.1));
+  estimation::Scene single;
+  single.objects.push_back(Hypothesis(1, X, {{Id("soup_box_blue"), 1.0}}, 0.01, 0.1));
+  const auto candidates = Candidates();
+  PlannerConfig blind;
+  blind.colour_discrimination = 0.0;  // a recognizer without colour: look-alikes stay ambiguous
+  Planner with_colour = MakePlanner();
+  Planner without_colour = MakePlanner(blind);
+  const Plan p = with_colour.MakePlan(Input(pair, candidates, 5));
+  const Plan s = with_colour.MakePlan(Input(single, candidates, 5));
+  const Plan b = without_colour.MakePlan(Input(pair, candidates, 5));
+  const auto class_part = [&](const Plan& plan, std::uint32_t id) {
+    return Row(plan, id).expected_entropy - Row(s, id).expected_entropy;
+  };
+  const double ambiguity = std::log(2.0);
+  EXPECT_NEAR(Row(p, 3).objects[0].prior_entropy - Row(s, 3).objects[0].prior_entropy, ambiguity, 1e-9);
+  EXPECT_LT(class_part(p, 3), 0.5 * ambiguity);
+  EXPECT_GT(class_part(b, 3), 0.95 * ambiguity);
+  EXPECT_LT(class_part(p, 3), class_part(p, 1) - 0.05);
+}
+
+// --- occlusion -------------------------------------------------------------------------------
+
+// A salt box hidden behind a cereal box from viewpoint 1's side: the viewpoints behind the
+// cereal box predict few unoccluded features and little value for it; without the cereal box
+// they predict many.
+TEST(PlannerTest, OcclusionReducesTheValueOfViewpointsBehindAnotherObject) {
+  const auto salt = Hypothesis(1, Placed({-0.05, 0, 0.07}, 0.0), {{Id("salt_box"), 1.0}}, 0.02, 0.2);
+  const auto cereal =
+      Hypothesis(2, Placed({0.12, 0, 0.14}, estimation::kPi / 2), {{Id("cereal_corn"), 1.0}}, 0.002, 0.01);
+  estimation::Scene hidden;
+  hidden.objects.push_back(salt);
+  hidden.objects.push_back(cereal);
+  estimation::Scene open;
+  open.objects.push_back(salt);
+  const auto candidates = Candidates();
+  Planner planner = MakePlanner();
+  const Plan with_occluder = planner.MakePlan(Input(hidden, candidates, 5));
+  const Plan without = planner.MakePlan(Input(open, candidates, 5));
+
+  const auto& behind = ObjectRow(Row(with_occluder, 1), 1);  // camera on +x, cereal box in between
+  const auto& free_view = ObjectRow(Row(without, 1), 1);
+  EXPECT_GT(behind.visible_features, 10.0);
+  EXPECT_NEAR(behind.visible_features, free_view.visible_features, 1e-9);
+  EXPECT_LT(behind.unoccluded_features, 0.3 * behind.visible_features);
+  EXPECT_NEAR(free_view.unoccluded_features, free_view.visible_features, 1e-9);
+  EXPECT_LT(behind.detection_probability, free_view.detection_probability);
+  EXPECT_GT(behind.expected_entropy, free_view.expected_entropy + 1.0);
+  // From the far side (viewpoint 5, camera on -x) nothing is in the way.
+  const auto& other_side = ObjectRow(Row(with_occluder, 4), 1);
+  EXPECT_GT(other_side.unoccluded_features, 0.8 * other_side.visible_features);
+  EXPECT_LT(other_side.expected_entropy, behind.expected_entropy - 1.0);
+}
+
+TEST(PlannerTest, OccupiedSpaceOccludesToo) {
+  estimation::Scene belief;
+  belief.objects.push_back(Hypothesis(1, Placed({0, 0, 0.07}, 0.0), {{Id("salt_box"), 1.0}}, 0.02, 0.2));
+  const auto candidates = Candidates();
+  // A wall of occupied space between the object and viewpoint 1 (x = 0.3, any y, z < 0.4).
+  PointOccupancyMap wall([](const Eigen::Vector3d& p) { return p.x() > 0.28 && p.x() < 0.32 && p.z() < 0.4; }, {},
+                         0.01);
+  Planner planner = MakePlanner();
+  PlanInput input = Input(belief, candidates, 5);
+  const Plan free_plan = planner.MakePlan(input);
+  input.occupancy = &wall;
+  const Plan walled = planner.MakePlan(input);
+  EXPECT_LT(ObjectRow(Row(walled, 1), 1).unoccluded_features, 1.0);
+  EXPECT_GT(ObjectRow(Row(free_plan, 1), 1).unoccluded_features, 10.0);
+  // Viewpoint 5's side is untouched by the wall.
+  EXPECT_EQ(Row(walled, 4).expected_entropy, Row(free_plan, 4).expected_entropy);
+}
+
+TEST(PlannerTest, ExplorationTermPrefersUnknownSpace) {
+  estimation::Scene empty;
+  const auto candidates = Candidates();
+  // Unknown space only in the far -y half of the table.
+  PointOccupancyMap map(
+      {}, [](const Eigen::Vector3d& p) { return p.y() < -0.2; }, 0.01);
+  PlannerConfig config;
+  config.exploration_weight = 1000.0;
+  Planner planner = MakePlanner(config);
+  PlanInput input = Input(empty, candidates, 3);
+  input.occupancy = &map;
+  const Plan plan = planner.MakePlan(input);
+  ASSERT_NE(plan.chosen_viewpoint_id, 0u);
+  // Cameras on the +y side look across the table at the unknown -y strip; each sees some.
+  EXPECT_GT(Row(plan, 7).unknown_volume_m3, 0.0);
+  EXPECT_GT(Row(plan, 2).unknown_volume_m3, 0.0);
+  PlannerConfig off;
+  Planner paper = MakePlanner(off);
+  const Plan plain = paper.MakePlan(input);
+  EXPECT_EQ(Row(plain, 7).unknown_volume_m3, 0.0);
+}
+
+// --- workers ---------------------------------------------------------------------------------
+
+TEST(PlannerTest, SamePlanWithOneAndTwoWorkers) {
+  const estimation::Scene belief = testing::KitchenBelief(Db());
+  sim::ViewpointConfig rings;
+  rings.rings = 2;
+  const auto candidates = Candidates(rings);
+  for (const char* strategy : {"greedy", "lookahead", "random"}) {
+    PlannerConfig one;
+    one.strategy = strategy;
+    one.outcome_samples = 2;
+    PlannerConfig two = one;
+    two.workers = 2;
+    Planner a = MakePlanner(one);
+    Planner b = MakePlanner(two);
+    const Plan pa = a.MakePlan(Input(belief, candidates, 6));
+    const Plan pb = b.MakePlan(Input(belief, candidates, 6));
+    ASSERT_EQ(pa.candidates.size(), pb.candidates.size());
+    EXPECT_EQ(pa.chosen_viewpoint_id, pb.chosen_viewpoint_id) << strategy;
+    for (std::size_t i = 0; i < pa.candidates.size(); ++i) ExpectSameEvaluation(pa.candidates[i], pb.candidates[i]);
+  }
+}
+
+// --- policies and termination ----------------------------------------------------------------
+
+TEST(PlannerTest, KitchenFromViewpoint6ChoosesAnotherViewpointWithPositiveValue) {
+  const estimation::Scene belief = testing::KitchenBelief(Db());
+  const auto candidates = Candidates();
+  Planner planner = MakePlanner();
+  const Plan plan = planner.MakePlan(Input(belief, candidates, 6));
+  ASSERT_FALSE(plan.terminate) << plan.reason;
+  EXPECT_NE(plan.chosen_viewpoint_id, 6u);
+  EXPECT_EQ(Row(plan, 6).status, CandidateStatus::kUnreachable);
+  for (const auto& c : plan.candidates) {
+    if (c.status != CandidateStatus::kOk) continue;
+    EXPECT_NEAR(c.reward, -2.0 * c.expected_entropy - c.cost, 1e-9);
+    EXPECT_NEAR(c.value, plan.current_entropy - c.expected_entropy, 1e-9);
+    EXPECT_EQ(c.objects.size(), belief.objects.size());
+  }
+  const auto& best = Row(plan, plan.chosen_viewpoint_id);
+  EXPECT_GT(best.value, 0.0);
+  for (const auto& c : plan.candidates) {
+    if (c.status == CandidateStatus::kOk) {
+      EXPECT_LE(c.reward, best.reward);
+    }
+  }
+}
+
+TEST(PlannerTest, IncrementalGoesToTheNextViewpointAroundTheTable) {
+  const estimation::Scene belief = testing::KitchenBelief(Db());
+  const auto candidates = Candidates();
+  PlannerConfig config;
+  config.strategy = "incremental";
+  Planner planner = MakePlanner(config);
+  EXPECT_EQ(planner.MakePlan(Input(belief, candidates, 6)).chosen_viewpoint_id, 7u);
+  EXPECT_EQ(planner.MakePlan(Input(belief, candidates, 8)).chosen_viewpoint_id, 1u);
+  config.strategy = "incremental";
+  config.incremental_direction = -1;
+  config.unreachable_viewpoints = {"5"};
+  Planner backwards = MakePlanner(config);
+  EXPECT_EQ(backwards.MakePlan(Input(belief, candidates, 6)).chosen_viewpoint_id, 4u);
+}
+
+TEST(PlannerTest, RandomIsSeededAndNeverStays) {
+  const estimation::Scene belief = testing::KitchenBelief(Db());
+  const auto candidates = Candidates();
+  PlannerConfig config;
+  config.strategy = "random";
+  std::set<std::uint32_t> chosen;
+  for (int step = 0; step < 8; ++step) {
+    Planner a = MakePlanner(config);
+    Planner b = MakePlanner(config);
+    PlanInput input = Input(belief, candidates, 6);
+    input.step = step;
+    const auto ca = a.MakePlan(input).chosen_viewpoint_id;
+    EXPECT_EQ(ca, b.MakePlan(input).chosen_viewpoint_id);
+    EXPECT_NE(ca, 6u);
+    chosen.insert(ca);
+  }
+  EXPECT_GE(chosen.size(), 3u);
+}
+
+TEST(PlannerTest, LookaheadScoresTheFirstMoveWithTheDiscountedFuture) {
+  const estimation::Scene belief = testing::KitchenBelief(Db());
+  const auto candidates = Candidates();
+  PlannerConfig config;
+  config.strategy = "lookahead";
+  config.lookahead_horizon = 2;
+  Planner planner = MakePlanner(config);
+  const Plan plan = planner.MakePlan(Input(belief, candidates, 6));
+  ASSERT_NE(plan.chosen_viewpoint_id, 0u);
+  for (const auto& c : plan.candidates) {
+    if (c.status != CandidateStatus::kOk) continue;
+    const double one_step = 2.0 * c.value - c.cost;
+    EXPECT_GE(c.lookahead_value, one_step - 1e-9);  // the future adds a best next move (>= 0 ... or small)
+  }
+}
+
+TEST(PlannerTest, TerminatesWhenEveryObjectIsSatisfiedOrAtTheStepLimit) {
+  estimation::Scene belief;
+  belief.objects.push_back(Hypothesis(1, Placed({0, 0, 0.07}, 0.0), {{Id("salt_box"), 1.0}}, 0.001, 0.005));
+  const auto candidates = Candidates();
+  Planner planner = MakePlanner();
+  const Plan done = planner.MakePlan(Input(belief, candidates, 6));
+  EXPECT_TRUE(done.terminate);
+  EXPECT_EQ(done.chosen_viewpoint_id, 0u);
+  EXPECT_NE(done.reason.find("satisfied"), std::string::npos);
+
+  belief.objects[0] = Hypothesis(1, Placed({0, 0, 0.07}, 0.0), {{Id("salt_box"), 1.0}}, 0.03, 0.3);
+  PlannerConfig config;
+  config.max_steps = 3;
+  Planner limited = MakePlanner(config);
+  PlanInput input = Input(belief, candidates, 6);
+  input.step = 2;
+  EXPECT_FALSE(limited.MakePlan(input).terminate);
+  input.step = 3;
+  const Plan stop = limited.MakePlan(input);
+  EXPECT_TRUE(stop.terminate);
+  EXPECT_NE(stop.reason.find("step limit"), std::string::npos);
+}
+
+// --- bad input -------------------------------------------------------------------------------
+
+TEST(PlannerTest, EmptySceneGivesTheCheapestMoveAndNoTermination) {
+  estimation::Scene empty;
+  const auto candidates = Candidates();
+  Planner planner = MakePlanner();
+  const Plan plan = planner.MakePlan(Input(empty, candidates, 6));
+  EXPECT_FALSE(plan.terminate);
+  ASSERT_TRUE(plan.chosen_viewpoint_id == 5u || plan.chosen_viewpoint_id == 7u) << plan.chosen_viewpoint_id;
+  for (const auto& c : plan.candidates) {
+    if (c.status == CandidateStatus::kOk) {
+      EXPECT_EQ(c.value, 0.0);
+    }
+  }
+}
+
+TEST(PlannerTest, ObjectWithNaNIsSkippedAndTheOthersPlanAsWithoutIt) {
+  const estimation::Scene clean = testing::KitchenBelief(Db());
+  estimation::Scene bad = clean;
+  auto broken = bad.objects[3];
+  broken.instance_id = 99;
+  broken.belief.components[0].gaussian.mean[1] = std::numeric_limits<double>::quiet_NaN();
+  bad.objects.insert(bad.objects.begin() + 2, broken);
+  const auto candidates = Candidates();
+  Planner planner = MakePlanner();
+  const Plan a = planner.MakePlan(Input(clean, candidates, 6));
+  const Plan b = planner.MakePlan(Input(bad, candidates, 6));
+  ASSERT_EQ(b.skipped_objects.size(), 1u);
+  EXPECT_NE(b.skipped_objects[0].find("instance 99"), std::string::npos) << b.skipped_objects[0];
+  EXPECT_EQ(a.chosen_viewpoint_id, b.chosen_viewpoint_id);
+  for (std::size_t i = 0; i < a.candidates.size(); ++i) ExpectSameEvaluation(a.candidates[i], b.candidates[i]);
+}
+
+TEST(PlannerTest, UnreachableOrBrokenCandidatesAreReportedAndDoNotShiftTheOthers) {
+  const estimation::Scene belief = testing::KitchenBelief(Db());
+  auto candidates = Candidates();
+  Planner planner = MakePlanner();
+  const Plan reference = planner.MakePlan(Input(belief, candidates, 6));
+
+  auto with_bad = candidates;
+  with_bad[1].X_world_camera.translation().x() = std::numeric_limits<double>::quiet_NaN();  // viewpoint 2
+  PlanInput input = Input(belief, with_bad, 6);
+  input.reachable = [](const Candidate& c) { return c.viewpoint_id != 4; };
+  const Plan plan = planner.MakePlan(input);
+  EXPECT_EQ(Row(plan, 2).status, CandidateStatus::kUnreachable);
+  EXPECT_NE(Row(plan, 2).reason.find("not finite"), std::string::npos);
+  EXPECT_EQ(Row(plan, 4).status, CandidateStatus::kUnreachable);
+  for (std::uint32_t id : {1u, 3u, 5u, 7u, 8u}) ExpectSameEvaluation(Row(plan, id), Row(reference, id));
+  EXPECT_NE(plan.chosen_viewpoint_id, 2u);
+  EXPECT_NE(plan.chosen_viewpoint_id, 4u);
+
+  PlannerConfig config;
+  config.unreachable_viewpoints = {"1", "2", "3", "4", "5", "7", "8"};
+  Planner stuck = MakePlanner(config);
+  const Plan none = stuck.MakePlan(Input(belief, candidates, 6));
+  EXPECT_EQ(none.chosen_viewpoint_id, 0u);
+  EXPECT_FALSE(none.reason.empty());
+}
+
+TEST(PlannerTest, BadConfigIsRejectedNamingTheField) {
+  PlannerConfig config;
+  config.unreachable_viewpoints = {"three"};
+  try {
+    MakePlanner(config);
+    FAIL() << "no error";
+  } catch (const config::ConfigError& e) {
+    EXPECT_EQ(e.field(), "unreachable_viewpoints[0]");
+  }
+}
+
+}  // namespace
+}  // namespace nextview::planner
