@@ -17,4 +17,4 @@ target_include_directories(nextview_camera PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(nextview_camera SYSTEM PRIVATE ${NEXTVIEW_OPENCV_VIDEOIO_INCLUDE_DIR})
 target_link_libraries(nextview_camera
   PUBLIC nextview_component nextview_sim
-  PRIVATE nextview_sim_opencv ${NEXTVIEW_OPENCV_VIDEOIO_LIBRARY} nextview_warnings)
+  PRIVATE nextview_msg_convert nextview_sim_opencv ${NEXTVIEW_OPENCV_VIDEOIO_LIBRARY} nextview_warnings)

@@ -1,6 +1,8 @@
 #include "components/camera/camera.hpp"
 
 #include <cmath>
+
+#include "common/convert/msg_convert.hpp"
 #include <cstdlib>
 
 namespace nextview::camera {
@@ -29,16 +31,6 @@ std::unique_ptr<CameraSource> MakeSource(const Camera::Config& c) {
   return MakeSimSource(options);
 }
 
-void ToPose(const Eigen::Isometry3d& X, geometry_msgs::msg::Pose& pose) {
-  const Eigen::Quaterniond q(X.rotation());
-  pose.position().x(X.translation().x());
-  pose.position().y(X.translation().y());
-  pose.position().z(X.translation().z());
-  pose.orientation().w(q.w());
-  pose.orientation().x(q.x());
-  pose.orientation().y(q.y());
-  pose.orientation().z(q.z());
-}
 
 sensor_msgs::msg::CameraInfo MakeCameraInfo(const Calibration& c, bool right) {
   sensor_msgs::msg::CameraInfo info;
@@ -130,7 +122,11 @@ void Camera::Run() {
     explicit ThreadScope(CameraSource& s) : source(s) { source.BeginThread(); }
     ~ThreadScope() { source.EndThread(); }
   } scope(*source_);
-  CaptureAndPublish();  // one capture at start: late joiners get the pose (and ground truth) latched
+  if (config_.capture_at_start) {
+    CaptureAndPublish();  // one capture at start: late joiners get the pose (and ground truth) latched
+  } else {
+    PublishPose();  // the first capture waits for a command; the pose and ground truth are latched now
+  }
   loop().Run();
 }
 
@@ -159,9 +155,11 @@ void Camera::OnCommands() {
       X_world_target = viewpoints_[id - 1].X_world_camera;
     }
     viewpoint_id_ = command.viewpoint_id();
+    // A command to where the robot already is moves nothing: no new motion noise.
+    const bool moves = !X_world_target.isApprox(X_world_camera_commanded_, 1e-12);
     X_world_camera_commanded_ = X_world_target;
     // Only the simulated robot has a true pose apart from the believed one (DESIGN.md §3).
-    X_world_camera_true_ = source_->scene() ? motion_noise_.Apply(X_world_target) : X_world_target;
+    if (moves) X_world_camera_true_ = source_->scene() ? motion_noise_.Apply(X_world_target) : X_world_target;
     CaptureAndPublish();
   });
 }
@@ -184,13 +182,24 @@ void Camera::CaptureAndPublish() {
     info.header().stamp(stamp);
     right_info_.Write(info);
   }
+  PublishPose(&stamp);
+  captures_.fetch_add(1);
+}
+
+void Camera::PublishPose(const builtin_interfaces::msg::Time* capture_stamp) {
   geometry_msgs::msg::PoseStamped pose;
   pose.header().frame_id("world");
-  pose.header().stamp(stamp);
-  ToPose(X_world_camera_commanded_, pose.pose());
+  if (capture_stamp) {
+    pose.header().stamp(*capture_stamp);
+  } else {
+    component::StampNow(pose.header().stamp());
+  }
+  pose.pose() = convert::ToPoseMsg(X_world_camera_commanded_);
   pose_.Write(pose);
-  if (ground_truth_ && captures_.load() == 0) PublishGroundTruth(stamp);
-  captures_.fetch_add(1);
+  if (ground_truth_ && !ground_truth_published_) {
+    PublishGroundTruth(pose.header().stamp());
+    ground_truth_published_ = true;
+  }
 }
 
 void Camera::PublishGroundTruth(const builtin_interfaces::msg::Time& stamp) {
@@ -204,7 +213,7 @@ void Camera::PublishGroundTruth(const builtin_interfaces::msg::Time& stamp) {
     object.instance_id(static_cast<std::uint32_t>(i + 1));
     object.class_id(static_cast<std::uint16_t>(scene.objects[i].class_id));
     object.class_name(scene.objects[i].class_name);
-    ToPose(scene.objects[i].X_world_object, object.pose());
+    object.pose() = convert::ToPoseMsg(scene.objects[i].X_world_object);
     truth.objects().push_back(std::move(object));
   }
   ground_truth_->Write(truth);

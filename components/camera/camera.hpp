@@ -45,6 +45,8 @@ class Camera final : public component::Component {
     std::string source{"sim"};
     /// Capture stream rate from where the camera stands; 0: capture only on command.
     double rate_hz{0.0};
+    /// Capture once at start (from the start viewpoint), before any command.
+    bool capture_at_start{true};
 
     // sim
     /// Object database cache folder; empty: $XDG_CACHE_HOME/nextview/db (else ~/.cache/nextview/db, else out/db).
@@ -78,6 +80,8 @@ class Camera final : public component::Component {
         config::OneOf{{"sim", "files", "v4l2"}});
       v("rate_hz", rate_hz, "stream captures at this rate from where the camera stands; 0: only on camera/goto",
         Range<double>{0.0, 120.0});
+      v("capture_at_start", capture_at_start,
+        "capture once at start; off: the pose and ground truth are published at start, images on the first command");
       v("database_dir", database_dir,
         "sim: object database cache folder (built there on first use); empty: $XDG_CACHE_HOME/nextview/db, "
         "else ~/.cache/nextview/db, else out/db");
@@ -125,6 +129,9 @@ class Camera final : public component::Component {
  private:
   void OnCommands();
   void CaptureAndPublish();
+  /// Publishes the commanded pose (latched), stamped as the capture it belongs to or now, and
+  /// the ground truth the first time.
+  void PublishPose(const builtin_interfaces::msg::Time* capture_stamp = nullptr);
   void PublishGroundTruth(const builtin_interfaces::msg::Time& stamp);
 
   Config config_;
@@ -134,6 +141,7 @@ class Camera final : public component::Component {
   Eigen::Isometry3d X_world_camera_commanded_{Eigen::Isometry3d::Identity()};
   Eigen::Isometry3d X_world_camera_true_{Eigen::Isometry3d::Identity()};
   std::uint32_t viewpoint_id_{0};
+  bool ground_truth_published_{false};
 
   dds::Writer<sensor_msgs::msg::Image> left_image_;
   dds::Writer<sensor_msgs::msg::Image> right_image_;

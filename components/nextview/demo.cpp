@@ -1,16 +1,6 @@
 #include "components/nextview/demo.hpp"
 
-#include "common/component/runner.hpp"
-#include "common/dds/discovery.hpp"
-#include "common/dds/endpoint.hpp"
-#include "components/diagnostics/link_check.hpp"
-#include "components/recorder/recorder.hpp"
-#include "common/sim/image.hpp"
-
 #include <fmt/format.h>
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -18,151 +8,222 @@
 #include <sstream>
 #include <thread>
 
+#include "common/config/config.hpp"
+#include "common/convert/msg_convert.hpp"
+#include "common/dds/participant.hpp"
+#include "common/sim/camera.hpp"
+#include "common/sim/image.hpp"
+#include "components/evaluator/plots.hpp"
+#include "components/nextview/episode.hpp"
+#include "components/recorder/recorder.hpp"
+
 namespace nextview::app {
 namespace {
 
-/// Starts this executable again as `nextview run echo camera` with the same domain.
-pid_t SpawnChild(int domain_id) {
-  const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
-  const std::string domain = "dds.domain_id=" + std::to_string(domain_id);
-  const pid_t pid = fork();
-  if (pid < 0) throw std::runtime_error("fork failed");
-  if (pid == 0) {
-    execl(self.c_str(), self.c_str(), "run", "echo", "camera", "--set", domain.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
+std::string ClassName(const sim::ObjectDatabase& db, estimation::ClassId id) {
+  const auto* c = db.Find(id);
+  return c ? c->name : "class " + std::to_string(id);
+}
+
+std::string JsonString(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) >= 0x20) out += c;
   }
-  return pid;
+  return out + "\"";
+}
+
+/// A number JSON can hold (NaN and infinities become null).
+std::string JsonNumber(double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : "null"; }
+
+std::string PlanTable(const nextview_msgs::msg::PlanResult& plan) {
+  std::string text = fmt::format("  plan ({}, {:.1f} ms):  viewpoint   cost   E[h] nats   value   reward\n",
+                                 plan.strategy(), plan.planning_ms());
+  for (const auto& c : plan.candidates()) {
+    if (c.status() != nextview_msgs::msg::ViewpointEvaluation_Constants::STATUS_OK) {
+      text += fmt::format("{:>30}   {}\n", c.viewpoint_id(), "not evaluated: " + c.reason());
+      continue;
+    }
+    text += fmt::format("{:>30} {:>6.2f} {:>11.1f} {:>7.1f} {:>8.1f}{}\n", c.viewpoint_id(), c.cost(),
+                        c.expected_entropy(), c.value(), c.reward(),
+                        c.viewpoint_id() == plan.chosen_viewpoint() && !plan.terminate() ? "   <- chosen" : "");
+  }
+  return text;
+}
+
+std::string StepText(const StepRecord& s, const sim::ObjectDatabase& db) {
+  const auto& m = s.scene_model;
+  int satisfied = 0;
+  for (const auto& o : m.objects()) satisfied += o.satisfied();
+  std::string text = fmt::format(
+      "step {} at viewpoint {}{}: {} detections; scene model: {} objects ({} satisfied), total entropy {:.1f} nats\n",
+      s.step, s.viewpoint_id, s.step == 1 ? " (start)" : fmt::format(" (move cost {:.2f})", s.movement_cost),
+      s.measurement.detections().size(), m.objects().size(), satisfied, m.total_entropy());
+  text += "  true object            found as (P)                  class  pose (ADD-S mm)   entropy  components\n";
+  for (const auto& r : s.metrics.objects) {
+    std::string found = "-", pose = "-", comps, entropy = "";
+    if (r.detected) {
+      found = fmt::format("#{} {} ({:.2f})", r.hypothesis_id, ClassName(db, r.map_class_id), r.map_class_probability);
+      pose = fmt::format("{} ({:.1f})", r.pose_accurate ? "accurate" : "off", 1000.0 * r.add_s_m);
+      for (const auto& o : m.objects()) {
+        if (o.instance_id() != r.hypothesis_id) continue;
+        entropy = fmt::format("{:.1f}", o.entropy_upper_bound());
+        for (const auto& c : o.components())
+          comps += fmt::format("{}{} {:.2f}", comps.empty() ? "" : ", ", ClassName(db, c.class_id()), c.weight());
+      }
+    }
+    text += fmt::format("  {:<22} {:<29} {:<6} {:<17} {:>7}  {}\n", r.class_name, found,
+                        r.detected ? (r.class_right ? "right" : "WRONG") : "-", pose, entropy, comps);
+  }
+  if (s.metrics.false_hypotheses > 0) {
+    text += fmt::format("  + {} hypotheses that match no true object\n", s.metrics.false_hypotheses);
+  }
+  text += PlanTable(s.plan);
+  text += s.plan.terminate() ? fmt::format("  -> terminate ({})\n", m.all_satisfied() ? "every object satisfied" : "step limit")
+                             : fmt::format("  -> next viewpoint {}\n", s.plan.chosen_viewpoint());
+  return text;
+}
+
+std::string StepJson(const StepRecord& s, const sim::ObjectDatabase& db) {
+  std::string objects;
+  for (const auto& r : s.metrics.objects) {
+    objects += fmt::format(
+        "{}{{\"true_instance\":{},\"class\":{},\"detected\":{},\"hypothesis\":{},\"map_class\":{},\"map_class_p\":{},"
+        "\"class_right\":{},\"pose_accurate\":{},\"position_error_m\":{},\"angle_error_rad\":{},\"add_s_m\":{},"
+        "\"nees\":{},\"components\":{}}}",
+        objects.empty() ? "" : ",", r.true_instance_id, JsonString(r.class_name), r.detected, r.hypothesis_id,
+        JsonString(r.detected ? ClassName(db, r.map_class_id) : ""), JsonNumber(r.map_class_probability), r.class_right,
+        r.pose_accurate, JsonNumber(r.position_error_m), JsonNumber(r.angle_error_rad), JsonNumber(r.add_s_m),
+        JsonNumber(r.nees), r.components);
+  }
+  std::string candidates;
+  for (const auto& c : s.plan.candidates()) {
+    candidates += fmt::format("{}{{\"viewpoint\":{},\"status\":{},\"reason\":{},\"cost\":{},\"expected_entropy\":{},"
+                              "\"value\":{},\"reward\":{}}}",
+                              candidates.empty() ? "" : ",", c.viewpoint_id(), c.status(), JsonString(c.reason()),
+                              JsonNumber(c.cost()), JsonNumber(c.expected_entropy()), JsonNumber(c.value()),
+                              JsonNumber(c.reward()));
+  }
+  return fmt::format(
+      "{{\"step\":{},\"viewpoint\":{},\"movement_cost\":{},\"detections\":{},\"hypotheses\":{},\"total_entropy\":{},"
+      "\"all_satisfied\":{},\"class_detection_rate\":{},\"recognition_rate\":{},\"false_hypotheses\":{},"
+      "\"objects\":[{}],\"plan\":{{\"strategy\":{},\"chosen\":{},\"terminate\":{},\"planning_ms\":{},\"candidates\":[{}]}}}}",
+      s.step, s.viewpoint_id, JsonNumber(s.movement_cost), s.measurement.detections().size(),
+      s.scene_model.objects().size(), JsonNumber(s.scene_model.total_entropy()), s.scene_model.all_satisfied(),
+      JsonNumber(s.metrics.ClassDetectionRate()), JsonNumber(s.metrics.RecognitionRate()), s.metrics.false_hypotheses,
+      objects, JsonString(s.plan.strategy()), s.plan.chosen_viewpoint(), s.plan.terminate(),
+      JsonNumber(s.plan.planning_ms()), candidates);
+}
+
+void SaveImage(const std::filesystem::path& path, const std::vector<std::uint8_t>& rgb, int width, int height) {
+  if (rgb.size() != static_cast<std::size_t>(width) * height * 3) return;
+  sim::ImageU8 image(width, height, 3);
+  image.data = rgb;
+  sim::WritePng(path, image);
 }
 
 }  // namespace
 
 int RunDemo(const DemoOptions& options) {
+  const std::filesystem::path out = options.out_dir;
+  std::filesystem::create_directories(out);
   std::ostringstream report;
-  const auto say = [&](const std::string& line) {
-    std::cout << line << std::endl;
-    report << line << "\n";
+  const auto say = [&](const std::string& text) {
+    std::cout << text << std::flush;
+    report << text;
   };
   const auto dds_config = config::Load<dds::DdsConfig>(options.config_root, "dds");
-  say("nextview demo: the perception loop (recognizer, scene model, planner) is not built yet;");
-  say("this run shows the parts that exist: components in two processes over DDS, the simulated");
-  say("stereo camera moving between viewpoints, ROS 2 topic names and types, status heartbeats,");
-  say("discovery, recording and a clean shutdown.");
-  say(fmt::format("1. started `nextview run echo camera` as a second process on DDS domain {}", dds_config.domain_id));
-  const pid_t child = SpawnChild(dds_config.domain_id);
 
-  std::filesystem::create_directories(options.out_dir);
-  const std::string recording = (std::filesystem::path(options.out_dir) / "demo.mcap").string();
-  recorder::RecordOptions record_options;
-  record_options.output_path = recording;
-  recorder::Recorder recorder(dds_config, record_options);
-  std::thread recording_thread([&] { recorder.Run(); });
-  // The echo's pong and status writers are recorded before the first ping goes out.
-  for (int i = 0; i < 100 && recorder.subscribed() < 2; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  // The database the camera renders from (built once, then cached): for scoring and plots.
+  std::string database_dir;
+  if (options.config_root["camera"] && options.config_root["camera"]["database_dir"])
+    database_dir = options.config_root["camera"]["database_dir"].as<std::string>();
+  const auto db = sim::BuildDatabase(sim::kDefaultDatabaseSeed,
+                                     database_dir.empty() ? sim::DefaultDatabaseDir() : std::filesystem::path(database_dir));
+  sim::ViewpointConfig viewpoint_config;
+  const auto viewpoints = sim::MakeViewpoints(viewpoint_config);
 
-  dds::TopicDiscovery discovery(dds_config);
-  dds::Participant participant(dds_config, "nextview_demo");
-  // Deep enough for the heartbeats of every component in the child.
-  dds::Reader<nextview_msgs::msg::ComponentStatus> status(participant, "nextview/status", dds::Qos::Status().KeepLast(50));
-  dds::Reader<sensor_msgs::msg::Image> left_images(participant, "camera/left/image_raw", dds::Qos::Default().KeepLast(2));
-  dds::Reader<geometry_msgs::msg::PoseStamped> camera_pose(participant, "camera/pose", dds::Qos::Latched());
-  dds::Reader<nextview_msgs::msg::GroundTruth> ground_truth(participant, "sim/ground_truth", dds::Qos::Latched());
-  dds::Writer<nextview_msgs::msg::ViewpointCommand> go_to(participant, "camera/goto");
-  YAML::Node root = options.config_root;
-  config::ApplyOverride(root, "ping.count=" + std::to_string(options.pings));
-  config::ApplyOverride(root, "ping.readers=2");  // the echo and the recorder
-  component::Context context{participant, root};
-  diagnostics::Ping ping("ping", context);
-  int rc = 0;
-  // The simulated camera: its latched start pose and ground truth, then the paper's moves.
-  if (auto truth = ground_truth.WaitTakeOne(std::chrono::seconds(120))) {
-    say(fmt::format("2. the simulated camera shows scene '{}' with {} objects (ground truth on /sim/ground_truth)",
-                    truth->scene_name(), truth->objects().size()));
-    std::uint64_t sequence = 0;
-    for (const std::uint32_t viewpoint : {5u, 2u}) {  // the paper's sequence from viewpoint 6 (Fig. 4b)
-      while (left_images.TakeOne()) {
-      }
-      go_to.WaitForMatched(1, std::chrono::seconds(10));
-      nextview_msgs::msg::ViewpointCommand command;
-      component::StampNow(command.header().stamp());
-      command.header().frame_id("world");
-      command.sequence_number(++sequence);
-      command.viewpoint_id(viewpoint);
-      go_to.Write(command);
-      sensor_msgs::msg::Image image;
-      if (left_images.WaitTakeOne(image, std::chrono::seconds(30))) {
-        sim::ImageU8 png(static_cast<int>(image.width()), static_cast<int>(image.height()), 3);
-        png.data = image.data();
-        const auto path = std::filesystem::path(options.out_dir) / fmt::format("viewpoint{}_left.png", viewpoint);
-        sim::WritePng(path, png);
-        std::string where;
-        if (auto pose = camera_pose.WaitTakeOne(std::chrono::seconds(5)))
-          where = fmt::format(" from ({:.2f}, {:.2f}, {:.2f}) m", pose->pose().position().x(),
-                              pose->pose().position().y(), pose->pose().position().z());
-        say(fmt::format("   moved to viewpoint {}: {}x{} stereo pair{}, left image saved as {}", viewpoint, image.width(),
-                        image.height(), where, path.string()));
-      } else {
-        say(fmt::format("   no image after moving to viewpoint {}", viewpoint));
-        rc = 1;
-      }
+  say(fmt::format("nextview demo: scene {}, strategy {}{}, components {} on DDS domain {}\n", options.scene,
+                  options.strategy, options.explore ? " with exploration of occluded space" : "",
+                  options.processes ? "in separate processes" : "in this process", dds_config.domain_id));
+
+  /// Records the whole run; finishes the file however the episode ends.
+  struct Recording {
+    std::unique_ptr<recorder::Recorder> recorder;
+    std::thread thread;
+    void Finish() {
+      if (!recorder) return;
+      recorder->Stop();
+      thread.join();
+      recorder.reset();
     }
-  } else {
-    say("2. the camera sent no ground truth within 120 s");
-    rc = 1;
+    ~Recording() { Finish(); }
+  } recording;
+  if (options.record) {
+    recorder::RecordOptions record_options;
+    record_options.output_path = (out / "demo.mcap").string();
+    recording.recorder = std::make_unique<recorder::Recorder>(dds_config, record_options);
+    recording.thread = std::thread([&recording] { recording.recorder->Run(); });
   }
 
-  try {
-    ping.Run();
-    const auto s = ping.summary();
-    say(fmt::format("3. sent {} sensor_msgs/Image pings of 1.8 MiB (a 640x480 RGB stereo pair) on /nextview/ping;",
-                    s.sent));
-    say(fmt::format("   {} came back on /nextview/pong: one-way latency median {:.3f} ms, p90 {:.3f} ms, max {:.3f} ms",
-                    s.received, s.median_ms, s.p90_ms, s.max_ms));
-    if (s.received != s.sent) rc = 1;
-  } catch (const std::exception& e) {
-    say(std::string("2. the link check failed: ") + e.what());
-    rc = 1;
+  EpisodeOptions episode;
+  episode.config_root = YAML::Clone(options.config_root);
+  if (options.explore) {
+    // Beyond the paper: look into occluded space until views stop revealing any (unless the
+    // configuration says otherwise).
+    if (!episode.config_root["planner"] || !episode.config_root["planner"]["exploration_weight"])
+      config::ApplyOverride(episode.config_root, "planner.exploration_weight=2000");
+    if (!episode.config_root["planner"] || !episode.config_root["planner"]["explore_until_m3"])
+      config::ApplyOverride(episode.config_root, "planner.explore_until_m3=0.003");
   }
-
-  // The echo's heartbeat: its counters as it reports them on /nextview/status.
-  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
-  std::string echo_counters = "none received";
-  status.TakeAll([&](const nextview_msgs::msg::ComponentStatus& st, const auto&) {
-    if (st.component_name() != "echo") return;
-    echo_counters.clear();
-    for (const auto& c : st.counters()) echo_counters += fmt::format("{}={} ", c.name(), c.value());
-    echo_counters += fmt::format("(pid {}, up {:.1f} s)", st.pid(), st.uptime_s());
+  episode.domain_id = dds_config.domain_id;
+  episode.scene = options.scene;
+  episode.strategy = options.strategy;
+  episode.max_steps = options.max_steps;
+  episode.processes = options.processes;
+  episode.work_dir = out / "work";
+  episode.keep_images = true;
+  std::ofstream log(out / "steps.jsonl", std::ios::trunc);
+  std::ofstream tables(out / "plan_tables.md", std::ios::trunc);
+  tables << "# Plan tables (paper Table II) of the demo run\n\n";
+  const EpisodeResult result = RunEpisode(episode, db, [&](const StepRecord& step, const EpisodeResult& so_far) {
+    say(StepText(step, db));
+    log << StepJson(step, db) << "\n" << std::flush;
+    tables << fmt::format("## Step {} at viewpoint {}\n\n| viewpoint | status | cost | E[h] (nats) | value | reward |\n"
+                          "|---|---|---|---|---|---|\n",
+                          step.step, step.viewpoint_id);
+    for (const auto& c : step.plan.candidates()) {
+      tables << fmt::format("| {}{} | {} | {:.2f} | {:.1f} | {:.1f} | {:.1f} |\n", c.viewpoint_id(),
+                            c.viewpoint_id() == step.plan.chosen_viewpoint() && !step.plan.terminate() ? " (chosen)" : "",
+                            c.status() == 0 ? "ok" : c.reason(), c.cost(), c.expected_entropy(), c.value(), c.reward());
+    }
+    tables << "\n";
+    const std::string stem = fmt::format("step{:02d}", step.step);
+    SaveImage(out / (stem + "_left.png"), step.left_rgb, step.image_width, step.image_height);
+    SaveImage(out / (stem + "_right.png"), step.right_rgb, step.image_width, step.image_height);
+    evaluator::PlotView view{viewpoints, step.viewpoint_id,
+                             fmt::format("step {} at viewpoint {}: {} objects, total entropy {:.1f} nats", step.step,
+                                         step.viewpoint_id, step.scene_model.objects().size(),
+                                         step.scene_model.total_entropy())};
+    evaluator::WriteCovariancePlot(out / (stem + "_model.png"), convert::FromSceneModelMsg(step.scene_model),
+                                   so_far.truth, db, view);
   });
-  say("4. echo's heartbeat on /nextview/status: " + echo_counters);
 
-  say("5. topics discovered on the domain (ROS 2 name, type, writers/readers):");
-  for (const auto& topic : discovery.Topics()) {
-    say(fmt::format("     {:<24} {:<42} {}/{}", dds::ToRosTopicName(topic.dds_name), dds::ToRosTypeName(topic.type_name),
-                    topic.writers, topic.readers));
-  }
-
-  const auto stop_start = std::chrono::steady_clock::now();
-  kill(child, SIGINT);
-  int child_status = 0;
-  waitpid(child, &child_status, 0);
-  const double stop_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - stop_start).count();
-  const int child_rc = WIFEXITED(child_status) ? WEXITSTATUS(child_status) : 128 + WTERMSIG(child_status);
-  say(fmt::format("6. sent SIGINT to the child: it exited with status {} after {:.0f} ms", child_rc, stop_ms));
-  if (child_rc != 0) rc = 1;
-
-  recorder.Stop();
-  recording_thread.join();
-  std::string recorded;
-  for (const auto& [topic, count] : recorder.stats().messages_per_topic)
-    recorded += fmt::format("{}{} {}", recorded.empty() ? "" : ", ", topic, count);
-  say(fmt::format("7. recorded the run into {} (MCAP, ROS 2 profile), messages per topic: {}", recording, recorded));
-  say("   open it in Foxglove (Open local file) or play it with `nextview replay` / `ros2 bag play`");
-
-  const auto report_path = std::filesystem::path(options.out_dir) / "demo.txt";
-  std::ofstream(report_path) << report.str();
-  std::cout << (rc == 0 ? "demo finished; " : "demo FAILED; ") << "report written to " << report_path.string()
-            << std::endl;
-  return rc;
+  recording.Finish();
+  const auto& last = result.steps.empty() ? StepRecord{} : result.steps.back();
+  const bool by_criterion = result.terminated && result.satisfied && static_cast<int>(result.steps.size()) <= options.max_steps;
+  say(fmt::format("\n{} after {} steps in {:.1f} s: movement cost {:.2f}; {} of {} objects recognized (class right and "
+                  "ADD-S under 10% of the diameter), {} with the right class; {} false hypotheses\n",
+                  result.terminated ? (by_criterion ? "terminated, every object satisfied," : "stopped at the step limit")
+                                    : "did NOT terminate",
+                  result.steps.size(), result.wall_s, result.TotalMovementCost(), last.metrics.recognized,
+                  last.metrics.true_objects, last.metrics.class_right, last.metrics.false_hypotheses));
+  if (!result.failure.empty()) say("failure: " + result.failure + "\n");
+  say(fmt::format("report: {}/ (stepNN_left/right.png, stepNN_model.png as Fig. 5, plan_tables.md, steps.jsonl{})\n",
+                  out.string(), options.record ? ", demo.mcap" : ""));
+  std::ofstream(out / "demo.txt") << report.str();
+  return by_criterion && result.failure.empty() ? 0 : 1;
 }
 
 }  // namespace nextview::app

@@ -1,5 +1,11 @@
 #pragma once
-#include "common/config/config.hpp"
+/// @file
+/// `nextview demo`: the main job. One episode of the perception loop on a simulated scene
+/// (kitchen-fig4 from viewpoint 6 by default), printed step by step as the paper's Tables I
+/// and II, with a report folder: stereo images, Fig. 5-like covariance plots per step, the
+/// plan tables, a machine-readable log (steps.jsonl) and an MCAP recording of the run.
+
+#include <yaml-cpp/yaml.h>
 
 #include <string>
 
@@ -8,12 +14,19 @@ namespace nextview::app {
 struct DemoOptions {
   YAML::Node config_root;
   std::string out_dir{"out/demo"};
-  int pings{200};
+  std::string scene{"kitchen-fig4"};
+  std::string strategy{"greedy"};
+  int max_steps{10};
+  /// Each component in its own process instead of threads of this one.
+  bool processes{false};
+  /// Beyond the paper: the planner also explores occluded space (planner.exploration_weight,
+  /// planner.explore_until_m3) unless the configuration sets them.
+  bool explore{true};
+  /// Record every topic into out_dir/demo.mcap.
+  bool record{true};
 };
 
-/// The main job. Until the perception loop exists, it runs what exists: an echo component in
-/// a second process, the ping component here, discovery of the domain and a clean stop of the
-/// child; it prints and writes (out_dir/demo.txt) what it did. @return the exit status.
+/// @return 0 when the loop terminated with every object satisfied, 1 otherwise.
 int RunDemo(const DemoOptions& options);
 
 }  // namespace nextview::app

@@ -4,6 +4,8 @@
 #include "common/component/runner.hpp"
 #include "common/dds/discovery.hpp"
 #include "components/nextview/demo.hpp"
+#include "components/nextview/eval.hpp"
+#include "components/recognizer/calibrate.hpp"
 #include "components/nextview/registry.hpp"
 #include "components/recorder/recorder.hpp"
 #include "common/sim/database.hpp"
@@ -68,11 +70,43 @@ int main(int argc, char** argv) {
   topics->add_option("--wait-s", wait_s, "how long to listen for discovery")->check(CLI::PositiveNumber);
   AddConfigOptions(*topics, config_file, overrides);
 
-  auto* demo = app.add_subcommand("demo", "the main job: run what exists end to end and report it");
+  auto* demo = app.add_subcommand(
+      "demo", "the main job: the perception loop (camera, recognizer, scene model, planner) on a simulated table");
   nextview::app::DemoOptions demo_options;
-  demo->add_option("--out", demo_options.out_dir, "folder for the demo's report");
-  demo->add_option("--pings", demo_options.pings, "link-check round trips")->check(CLI::Range(1, 1000000));
+  demo->add_option("--out", demo_options.out_dir, "report folder (images, Fig. 5 plots, plan tables, steps.jsonl, demo.mcap)");
+  demo->add_option("--scene", demo_options.scene, "kitchen-fig4, random:<seed>:<objects>, or a scene YAML file");
+  demo->add_option("--strategy", demo_options.strategy, "viewpoint planner")
+      ->check(CLI::IsMember({"greedy", "random", "incremental", "lookahead"}));
+  demo->add_option("--max-steps", demo_options.max_steps, "step limit")->check(CLI::Range(1, 100));
+  demo->add_flag("--processes", demo_options.processes, "each component in its own process (default: threads of one)");
+  demo->add_flag("!--no-record", demo_options.record, "do not record the run into <out>/demo.mcap");
+  demo->add_flag("!--no-explore", demo_options.explore,
+                 "the paper's planner only: no exploration of occluded space (beyond the paper, on by default)");
   AddConfigOptions(*demo, config_file, overrides);
+
+  auto* eval = app.add_subcommand("eval", "compare viewpoint strategies on seeded random scenes (paper Figs. 6, 7)");
+  nextview::app::EvalOptions eval_options;
+  eval->add_option("--scenes", eval_options.scenes, "random scenes")->check(CLI::Range(1, 100000));
+  eval->add_option("--max-objects", eval_options.max_objects, "objects per scene: 1 to this")->check(CLI::Range(1, 30));
+  eval->add_option("--seed", eval_options.seed, "seed of the scenes");
+  eval->add_option("--strategies", eval_options.strategies, "strategies to compare")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"greedy", "random", "incremental", "lookahead"}));
+  eval->add_option("--out", eval_options.out_dir, "output folder (finished runs in it are kept: resumable)");
+  eval->add_option("--jobs", eval_options.jobs, "episodes at once, each on its own DDS domain")->check(CLI::Range(1, 32));
+  eval->add_option("--max-steps", eval_options.max_steps, "step limit per run")->check(CLI::Range(1, 100));
+  AddConfigOptions(*eval, config_file, overrides);
+
+  auto* calibrate = app.add_subcommand(
+      "calibrate", "fit the recognizer's measurement model from rendered views at known poses (paper V.B, Fig. 3)");
+  nextview::recognizer::CalibrateOptions calibrate_options;
+  std::string calibrate_model = calibrate_options.model_out.string(), calibrate_plot = calibrate_options.plot_out.string();
+  std::string calibrate_db;
+  calibrate->add_option("--views", calibrate_options.views, "rendered views (at least 260)")->check(CLI::Range(260, 100000));
+  calibrate->add_option("--seed", calibrate_options.seed, "seed of the random views");
+  calibrate->add_option("--model", calibrate_model, "model file to write (the recognizer's and planner's model_file)");
+  calibrate->add_option("--plot", calibrate_plot, "PNG of the error cloud with its 97% ellipse (Fig. 3)");
+  calibrate->add_option("--db-dir", calibrate_db, "object database folder; default: the cache");
 
   auto* record = app.add_subcommand("record", "record topics into an MCAP file (ROS 2 profile: ros2msg + cdr)");
   nextview::recorder::RecordOptions record_options;
@@ -187,6 +221,26 @@ int main(int argc, char** argv) {
       std::cout << fmt::format("{} {} classes in {} ({:.1f} s), content hash {:016x}\n", cached ? "found" : "built",
                                database.classes().size(), dir.string(), seconds, database.content_hash());
       return 0;
+    }
+    if (*calibrate) {
+      calibrate_options.model_out = calibrate_model;
+      calibrate_options.plot_out = calibrate_plot;
+      calibrate_options.database_dir = calibrate_db;
+      calibrate_options.progress = [](int done, int total) {
+        if (done % 20 == 0 || done == total) std::cerr << "calibrate: " << done << "/" << total << " views\n";
+      };
+      const auto report = nextview::recognizer::Calibrate(calibrate_options);
+      std::cout << fmt::format(
+          "calibrated from {} views: {} of {} visible objects detected ({} gross errors left out) in {:.0f} s;\n"
+          "97% translation ellipse in the camera x-z plane: {:.1f} x {:.1f} mm (semi-axes);\n"
+          "model: {}\nplot: {}\n",
+          report.views, report.detections, report.samples, report.gross_errors, report.seconds, report.ellipse_major_mm,
+          report.ellipse_minor_mm, report.model_path.string(), report.plot_path.string());
+      return 0;
+    }
+    if (*eval) {
+      eval_options.config_root = root;
+      return nextview::app::RunEval(eval_options);
     }
     if (*demo) {
       demo_options.config_root = root;

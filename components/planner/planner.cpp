@@ -314,7 +314,7 @@ struct Planner::Impl {
   void PrepareUnknown(const OccupancyMap* occupancy) {
     unknown_points.clear();
     const auto& c = config();
-    if (!occupancy || c.exploration_weight <= 0.0) return;
+    if (!occupancy || (c.exploration_weight <= 0.0 && c.explore_until_m3 <= 0.0)) return;
     const double g = c.exploration_grid_m;
     unknown_cell_m3 = g * g * g;
     for (double x = -c.workspace_half_x_m + g / 2; x < c.workspace_half_x_m; x += g)
@@ -325,15 +325,27 @@ struct Planner::Impl {
         }
   }
 
-  double UnknownVolumeInView(const Eigen::Isometry3d& X_world_camera) const {
+  double UnknownWorkspaceVolume() const { return static_cast<double>(unknown_points.size()) * unknown_cell_m3; }
+
+  /// Unknown workspace volume the candidate would observe: unknown sample points in its
+  /// frustum and range whose sight line is not blocked by occupied space (the inside of an
+  /// object, surrounded by its occupied surface, does not count: no view reveals it).
+  double UnknownVolumeInView(const Eigen::Isometry3d& X_world_camera, const OccupancyMap* occupancy) const {
     if (unknown_points.empty()) return 0.0;
     const Eigen::Isometry3d X_camera_world = X_world_camera.inverse();
+    const Eigen::Vector3d eye = X_world_camera.translation();
+    const double margin = config().exploration_grid_m;
     std::size_t seen = 0;
     for (const auto& p : unknown_points) {
       const Eigen::Vector3d q = X_camera_world * p;
       if (q.z() <= 0.05 || q.norm() > config().max_range_m) continue;
       const Eigen::Vector2d uv = intrinsics.Project(q);
-      if (uv.x() >= 0 && uv.y() >= 0 && uv.x() <= intrinsics.width - 1 && uv.y() <= intrinsics.height - 1) ++seen;
+      if (uv.x() < 0 || uv.y() < 0 || uv.x() > intrinsics.width - 1 || uv.y() > intrinsics.height - 1) continue;
+      // Stop one grid cell short, so that the sample's own cell does not block its view.
+      const double length = (p - eye).norm();
+      if (occupancy && length > margin && occupancy->SegmentOccupied(eye, eye + (p - eye) * ((length - margin) / length)))
+        continue;
+      ++seen;
     }
     return static_cast<double>(seen) * unknown_cell_m3;
   }
@@ -506,7 +518,7 @@ struct Planner::Impl {
     }
     e.expected_entropy = expected_total;
     e.value = belief.entropy_now - expected_total;
-    e.unknown_volume_m3 = UnknownVolumeInView(candidate.X_world_camera);
+    e.unknown_volume_m3 = UnknownVolumeInView(candidate.X_world_camera, occupancy);
     const double exploration = config().exploration_weight * e.unknown_volume_m3;
     e.reward = -config().alpha * expected_total - e.cost + exploration;
     e.lookahead_value = config().alpha * e.value - e.cost + exploration;
@@ -631,10 +643,19 @@ Plan Planner::MakePlan(const PlanInput& input) {
     }
   });
 
-  // Termination (paper V.D): every object satisfied, or the step limit.
-  if (belief.all_satisfied && plan.skipped_objects.empty()) {
+  // Termination (paper V.D): every object satisfied, or the step limit. Beyond the paper
+  // (explore_until_m3 > 0): not while some candidate would still reveal more unknown
+  // workspace than that, where undiscovered objects may hide.
+  // Without a map nothing is known about unknown space: exploration cannot be finished.
+  const bool exploring = input.occupancy != nullptr && (config_.exploration_weight > 0.0 || config_.explore_until_m3 > 0.0);
+  plan.unknown_workspace_m3 = exploring ? impl.UnknownWorkspaceVolume() : -1.0;
+  const bool explored = config_.explore_until_m3 <= 0.0 ||
+                        (exploring && input.previous_unknown_m3 >= 0.0 &&
+                         input.previous_unknown_m3 - plan.unknown_workspace_m3 < config_.explore_until_m3);
+  if (belief.all_satisfied && plan.skipped_objects.empty() && explored) {
     plan.terminate = true;
-    plan.reason = "every object is satisfied";
+    plan.reason = config_.explore_until_m3 > 0.0 ? "every object is satisfied and the workspace explored"
+                                                 : "every object is satisfied";
   } else if (input.step >= config_.max_steps) {
     plan.terminate = true;
     plan.reason = "step limit reached (" + std::to_string(config_.max_steps) + " moves)";

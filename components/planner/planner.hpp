@@ -74,6 +74,10 @@ struct PlannerConfig {
   // exploration (beyond the paper: its stated future work)
   /// Reward per m^3 of unknown space in a candidate's view (0: off, the paper's planner).
   double exploration_weight{0.0};
+  /// Do not terminate while the last view still revealed more unknown workspace than this
+  /// (m^3): the space where undiscovered objects may hide; 0: off (the paper's termination).
+  /// Needs the OctoMap.
+  double explore_until_m3{0.0};
   /// Grid spacing of the unknown-space samples over the workspace box.
   double exploration_grid_m{0.04};
   double workspace_half_x_m{0.6};
@@ -172,6 +176,9 @@ struct PlanInput {
   int step{0};
   /// Optional occupied / unknown space.
   const OccupancyMap* occupancy{nullptr};
+  /// Plan::unknown_workspace_m3 of the previous plan (negative: none), for the exploration
+  /// termination (PlannerConfig::explore_until_m3).
+  double previous_unknown_m3{-1.0};
   /// Optional: false for a candidate the robot cannot reach now (reported unreachable).
   /// Called from the worker threads concurrently: it must be safe for that.
   std::function<bool(const Candidate&)> reachable;
@@ -185,6 +192,8 @@ struct Plan {
   bool terminate{false};
   /// Why it terminates / why nothing was chosen (empty otherwise).
   std::string reason;
+  /// Unknown volume of the exploration box now; -1 without exploration or occupancy.
+  double unknown_workspace_m3{0.0};
   /// Total Eq. 13 bound of the objects planned over, before moving.
   double current_entropy{0.0};
   /// Objects left out because they were invalid (e.g. "object 3 (instance 7): ...").
@@ -251,6 +260,9 @@ void PlannerConfig::Visit(V& v) {
     "lookahead: outcomes followed per move; 1: the most likely one, more: seeded samples", Range<int>{1, 16});
   v("exploration_weight", exploration_weight, "reward per m^3 of unknown space in view (0: off, as the paper)",
     Range<double>{0.0, 1e9});
+  v("explore_until_m3", explore_until_m3,
+    "do not terminate while the last view revealed more unknown workspace than this (m^3; 0: off, as the paper)",
+    Range<double>{0.0, 100.0});
   v("exploration_grid_m", exploration_grid_m, "spacing of the unknown-space samples (m)", Range<double>{0.005, 1.0});
   v("workspace_half_x_m", workspace_half_x_m, "exploration box: half length along world x (m)",
     Range<double>{0.01, 10.0});

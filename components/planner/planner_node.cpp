@@ -167,7 +167,9 @@ void PlannerNode::PlanFor(const nextview_msgs::msg::SceneModel& msg) {
   input.current_viewpoint_id = have_pose_ ? 0 : commanded_viewpoint_;
   input.step = steps_;
   input.occupancy = occupancy_.get();
+  input.previous_unknown_m3 = previous_unknown_m3_;
   const Plan plan = planner_->MakePlan(input);
+  previous_unknown_m3_ = plan.unknown_workspace_m3;
   plans_.fetch_add(1);
   for (const auto& skipped : plan.skipped_objects) status().Reject("skipped_object", skipped);
   for (const auto& c : plan.candidates) {
@@ -208,8 +210,8 @@ void PlannerNode::PlanFor(const nextview_msgs::msg::SceneModel& msg) {
   commanded_viewpoint_ = plan.chosen_viewpoint_id;
   ++steps_;
   commands_.fetch_add(1);
-  log().info("planner: scene {} -> viewpoint {} ({:.1f} ms)", msg.sequence_number(), plan.chosen_viewpoint_id,
-             plan.planning_ms);
+  log().info("planner: scene {} -> viewpoint {} ({:.1f} ms; unknown workspace {:.1f} l)", msg.sequence_number(),
+             plan.chosen_viewpoint_id, plan.planning_ms, 1000.0 * plan.unknown_workspace_m3);
 }
 
 }  // namespace nextview::planner

@@ -10,6 +10,8 @@ add_library(nextview_scene_model_core STATIC
   markers.hpp
   occupancy_map.cpp
   occupancy_map.hpp
+  registration.cpp
+  registration.hpp
   server.cpp
   server.hpp
 )

@@ -28,6 +28,9 @@ struct ServerConfig {
 
   // --- Negative information (beyond the paper; README, "Negative information") ---
   bool negative_information{false};
+  /// Beyond the paper: remove each moved view's common pose error by registering its
+  /// detections to the model (registration.hpp).
+  bool register_views{true};
   /// P(detected | object exists and is visible): a visible instance not detected has its
   /// existence multiplied by (1 - p) (then renormalised against "does not exist").
   double detection_probability{0.8};
@@ -109,6 +112,8 @@ struct ServerConfig {
     v("moved_threshold_m", moved_threshold_m, "camera moved (transition applied) above this shift (m)",
       Range<double>{0.0, 10.0});
     v("moved_threshold_rad", moved_threshold_rad, "camera moved above this rotation (rad)", Range<double>{0.0, 3.2});
+    v("register_views", register_views,
+      "after a move, estimate the view's common pose error from detections matching the model and remove it");
     v("negative_information", negative_information,
       "visible objects that were not detected lose existence and are removed below existence_threshold");
     v("detection_probability", detection_probability, "P(detected | exists, visible)", Range<double>{0.0, 0.999});

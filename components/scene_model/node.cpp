@@ -116,6 +116,7 @@ SceneModelNode::SceneModelNode(const std::string& name, component::Context& cont
       detections_fused_(status().Counter("detections_fused")),
       instances_removed_(status().Counter("instances_removed")),
       transitions_(status().Counter("transitions")),
+      registrations_(status().Counter("registrations")),
       camera_poses_(status().Counter("camera_poses")) {
   if (server_.config().publish_markers)
     markers_ = std::make_unique<dds::Writer<visualization_msgs::msg::MarkerArray>>(participant(), "scene_model/markers",
@@ -188,6 +189,12 @@ void SceneModelNode::HandleMeasurement(const nextview_msgs::msg::Measurement& ms
   if (!result.applied) return;
   update_count_.fetch_add(1);
   if (result.transition_applied) transitions_.fetch_add(1);
+  if (result.registration.applied) {
+    registrations_.fetch_add(1);
+    log().debug("measurement {}: registered with {} pairs: shift ({:.4f}, {:.4f}, {:.4f}) m, yaw {:.4f} rad", msg.sequence_number(),
+                result.registration.pairs, result.registration.shift_m.x(), result.registration.shift_m.y(),
+                result.registration.shift_m.z(), result.registration.yaw_rad);
+  }
   for (const auto id : result.instance_of_detection)
     if (id != 0) detections_fused_.fetch_add(1);
   instances_removed_.fetch_add(result.removed.size());

@@ -65,6 +65,7 @@ class SceneModelNode final : public component::Component {
   std::atomic<std::uint64_t>& detections_fused_;
   std::atomic<std::uint64_t>& instances_removed_;
   std::atomic<std::uint64_t>& transitions_;
+  std::atomic<std::uint64_t>& registrations_;
   std::atomic<std::uint64_t>& camera_poses_;
   std::atomic<std::uint64_t> instances_{0};
 };

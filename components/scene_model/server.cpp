@@ -1,5 +1,7 @@
 #include "components/scene_model/server.hpp"
 
+#include "components/scene_model/registration.hpp"
+
 #include <unistd.h>
 #include <bit>
 #include <cmath>
@@ -175,6 +177,7 @@ ApplyResult SceneModelServer::Apply(const Observation& observation) {
     if (moved_m > config_.moved_threshold_m || turned_rad > config_.moved_threshold_rad) {
       estimation::ApplyTransition(next.scene, estimation::TransitionModel::FromConfig(config_.estimation));
       result.transition_applied = true;
+      if (config_.register_views) result.registration = RegisterToModel(next.scene, accepted, RegistrationConfig{});
     }
   }
   std::mt19937_64 rng(SplitMix64(config_.seed ^ SplitMix64(observation.sequence)));

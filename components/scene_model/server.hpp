@@ -18,6 +18,7 @@
 
 #include "common/estimation/scene.hpp"
 #include "components/scene_model/config.hpp"
+#include "components/scene_model/registration.hpp"
 #include "components/scene_model/occupancy_map.hpp"
 
 namespace nextview::scene_model {
@@ -49,6 +50,8 @@ struct ApplyResult {
   std::vector<estimation::InstanceId> instance_of_detection;
   /// Instances that negative information removed.
   std::vector<estimation::InstanceId> removed;
+  /// The view's pose correction (register_views; applied only after a move).
+  Registration registration;
 };
 
 /// Everything the server keeps between measurements (what a snapshot holds, octomap aside).

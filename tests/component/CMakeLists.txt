@@ -28,8 +28,15 @@ target_include_directories(nextview_camera_tests PRIVATE ${CMAKE_CURRENT_SOURCE_
 add_dependencies(nextview_camera_tests nextview)
 gtest_discover_tests(nextview_camera_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
-foreach(component recognizer scene_model planner)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt)
-    add_subdirectory(${component})
-  endif()
-endforeach()
+add_subdirectory(recognizer)
+add_subdirectory(scene_model)
+add_subdirectory(planner)
+
+# The perception loop end to end (issues 7-9): separate processes, recording, replay, eval.
+add_executable(nextview_loop_tests loop_test.cpp)
+target_compile_definitions(nextview_loop_tests PRIVATE NEXTVIEW_BINARY="$<TARGET_FILE:nextview>"
+  NODE_BINARY="${NODE}" JS_DIR="${PROJECT_SOURCE_DIR}/tests/interop/js")
+target_link_libraries(nextview_loop_tests PRIVATE nextview_dds nextview_mcap nextview_test_support GTest::gtest_main
+    nextview_warnings)
+add_dependencies(nextview_loop_tests nextview)
+gtest_discover_tests(nextview_loop_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)

@@ -60,17 +60,7 @@ TEST(Recorder, RecordingOfALinkCheckIsReadByFoxglovesReadersWithEveryMessage) {
   std::filesystem::remove(file);
 }
 
-TEST(Recorder, DemoRecordsItsRunAndEveryPingIsInTheFile) {
-  const std::string out = ::testing::TempDir() + "/demo_" + std::to_string(getpid());
-  Process demo({kNextview, "demo", "--out", out, "--pings", "60", "--set", Domain(224)});
-  ASSERT_EQ(demo.Wait(std::chrono::seconds(120)), 0) << demo.Stdout() << demo.Stderr();
-  int code = 0;
-  const std::string check =
-      RunNode({out + "/demo.mcap", "--expect", "/nextview/ping=60", "--expect", "/nextview/pong=60"}, &code);
-  EXPECT_EQ(code, 0) << check;
-  EXPECT_TRUE(std::filesystem::exists(out + "/demo.txt"));
-  std::filesystem::remove_all(out);
-}
+// The demo's recording is checked in loop_test.cpp (Loop.RecordingIsReadByFoxglovesReaders...).
 
 TEST(Recorder, KilledRecorderLeavesAFileReadableUpToItsLastChunk) {
   const std::string file = TempFile("killed");

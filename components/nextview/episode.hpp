@@ -1,0 +1,80 @@
+#pragma once
+/// @file
+/// One episode of the perception loop (paper VI.A): camera (sim), recognizer, scene model and
+/// planner on one DDS domain, in this process (one thread each, as `nextview run a b c d`) or
+/// each in a process of its own, observed from outside over DDS: the observer sends the first
+/// viewpoint command, then the planner drives the camera until it says terminate. Each step
+/// (one measurement, its scene model and the plan made from it) is scored against the
+/// simulated ground truth. `nextview demo` and `nextview eval` run episodes.
+
+#include <yaml-cpp/yaml.h>
+
+#include <chrono>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "common/sim/database.hpp"
+#include "components/evaluator/metrics.hpp"
+#include "nextview_msgs/msg/GroundTruthObject.h"
+#include "nextview_msgs/msg/Measurement.h"
+#include "nextview_msgs/msg/PlanResult.h"
+#include "nextview_msgs/msg/SceneModel.h"
+
+namespace nextview::app {
+
+struct EpisodeOptions {
+  /// The whole config tree; the episode sets dds.domain_id, camera.scene, planner.strategy,
+  /// planner.max_steps and the scene model's snapshot file on a copy.
+  YAML::Node config_root;
+  int domain_id{0};
+  std::string scene{"kitchen-fig4"};
+  std::string strategy{"greedy"};
+  int max_steps{10};
+  /// Each component in its own process (`nextview run <name>`), else threads in this one.
+  bool processes{false};
+  /// Where the scene model keeps its snapshot (a fresh file per episode).
+  std::filesystem::path work_dir;
+  /// Longest wait for one step (measurement -> scene model -> plan).
+  std::chrono::milliseconds step_timeout{std::chrono::seconds(90)};
+  /// Keep the stereo images of each step (for the report).
+  bool keep_images{false};
+};
+
+struct StepRecord {
+  int step{0};  ///< 1-based: the n-th measurement
+  std::uint32_t viewpoint_id{0};
+  /// Movement cost of the move that led here (0 for the start viewpoint).
+  double movement_cost{0.0};
+  nextview_msgs::msg::Measurement measurement;
+  nextview_msgs::msg::SceneModel scene_model;
+  nextview_msgs::msg::PlanResult plan;
+  evaluator::SceneResult metrics;
+  /// RGB left/right images of this step when keep_images (width x height x 3).
+  std::vector<std::uint8_t> left_rgb, right_rgb;
+  int image_width{0}, image_height{0};
+};
+
+struct EpisodeResult {
+  std::vector<evaluator::TrueObject> truth;
+  std::vector<StepRecord> steps;
+  /// The planner said terminate (every object satisfied or its step limit).
+  bool terminated{false};
+  /// All objects satisfied at the end (the planner's reason to stop, not the step limit).
+  bool satisfied{false};
+  /// Why the episode ended early (timeout, a component failed); empty when it ran through.
+  std::string failure;
+  double wall_s{0.0};
+  [[nodiscard]] double TotalMovementCost() const;
+};
+
+/// Runs one episode. `on_step` is called as each step completes (printing, reports).
+/// @throws std::runtime_error when the components cannot start.
+EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabase& db,
+                         const std::function<void(const StepRecord&, const EpisodeResult&)>& on_step = {});
+
+/// Ground truth of the scene as the evaluator reads it.
+std::vector<evaluator::TrueObject> TrueObjectsFromMsg(const std::vector<nextview_msgs::msg::GroundTruthObject>& objects);
+
+}  // namespace nextview::app

@@ -1,0 +1,387 @@
+#include "components/nextview/eval.hpp"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "common/config/config.hpp"
+#include "common/dds/participant.hpp"
+#include "common/sim/rng.hpp"
+#include "components/evaluator/plots.hpp"
+#include "components/evaluator/statistics.hpp"
+#include "components/nextview/episode.hpp"
+
+namespace nextview::app {
+namespace {
+
+struct StepRow {
+  int step{0};
+  std::uint32_t viewpoint{0};
+  double movement_cost{0}, cumulative_cost{0};
+  double class_detection_rate{0}, recognition_rate{0}, total_entropy{0}, mean_nees{0};
+  int hypotheses{0};
+};
+
+struct RunRecord {
+  std::string strategy;
+  int index{0};
+  std::string scene;
+  int objects{0};
+  int steps{0};
+  double movement_cost{0};
+  bool terminated{false}, satisfied{false};
+  double wall_s{0};
+  std::string failure;
+  std::vector<StepRow> rows;
+};
+
+constexpr const char* kStepHeader =
+    "strategy,scene_index,scene,step,viewpoint,movement_cost,cumulative_cost,class_detection_rate,recognition_rate,"
+    "total_entropy,mean_nees,hypotheses";
+constexpr const char* kRunHeader =
+    "strategy,scene_index,scene,objects,steps,movement_cost,terminated,satisfied,final_class_detection_rate,"
+    "final_recognition_rate,wall_s,failure";
+
+std::string StepLine(const RunRecord& r, const StepRow& s) {
+  return fmt::format("{},{},{},{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{}", r.strategy, r.index, r.scene, s.step,
+                     s.viewpoint, s.movement_cost, s.cumulative_cost, s.class_detection_rate, s.recognition_rate,
+                     s.total_entropy, s.mean_nees, s.hypotheses);
+}
+
+std::string RunLine(const RunRecord& r) {
+  const double cdr = r.rows.empty() ? 0.0 : r.rows.back().class_detection_rate;
+  const double rr = r.rows.empty() ? 0.0 : r.rows.back().recognition_rate;
+  std::string failure = r.failure;
+  for (char& c : failure)
+    if (c == ',' || c == '\n') c = ';';
+  return fmt::format("{},{},{},{},{},{:.6f},{},{},{:.6f},{:.6f},{:.3f},{}", r.strategy, r.index, r.scene, r.objects,
+                     r.steps, r.movement_cost, r.terminated ? 1 : 0, r.satisfied ? 1 : 0, cdr, rr, r.wall_s, failure);
+}
+
+std::vector<std::string> SplitCsv(const std::string& line) {
+  std::vector<std::string> fields;
+  std::stringstream in(line);
+  std::string field;
+  while (std::getline(in, field, ',')) fields.push_back(field);
+  if (!line.empty() && line.back() == ',') fields.emplace_back();
+  return fields;
+}
+
+std::filesystem::path RunFile(const std::filesystem::path& out, const std::string& strategy, int index) {
+  return out / "runs" / fmt::format("{}-{:03d}.csv", strategy, index);
+}
+
+/// One file per finished run: the run line, then its step lines. Written atomically, so a
+/// file that exists is complete (the evaluation resumes from these).
+void SaveRun(const std::filesystem::path& path, const RunRecord& r) {
+  const auto tmp = path.string() + ".tmp";
+  {
+    std::ofstream file(tmp, std::ios::trunc);
+    file << RunLine(r) << "\n";
+    for (const auto& s : r.rows) file << StepLine(r, s) << "\n";
+    if (!file.flush()) throw std::runtime_error(tmp + ": cannot write");
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+std::optional<RunRecord> LoadRun(const std::filesystem::path& path) {
+  std::ifstream file(path);
+  std::string line;
+  if (!std::getline(file, line)) return std::nullopt;
+  const auto f = SplitCsv(line);
+  if (f.size() < 12) return std::nullopt;
+  RunRecord r;
+  try {
+    r.strategy = f[0];
+    r.index = std::stoi(f[1]);
+    r.scene = f[2];
+    r.objects = std::stoi(f[3]);
+    r.steps = std::stoi(f[4]);
+    r.movement_cost = std::stod(f[5]);
+    r.terminated = f[6] == "1";
+    r.satisfied = f[7] == "1";
+    r.wall_s = std::stod(f[10]);
+    r.failure = f[11];
+    while (std::getline(file, line)) {
+      const auto s = SplitCsv(line);
+      if (s.size() < 12) return std::nullopt;
+      StepRow row;
+      row.step = std::stoi(s[3]);
+      row.viewpoint = static_cast<std::uint32_t>(std::stoul(s[4]));
+      row.movement_cost = std::stod(s[5]);
+      row.cumulative_cost = std::stod(s[6]);
+      row.class_detection_rate = std::stod(s[7]);
+      row.recognition_rate = std::stod(s[8]);
+      row.total_entropy = std::stod(s[9]);
+      row.mean_nees = std::stod(s[10]);
+      row.hypotheses = std::stoi(s[11]);
+      r.rows.push_back(row);
+    }
+  } catch (const std::exception&) {
+    return std::nullopt;  // a damaged file: the run is done again
+  }
+  return r;
+}
+
+std::string Duration(double s) {
+  const int total = static_cast<int>(std::lround(std::max(s, 0.0)));
+  return total >= 3600 ? fmt::format("{}h{:02d}m", total / 3600, total / 60 % 60) : fmt::format("{}m{:02d}s", total / 60, total % 60);
+}
+
+/// Value of a per-step series at iteration k; runs that stopped earlier keep their last value.
+double AtStep(const RunRecord& r, int k, double StepRow::*field) {
+  if (r.rows.empty()) return 0.0;
+  const std::size_t i = std::min<std::size_t>(static_cast<std::size_t>(k - 1), r.rows.size() - 1);
+  return r.rows[i].*field;
+}
+
+}  // namespace
+
+std::string EvalScene(std::uint64_t seed, int index, int max_objects) {
+  const std::uint64_t scene_seed = sim::Mix64(seed * 0x9e3779b97f4a7c15ULL + static_cast<std::uint64_t>(index));
+  const int objects = 1 + static_cast<int>(sim::Mix64(scene_seed ^ 0x6f626aULL) % static_cast<std::uint64_t>(max_objects));
+  return fmt::format("random:{}:{}", scene_seed % 1000000007ULL, objects);
+}
+
+int RunEval(const EvalOptions& options) {
+  const std::filesystem::path out = options.out_dir;
+  const auto dds_config = config::Load<dds::DdsConfig>(options.config_root, "dds");
+  if (dds_config.domain_id + options.jobs > 232) {
+    throw config::ConfigError("dds.domain_id", fmt::format("{} + {} jobs: episodes run on domains {} to {}, above DDS's 232",
+                                                           dds_config.domain_id, options.jobs, dds_config.domain_id + 1,
+                                                           dds_config.domain_id + options.jobs));
+  }
+  std::filesystem::create_directories(out / "runs");
+  std::string database_dir;
+  if (options.config_root["camera"] && options.config_root["camera"]["database_dir"])
+    database_dir = options.config_root["camera"]["database_dir"].as<std::string>();
+  const auto db = sim::BuildDatabase(sim::kDefaultDatabaseSeed,
+                                     database_dir.empty() ? sim::DefaultDatabaseDir() : std::filesystem::path(database_dir));
+
+  struct Task {
+    std::string strategy;
+    int index;
+  };
+  std::vector<Task> todo;
+  std::map<std::pair<std::string, int>, RunRecord> runs;
+  for (int i = 0; i < options.scenes; ++i) {
+    for (const auto& strategy : options.strategies) {
+      if (auto kept = LoadRun(RunFile(out, strategy, i)); kept && kept->failure.empty()) {
+        runs[{strategy, i}] = *kept;
+      } else {
+        todo.push_back({strategy, i});
+      }
+    }
+  }
+  const std::size_t total = static_cast<std::size_t>(options.scenes) * options.strategies.size();
+  std::cerr << fmt::format("nextview eval: {} scenes x {} strategies = {} runs; {} kept from {}, {} to do, {} at once\n",
+                           options.scenes, options.strategies.size(), total, runs.size(), (out / "runs").string(),
+                           todo.size(), options.jobs);
+  const auto started = std::chrono::steady_clock::now();
+  std::mutex mutex;
+  std::atomic<std::size_t> next{0};
+  std::size_t done = 0, failed = 0;
+  const bool tty = isatty(STDERR_FILENO);
+  const auto progress = [&] {
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    const double eta = done > 0 ? elapsed / static_cast<double>(done) * static_cast<double>(todo.size() - done) : 0.0;
+    const int width = 30;
+    const int filled = todo.empty() ? width : static_cast<int>(width * done / todo.size());
+    std::cerr << fmt::format("{}[{}{}] {}/{} runs ({} failed), elapsed {}, ETA {}{}", tty ? "\r" : "",
+                             std::string(static_cast<std::size_t>(filled), '#'),
+                             std::string(static_cast<std::size_t>(width - filled), '.'), done, todo.size(), failed,
+                             Duration(elapsed), Duration(eta), tty ? "" : "\n")
+              << std::flush;
+  };
+  progress();
+  std::vector<std::thread> workers;
+  for (int job = 0; job < std::max(1, options.jobs); ++job) {
+    workers.emplace_back([&, job] {
+      for (std::size_t t = next++; t < todo.size(); t = next++) {
+        const Task task = todo[t];
+        RunRecord r;
+        r.strategy = task.strategy;
+        r.index = task.index;
+        r.scene = EvalScene(options.seed, task.index, options.max_objects);
+        EpisodeOptions episode;
+        episode.config_root = options.config_root;
+        episode.domain_id = dds_config.domain_id + 1 + job;
+        episode.scene = r.scene;
+        episode.strategy = task.strategy;
+        episode.max_steps = options.max_steps;
+        episode.work_dir = out / "work" / fmt::format("job{}", job);
+        try {
+          const EpisodeResult result = RunEpisode(episode, db);
+          r.objects = static_cast<int>(result.truth.size());
+          r.steps = static_cast<int>(result.steps.size());
+          r.movement_cost = result.TotalMovementCost();
+          r.terminated = result.terminated;
+          r.satisfied = result.satisfied;
+          r.failure = result.failure;
+          r.wall_s = result.wall_s;
+          double cumulative = 0.0;
+          for (const auto& s : result.steps) {
+            StepRow row;
+            row.step = s.step;
+            row.viewpoint = s.viewpoint_id;
+            row.movement_cost = s.movement_cost;
+            cumulative += s.movement_cost;
+            row.cumulative_cost = cumulative;
+            row.class_detection_rate = s.metrics.ClassDetectionRate();
+            row.recognition_rate = s.metrics.RecognitionRate();
+            row.total_entropy = s.scene_model.total_entropy();
+            double nees = 0.0;
+            int n = 0;
+            for (const auto& o : s.metrics.objects) {
+              if (o.detected) nees += o.nees, ++n;
+            }
+            row.mean_nees = n ? nees / n : 0.0;
+            row.hypotheses = static_cast<int>(s.scene_model.objects().size());
+            r.rows.push_back(row);
+          }
+        } catch (const std::exception& e) {
+          r.failure = e.what();
+        }
+        SaveRun(RunFile(out, r.strategy, r.index), r);
+        std::lock_guard lock(mutex);
+        ++done;
+        failed += !r.failure.empty();
+        runs[{r.strategy, r.index}] = r;
+        progress();
+      }
+    });
+  }
+  for (auto& w : workers) w.join();
+  if (tty) std::cerr << "\n";
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+
+  // --- Outputs: every run and step, the summary, plots, the paired tests, the report ---
+  std::ofstream runs_csv(out / "runs.csv", std::ios::trunc), steps_csv(out / "steps.csv", std::ios::trunc);
+  runs_csv << kRunHeader << "\n";
+  steps_csv << kStepHeader << "\n";
+  std::map<std::string, std::vector<const RunRecord*>> by_strategy;
+  for (const auto& [key, r] : runs) {
+    runs_csv << RunLine(r) << "\n";
+    for (const auto& s : r.rows) steps_csv << StepLine(r, s) << "\n";
+    by_strategy[r.strategy].push_back(&r);
+  }
+  int max_iterations = 1;
+  for (const auto& [key, r] : runs) max_iterations = std::max(max_iterations, static_cast<int>(r.rows.size()));
+  std::ofstream summary(out / "summary.csv", std::ios::trunc);
+  summary << "strategy,runs,failed_runs,mean_steps,steps_ci95,mean_cost,cost_ci95,termination_rate";
+  for (int k = 1; k <= 4; ++k) summary << fmt::format(",class_detection_rate_step{},recognition_rate_step{}", k, k);
+  summary << "\n";
+  evaluator::BarChart steps_chart{"Fig. 6a: steps to termination (mean, 95% interval)", "steps", {}, {}, {}};
+  evaluator::BarChart cost_chart{"Fig. 6b: movement cost (mean, 95% interval)", "cost", {}, {}, {}};
+  evaluator::LineChart termination{"Fig. 7a: runs terminated by iteration", "iteration", "fraction", {}, 0.0, 1.0};
+  evaluator::LineChart rates{"Fig. 7b: detection (dashed names: class) / recognition rate", "iteration", "rate", {}, 0.0, 1.0};
+  std::string table = "| strategy | runs | mean steps (95% interval) | mean movement cost | termination rate |"
+                      " recognition rate at steps 1 / 2 / 3 / 4 |\n|---|---|---|---|---|---|\n";
+  std::map<std::string, std::vector<double>> steps_of, cost_of;
+  for (const auto& strategy : options.strategies) {
+    const auto& list = by_strategy[strategy];
+    std::vector<double> steps, costs;
+    int terminated = 0, failed_runs = 0;
+    for (const auto* r : list) {
+      if (!r->failure.empty()) ++failed_runs;
+      steps.push_back(r->steps);
+      costs.push_back(r->movement_cost);
+      terminated += r->terminated && r->satisfied;
+    }
+    steps_of[strategy] = steps;
+    cost_of[strategy] = costs;
+    const auto s = evaluator::Mean95(steps), c = evaluator::Mean95(costs);
+    const double termination_rate = list.empty() ? 0.0 : double(terminated) / list.size();
+    summary << fmt::format("{},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}", strategy, list.size(), failed_runs, s.mean,
+                           s.half_width_95, c.mean, c.half_width_95, termination_rate);
+    std::string recognition_at;
+    for (int k = 1; k <= 4; ++k) {
+      double cdr = 0.0, rr = 0.0;
+      for (const auto* r : list) {
+        cdr += AtStep(*r, k, &StepRow::class_detection_rate);
+        rr += AtStep(*r, k, &StepRow::recognition_rate);
+      }
+      const double n = std::max<double>(1.0, static_cast<double>(list.size()));
+      summary << fmt::format(",{:.4f},{:.4f}", cdr / n, rr / n);
+      recognition_at += fmt::format("{}{:.3f}", k > 1 ? " / " : "", rr / n);
+    }
+    summary << "\n";
+    table += fmt::format("| {} | {} | {:.2f} ± {:.2f} | {:.2f} ± {:.2f} | {:.1f}% | {} |\n", strategy, list.size(), s.mean,
+                         s.half_width_95, c.mean, c.half_width_95, 100.0 * termination_rate, recognition_at);
+    steps_chart.labels.push_back(strategy);
+    steps_chart.values.push_back(s.mean);
+    steps_chart.half_widths.push_back(s.half_width_95);
+    cost_chart.labels.push_back(strategy);
+    cost_chart.values.push_back(c.mean);
+    cost_chart.half_widths.push_back(c.half_width_95);
+    evaluator::LineChart::Series term{strategy, {}, {}}, det{strategy + " class", {}, {}}, rec{strategy, {}, {}};
+    for (int k = 1; k <= max_iterations; ++k) {
+      int by_k = 0;
+      double cdr = 0.0, rr = 0.0;
+      for (const auto* r : list) {
+        by_k += r->terminated && r->satisfied && r->steps <= k;
+        cdr += AtStep(*r, k, &StepRow::class_detection_rate);
+        rr += AtStep(*r, k, &StepRow::recognition_rate);
+      }
+      const double n = std::max<double>(1.0, static_cast<double>(list.size()));
+      term.x.push_back(k);
+      term.y.push_back(by_k / n);
+      det.x.push_back(k);
+      det.y.push_back(cdr / n);
+      rec.x.push_back(k);
+      rec.y.push_back(rr / n);
+    }
+    termination.series.push_back(term);
+    rates.series.push_back(rec);
+    rates.series.push_back(det);
+  }
+  evaluator::WriteBarChart(out / "fig6a_steps.png", steps_chart);
+  evaluator::WriteBarChart(out / "fig6b_cost.png", cost_chart);
+  evaluator::WriteLineChart(out / "fig7a_termination.png", termination);
+  rates.title = "Fig. 7b: recognition rate and class detection rate ('class') per iteration";
+  evaluator::WriteLineChart(out / "fig7b_rates.png", rates);
+
+  std::string tests;
+  if (steps_of.count("greedy")) {
+    tests = "| greedy vs | steps: W+ , n, p (two-sided) | movement cost: W+, n, p |\n|---|---|---|\n";
+    for (const auto& strategy : options.strategies) {
+      if (strategy == "greedy" || steps_of[strategy].size() != steps_of["greedy"].size()) continue;
+      const auto ws = evaluator::WilcoxonSignedRank(steps_of["greedy"], steps_of[strategy]);
+      const auto wc = evaluator::WilcoxonSignedRank(cost_of["greedy"], cost_of[strategy]);
+      tests += fmt::format("| {} | {:.1f}, {}, {:.3g}{} | {:.1f}, {}, {:.3g}{} |\n", strategy, ws.w_plus, ws.n,
+                           ws.p_two_sided, ws.exact ? " (exact)" : "", wc.w_plus, wc.n, wc.p_two_sided,
+                           wc.exact ? " (exact)" : "");
+    }
+  }
+  std::ofstream report(out / "report.md", std::ios::trunc);
+  report << "# nextview evaluation: strategies compared (paper VI.B, Figs. 6 and 7)\n\n"
+         << fmt::format("{} random scenes (seed {}, 1 to {} objects from the 100-class database), strategies {}, start "
+                        "viewpoint 6, step limit {}; {} episodes at once; this run took {} (runs kept from earlier "
+                        "runs are not timed again).\n\n",
+                        options.scenes, options.seed, options.max_objects, fmt::join(options.strategies, ", "),
+                        options.max_steps, options.jobs, Duration(wall_s))
+         << "## Summary\n\n" << table
+         << "\nTermination: every object's Eq. 13 bound under the threshold within the step limit. Recognition: class "
+            "right and ADD-S under 10% of the object's diameter.\n\n"
+         << "## Paired tests (Wilcoxon signed-rank, same scenes)\n\n" << tests
+         << "\n## Beside the paper\n\nThe paper (Eidenberger & Scharinger 2010, Fig. 6) reports 1.68 average steps for "
+            "its planner over 80 runs, fewer steps and lower movement cost than the random and incremental "
+            "strategies.\n\n"
+         << "![steps](fig6a_steps.png) ![cost](fig6b_cost.png)\n\n![termination](fig7a_termination.png) "
+            "![rates](fig7b_rates.png)\n";
+  std::cerr << fmt::format("nextview eval: {} runs ({} failed) in {}; report {}\n", runs.size(), failed, Duration(wall_s),
+                           (out / "report.md").string());
+  std::cout << table << "\n" << tests;
+  return failed == 0 ? 0 : 1;
+}
+
+}  // namespace nextview::app

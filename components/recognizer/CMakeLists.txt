@@ -1,0 +1,34 @@
+# The recognizer (issue 5): core library (no DDS) nextview_recognizer, and the DDS node
+# nextview_recognizer_node. OpenCV stays in recognizer.cpp, stereo_cloud.cpp and
+# calibrate.cpp; PCL only in stereo_cloud.cpp.
+
+# calib3d (StereoSGBM) beside the modules common/sim finds.
+find_path(NEXTVIEW_OPENCV_CALIB3D_INCLUDE_DIR opencv2/calib3d.hpp PATH_SUFFIXES opencv4)
+find_library(NEXTVIEW_OPENCV_CALIB3D_LIBRARY opencv_calib3d)
+if(NOT NEXTVIEW_OPENCV_CALIB3D_INCLUDE_DIR OR NOT NEXTVIEW_OPENCV_CALIB3D_LIBRARY)
+  message(FATAL_ERROR "OpenCV calib3d not found (recognizer stereo): apt-get install libopencv-calib3d-dev")
+endif()
+find_package(PCL 1.13 REQUIRED COMPONENTS common filters)
+
+add_library(nextview_recognizer STATIC
+  calibrate.cpp
+  calibrate.hpp
+  recognizer.cpp
+  recognizer.hpp
+  stereo_cloud.cpp
+  stereo_cloud.hpp
+)
+target_include_directories(nextview_recognizer PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(nextview_recognizer SYSTEM PRIVATE ${NEXTVIEW_OPENCV_CALIB3D_INCLUDE_DIR} ${PCL_INCLUDE_DIRS})
+# The measurement model shipped in the source tree is the default (no install step).
+target_compile_definitions(nextview_recognizer PRIVATE
+  NEXTVIEW_RECOGNIZER_DEFAULT_MODEL="${CMAKE_CURRENT_SOURCE_DIR}/data/measurement_model.yaml")
+target_link_libraries(nextview_recognizer
+  PUBLIC nextview_perception nextview_sim nextview_estimation nextview_config Eigen3::Eigen
+  PRIVATE nextview_sim_opencv ${NEXTVIEW_OPENCV_CALIB3D_LIBRARY} ${PCL_COMMON_LIBRARIES} ${PCL_FILTERS_LIBRARIES}
+          nextview_warnings)
+
+add_library(nextview_recognizer_node STATIC recognizer_node.cpp recognizer_node.hpp)
+target_link_libraries(nextview_recognizer_node
+  PUBLIC nextview_recognizer nextview_component nextview_msg_convert
+  PRIVATE nextview_warnings)

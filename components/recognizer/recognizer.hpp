@@ -1,0 +1,159 @@
+#pragma once
+/// @file
+/// The recognizer's core (issue 5, paper IV.B / V.B), no DDS: SIFT on a rectified stereo
+/// pair, matching through a FLANN index (built once, cached on disk by the database's
+/// content hash) against a feature model learnt from rendered views of every database class
+/// (also cached; see README), stereo triangulation, a seeded guided RANSAC rigid fit per
+/// class (several instances per class), look-alike families resolved by colour, and the
+/// measurement model's covariance on every detection.
+///
+/// OpenCV stays inside recognizer.cpp; this header speaks Eigen and sim::Image.
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+#include "common/config/config.hpp"
+#include "common/estimation/hypothesis.hpp"
+#include "common/perception/measurement_model.hpp"
+#include "common/sim/camera.hpp"
+#include "common/sim/database.hpp"
+#include "common/sim/image.hpp"
+
+namespace nextview::recognizer {
+
+/// Calibration of a rectified stereo pair: both cameras share `intrinsics`; the right one
+/// sits `baseline_m` along the left one's x axis (disparity d = fx * baseline_m / Z).
+struct StereoCalibration {
+  sim::CameraIntrinsics intrinsics;
+  double baseline_m{0.12};
+};
+
+/// Tuning of the recognition pipeline. Defaults are the ones the quality-bar test measured.
+struct RecognizerConfig {
+  double match_ratio{1.0};              ///< Lowe ratio against the nearest other print group (1: off)
+  double max_descriptor_distance{330};  ///< database neighbours further away (L2) are ignored
+  double stereo_ratio{0.8};             ///< ratio test of left-right descriptor matches
+  double stereo_row_tolerance_px{1.5};  ///< rectified pair: same row within this
+  double min_disparity_px{2.0};
+  double max_disparity_px{320.0};
+  int flann_trees{4};
+  int flann_checks{64};
+  int knn{10};                          ///< database neighbours per query (look-alike copies)
+  int ransac_iterations{1000};
+  int ransac_stall_iterations{200};     ///< stop after this many samples without a better fit
+  std::uint64_t ransac_seed{1};
+  double inlier_px{2.5};                ///< reprojection tolerance in u and v
+  double inlier_disparity_px{1.5};      ///< tolerance in disparity
+  int min_inliers{6};
+  int max_instances_per_class{4};
+  double colour_sigma{0.03};            ///< chromaticity noise of one feature's colour
+  int colour_max_points{6};             ///< effective number of independent colour samples
+  double min_class_probability{0.02};   ///< look-alike members below are dropped
+  double max_range_m{3.0};
+  double max_view_angle_rad{1.3};       ///< features seen more obliquely are not expected visible
+  double min_feature_size_px{2.0};      ///< nor those projecting smaller than this
+  int training_views{16};               ///< rendered views per class the feature model is learnt from
+  bool cache_index{true};               ///< keep the FLANN index in <db dir>/flann-<hash>.bin
+
+  template <class V>
+  void Visit(V& v) {
+    using config::Range;
+    v("match_ratio", match_ratio, "ratio test against the nearest feature of another print (1: off; RANSAC sorts the matches)", Range<double>{0.1, 1.0});
+    v("max_descriptor_distance", max_descriptor_distance, "database neighbours further away (SIFT L2) are ignored",
+      Range<double>{1.0, 2000.0});
+    v("stereo_ratio", stereo_ratio, "ratio test of left-right matches", Range<double>{0.1, 1.0});
+    v("stereo_row_tolerance_px", stereo_row_tolerance_px, "rectified rows must agree within this (px)",
+      Range<double>{0.1, 10.0});
+    v("min_disparity_px", min_disparity_px, "smallest disparity triangulated (px)", Range<double>{0.1, 1000.0});
+    v("max_disparity_px", max_disparity_px, "largest disparity triangulated (px)", Range<double>{1.0, 4000.0});
+    v("flann_trees", flann_trees, "randomised kd-trees of the FLANN index", Range<int>{1, 32});
+    v("flann_checks", flann_checks, "leaves FLANN visits per query", Range<int>{1, 4096});
+    v("knn", knn, "database neighbours per query", Range<int>{2, 64});
+    v("ransac_iterations", ransac_iterations, "RANSAC samples per class and instance", Range<int>{10, 100000});
+    v("ransac_stall_iterations", ransac_stall_iterations, "RANSAC stops after this many samples without progress",
+      Range<int>{1, 100000});
+    v("ransac_seed", ransac_seed, "seed of RANSAC sampling", Range<std::uint64_t>{0, ~std::uint64_t{0}});
+    v("inlier_px", inlier_px, "inlier reprojection tolerance (px)", Range<double>{0.1, 50.0});
+    v("inlier_disparity_px", inlier_disparity_px, "inlier disparity tolerance (px)", Range<double>{0.1, 50.0});
+    v("min_inliers", min_inliers, "inliers needed for a detection", Range<int>{3, 10000});
+    v("max_instances_per_class", max_instances_per_class, "instances of one class searched", Range<int>{1, 64});
+    v("colour_sigma", colour_sigma, "chromaticity noise per feature", Range<double>{1e-4, 1.0});
+    v("colour_max_points", colour_max_points, "colour samples counted as independent", Range<int>{1, 1000});
+    v("min_class_probability", min_class_probability, "look-alike classes below are dropped",
+      Range<double>{0.0, 0.5});
+    v("max_range_m", max_range_m, "features further away are not expected visible (m)", Range<double>{0.1, 100.0});
+    v("max_view_angle_rad", max_view_angle_rad, "features seen more obliquely are not expected visible",
+      Range<double>{0.1, 1.5708});
+    v("min_feature_size_px", min_feature_size_px, "features projecting smaller are not expected visible (px)",
+      Range<double>{0.0, 100.0});
+    v("training_views", training_views, "rendered views per class the feature model is learnt from",
+      Range<int>{1, 1000});
+    v("cache_index", cache_index, "cache the FLANN index next to the database");
+  }
+  /// @throws config::ConfigError when min_disparity_px >= max_disparity_px.
+  void Validate() const;
+};
+
+/// One recognised object.
+struct RecognizedObject {
+  /// Joint class/pose likelihood, world frame: one component per plausible class (look-alike
+  /// family members share the pose). Symmetric classes get one component; the estimation
+  /// core's symmetry-aware alignment (AlignToWorkingPoint) handles their equivalent poses.
+  estimation::Detection detection;
+  std::uint32_t matched_features{0};   ///< RANSAC inliers
+  std::uint32_t expected_features{0};  ///< model features visible from this view (top class)
+  estimation::ClassId top_class{0};
+  Eigen::Isometry3d X_world_object{Eigen::Isometry3d::Identity()};  ///< of the top class
+};
+
+/// Where the time of one Recognize() call went (milliseconds).
+struct RecognizeTiming {
+  double features_ms{0};  ///< SIFT on both images
+  double stereo_ms{0};    ///< left-right matching and triangulation
+  double matching_ms{0};  ///< FLANN against the database + ratio test
+  double pose_ms{0};      ///< RANSAC, refinement, classes, covariances
+  int left_keypoints{0}, right_keypoints{0}, triangulated{0}, database_matches{0};
+};
+
+class Recognizer {
+ public:
+  /// Builds (or loads from `<db dir>/flann-<content hash>.bin`) the FLANN index; loads the
+  /// texture atlases of look-alike classes. Keeps a reference to `db`.
+  /// @throws sim::DatabaseError when the database has no features.
+  Recognizer(const sim::ObjectDatabase& db, perception::MeasurementModel model, RecognizerConfig config = {});
+  ~Recognizer();
+  Recognizer(const Recognizer&) = delete;
+  Recognizer& operator=(const Recognizer&) = delete;
+
+  /// Recognises the objects of one rectified stereo pair. `left_rgb` (same size as the grey
+  /// images) gives look-alike families their class probabilities; without it they share the
+  /// probability equally. Deterministic for equal inputs. Not thread-safe (one per thread).
+  /// @throws estimation::InvalidInput (kInvalidArgument) for images of different or wrong sizes.
+  std::vector<RecognizedObject> Recognize(const sim::ImageU8& left_grey, const sim::ImageU8& right_grey,
+                                          const sim::ImageU8* left_rgb, const StereoCalibration& calibration,
+                                          const Eigen::Isometry3d& X_world_camera, RecognizeTiming* timing = nullptr);
+
+  [[nodiscard]] const perception::MeasurementModel& model() const { return model_; }
+  void set_model(const perception::MeasurementModel& model) { model_ = model; }
+  [[nodiscard]] const RecognizerConfig& config() const { return config_; }
+  /// Whether the FLANN index came from the disk cache.
+  [[nodiscard]] bool index_was_cached() const;
+
+ private:
+  struct Impl;
+  const sim::ObjectDatabase& db_;
+  perception::MeasurementModel model_;
+  RecognizerConfig config_;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Grey image (BT.601, as the renderer's and OpenCV's RGB2GRAY) of an RGB image.
+sim::ImageU8 ToGrey(const sim::ImageU8& rgb);
+
+/// The measurement model shipped with the source tree (components/recognizer/data/).
+std::filesystem::path DefaultModelPath();
+
+}  // namespace nextview::recognizer

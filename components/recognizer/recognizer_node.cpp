@@ -1,0 +1,266 @@
+#include "components/recognizer/recognizer_node.hpp"
+
+#include <cstring>
+
+#include "common/convert/msg_convert.hpp"
+#include "common/estimation/errors.hpp"
+
+namespace nextview::recognizer {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string StampText(const builtin_interfaces::msg::Time& t) {
+  return std::to_string(t.sec()) + "." + std::to_string(t.nanosec());
+}
+
+/// Decodes an image message into grey (and RGB when it has colour). @return a problem, or "".
+std::string DecodeImage(const sensor_msgs::msg::Image& msg, const sensor_msgs::msg::CameraInfo& info,
+                        const char* side, sim::ImageU8& grey, sim::ImageU8* rgb) {
+  const std::string where = std::string(side) + " image at " + StampText(msg.header().stamp());
+  if (msg.width() == 0 || msg.height() == 0 || msg.data().empty()) return "empty:" + where + " is empty";
+  if (msg.width() != info.width() || msg.height() != info.height())
+    return "size_mismatch:" + where + " is " + std::to_string(msg.width()) + "x" + std::to_string(msg.height()) +
+           ", its camera_info says " + std::to_string(info.width()) + "x" + std::to_string(info.height());
+  int channels = 0;
+  if (msg.encoding() == "rgb8" || msg.encoding() == "bgr8") channels = 3;
+  else if (msg.encoding() == "mono8") channels = 1;
+  else return "bad_encoding:" + where + " has encoding '" + msg.encoding() + "' (rgb8, bgr8 or mono8 expected)";
+  const std::uint64_t row = static_cast<std::uint64_t>(msg.width()) * static_cast<std::uint64_t>(channels);
+  if (msg.step() < row || static_cast<std::uint64_t>(msg.data().size()) < static_cast<std::uint64_t>(msg.step()) * msg.height())
+    return "size_mismatch:" + where + " has step " + std::to_string(msg.step()) + " and " +
+           std::to_string(msg.data().size()) + " bytes, too few for " + std::to_string(msg.width()) + "x" +
+           std::to_string(msg.height()) + " " + msg.encoding();
+  const int w = static_cast<int>(msg.width()), h = static_cast<int>(msg.height());
+  grey = sim::ImageU8(w, h, 1);
+  if (rgb) *rgb = channels == 3 ? sim::ImageU8(w, h, 3) : sim::ImageU8();
+  const bool bgr = msg.encoding() == "bgr8";
+  for (int y = 0; y < h; ++y) {
+    const std::uint8_t* src = msg.data().data() + static_cast<std::size_t>(y) * msg.step();
+    for (int x = 0; x < w; ++x) {
+      if (channels == 1) {
+        grey.at(x, y) = src[x];
+        continue;
+      }
+      const std::uint8_t* p = src + 3 * x;
+      const std::uint8_t r = bgr ? p[2] : p[0], g = p[1], b = bgr ? p[0] : p[2];
+      grey.at(x, y) = sim::GreyOf(r, g, b);
+      if (rgb) {
+        rgb->at(x, y, 0) = r;
+        rgb->at(x, y, 1) = g;
+        rgb->at(x, y, 2) = b;
+      }
+    }
+  }
+  return "";
+}
+
+/// Calibration from the pair's camera_info (rectified: the right P has -fx * baseline).
+std::string CalibrationOf(const sensor_msgs::msg::CameraInfo& left, const sensor_msgs::msg::CameraInfo& right,
+                          StereoCalibration& out) {
+  const auto& k = left.k();
+  const auto& p = right.p();
+  for (double v : k)
+    if (!std::isfinite(v)) return "bad_camera_info:left camera_info K is not finite";
+  if (!(k[0] > 0) || !(k[4] > 0)) return "bad_camera_info:left camera_info K has no positive focal length";
+  if (!(p[0] > 0) || !std::isfinite(p[3])) return "bad_camera_info:right camera_info P has no focal length";
+  const double baseline = -p[3] / p[0];
+  if (!(baseline > 0)) return "bad_camera_info:right camera_info P gives baseline " + std::to_string(baseline) + " m";
+  if (left.width() != right.width() || left.height() != right.height())
+    return "bad_camera_info:left and right camera_info sizes differ";
+  out.intrinsics = sim::CameraIntrinsics{static_cast<int>(left.width()), static_cast<int>(left.height()), k[0], k[4],
+                                         k[2], k[5]};
+  out.baseline_m = baseline;
+  return "";
+}
+
+}  // namespace
+
+void RecognizerNode::Config::Validate() const {
+  recognizer.Validate();
+  viewpoints.Validate();
+  if (cloud.min_range_m >= cloud.max_range_m) throw config::ConfigError("cloud_min_range_m", "must be below cloud_max_range_m");
+}
+
+RecognizerNode::RecognizerNode(const std::string& name, component::Context& context)
+    : Component(name, context),
+      config_(config::Load<Config>(context.config_root, name)),
+      viewpoints_(sim::MakeViewpoints(config_.viewpoints)),
+      left_image_reader_(participant(), "camera/left/image_raw", dds::Qos::Default().KeepLast(2)),
+      right_image_reader_(participant(), "camera/right/image_raw", dds::Qos::Default().KeepLast(2)),
+      left_info_reader_(participant(), "camera/left/camera_info", dds::Qos::Default().KeepLast(2)),
+      right_info_reader_(participant(), "camera/right/camera_info", dds::Qos::Default().KeepLast(2)),
+      pose_reader_(participant(), "camera/pose", dds::Qos::Latched()),
+      measurement_writer_(participant(), "recognizer/measurement", dds::Qos::Default().KeepLast(10)),
+      cloud_writer_(participant(), "recognizer/points", dds::Qos::Default().KeepLast(2)),
+      frames_(status().Counter("frames")),
+      measurements_(status().Counter("measurements")),
+      detections_(status().Counter("detections")) {
+  const std::filesystem::path dir = config_.database_dir.empty() ? sim::DefaultDatabaseDir() : std::filesystem::path(config_.database_dir);
+  sim::DatabaseOptions options;
+  options.only_classes = config_.database_classes;
+  db_ = std::make_unique<sim::ObjectDatabase>(sim::BuildDatabase(config_.database_seed, dir, options));
+  const std::filesystem::path model_path = config_.model_file.empty() ? DefaultModelPath() : std::filesystem::path(config_.model_file);
+  perception::MeasurementModel model = perception::MeasurementModel::Default();
+  if (std::filesystem::exists(model_path) || !config_.model_file.empty()) {
+    try {
+      model = perception::MeasurementModel::Load(model_path);
+    } catch (const perception::ModelError& e) {
+      throw config::ConfigError(name + ".model_file", e.what());
+    }
+  }
+  recognizer_ = std::make_unique<Recognizer>(*db_, model, config_.recognizer);
+  for (auto* reader : {&left_image_reader_, &right_image_reader_}) {
+    const bool right = reader == &right_image_reader_;
+    loop().OnData(*reader, [this, reader, right] {
+      reader->TakeAll([this, right](const sensor_msgs::msg::Image& image, const auto&) { OnImage(image, right); });
+      ProcessReady();
+    });
+  }
+  loop().OnData(left_info_reader_, [this] {
+    left_info_reader_.TakeAll([this](const sensor_msgs::msg::CameraInfo& info, const auto&) { left_info_ = info; });
+    ProcessReady();
+  });
+  loop().OnData(right_info_reader_, [this] {
+    right_info_reader_.TakeAll([this](const sensor_msgs::msg::CameraInfo& info, const auto&) { right_info_ = info; });
+    ProcessReady();
+  });
+  loop().OnData(pose_reader_, [this] {
+    pose_reader_.TakeAll([this](const geometry_msgs::msg::PoseStamped& pose, const auto&) {
+      poses_[{pose.header().stamp().sec(), pose.header().stamp().nanosec()}] = pose;
+      while (poses_.size() > 16) poses_.erase(poses_.begin());
+    });
+    ProcessReady();
+  });
+  loop().Every(std::chrono::milliseconds(100), [this] { ProcessReady(); });
+  WatchDecoding(left_image_reader_, "camera/left/image_raw");
+  WatchDecoding(right_image_reader_, "camera/right/image_raw");
+  WatchDecoding(left_info_reader_, "camera/left/camera_info");
+  WatchDecoding(right_info_reader_, "camera/right/camera_info");
+  WatchDecoding(pose_reader_, "camera/pose");
+  log().info("recognizer: {} classes, FLANN index {}", db_->classes().size(),
+             recognizer_->index_was_cached() ? "from the cache" : "built");
+}
+
+RecognizerNode::~RecognizerNode() = default;
+
+void RecognizerNode::OnImage(const sensor_msgs::msg::Image& image, bool right) {
+  const StampKey key{image.header().stamp().sec(), image.header().stamp().nanosec()};
+  auto [it, inserted] = pending_.try_emplace(key);
+  if (inserted) it->second.first_seen = Clock::now();
+  (right ? it->second.right : it->second.left) = image;
+  while (static_cast<int>(pending_.size()) > config_.max_pending_frames) {
+    const auto& oldest = pending_.begin();
+    status().Reject("unpaired", std::string(oldest->second.left ? "left" : "right") + " image at " +
+                                    std::to_string(oldest->first.first) + "." + std::to_string(oldest->first.second) +
+                                    " dropped: more than " + std::to_string(config_.max_pending_frames) +
+                                    " frames wait for their partner");
+    pending_.erase(oldest);
+  }
+}
+
+void RecognizerNode::ProcessReady() {
+  const auto now = Clock::now();
+  const auto timeout = std::chrono::duration<double>(config_.pair_timeout_s);
+  for (auto it = pending_.begin(); it != pending_.end();) {
+    const auto& [key, frame] = *it;
+    const std::string stamp = std::to_string(key.first) + "." + std::to_string(key.second);
+    const auto pose = poses_.find(key);
+    const bool complete = frame.left && frame.right && pose != poses_.end() && left_info_ && right_info_;
+    if (complete) {
+      Process(key, frame, pose->second);
+      it = pending_.erase(it);
+      continue;
+    }
+    if (now - frame.first_seen < timeout) {
+      ++it;
+      continue;
+    }
+    if (!frame.left || !frame.right)
+      status().Reject("unpaired", std::string(frame.left ? "left" : "right") + " image at " + stamp +
+                                      " has no " + (frame.left ? "right" : "left") + " image of the same stamp after " +
+                                      std::to_string(config_.pair_timeout_s) + " s");
+    else if (!left_info_ || !right_info_)
+      status().Reject("missing_camera_info", std::string("no ") + (!left_info_ ? "left" : "right") +
+                                                 " camera_info received; frame " + stamp + " skipped");
+    else
+      status().Reject("missing_pose", "no camera/pose of stamp " + stamp + "; frame skipped");
+    it = pending_.erase(it);
+  }
+}
+
+void RecognizerNode::Process(const StampKey& key, const Pending& frame, const geometry_msgs::msg::PoseStamped& pose) {
+  (void)key;
+  frames_.fetch_add(1);
+  auto reject = [this](const std::string& problem) {
+    const auto colon = problem.find(':');
+    status().Reject(problem.substr(0, colon), problem.substr(colon + 1));
+  };
+  StereoCalibration calibration;
+  if (auto problem = CalibrationOf(*left_info_, *right_info_, calibration); !problem.empty()) return reject(problem);
+  sim::ImageU8 left_grey, right_grey, left_rgb;
+  if (auto problem = DecodeImage(*frame.left, *left_info_, "left", left_grey, &left_rgb); !problem.empty())
+    return reject(problem);
+  if (auto problem = DecodeImage(*frame.right, *right_info_, "right", right_grey, nullptr); !problem.empty())
+    return reject(problem);
+  Eigen::Isometry3d X_world_camera;
+  try {
+    X_world_camera = convert::FromPoseMsg(pose.pose(), "camera/pose");
+  } catch (const estimation::InvalidInput& e) {
+    return reject(std::string("bad_pose:") + e.what());
+  }
+  std::vector<RecognizedObject> objects;
+  try {
+    objects = recognizer_->Recognize(left_grey, right_grey, left_rgb.empty() ? nullptr : &left_rgb, calibration,
+                                     X_world_camera);
+  } catch (const estimation::InvalidInput& e) {
+    return reject(std::string("bad_image:") + e.what());
+  }
+
+  nextview_msgs::msg::Measurement measurement;
+  measurement.header().stamp(frame.left->header().stamp());
+  measurement.header().frame_id("world");
+  measurement.sequence_number(++sequence_);
+  measurement.viewpoint_id(ViewpointOf(X_world_camera));
+  measurement.camera_pose(pose.pose());
+  for (const auto& o : objects)
+    measurement.detections().push_back(convert::ToDetectionMsg(o.detection, o.matched_features, o.expected_features));
+  measurement_writer_.Write(measurement);
+  measurements_.fetch_add(1);
+  detections_.fetch_add(objects.size());
+
+  if (config_.publish_cloud) {
+    const auto points = StereoCloud(left_grey, right_grey, calibration, X_world_camera, config_.cloud);
+    sensor_msgs::msg::PointCloud2 cloud;
+    cloud.header().stamp(frame.left->header().stamp());
+    cloud.header().frame_id("world");
+    cloud.height(1);
+    cloud.width(static_cast<std::uint32_t>(points.size()));
+    const char* names[3] = {"x", "y", "z"};
+    for (std::uint32_t i = 0; i < 3; ++i) {
+      sensor_msgs::msg::PointField field;
+      field.name(names[i]);
+      field.offset(4 * i);
+      field.datatype(sensor_msgs::msg::PointField_Constants::FLOAT32);
+      field.count(1);
+      cloud.fields().push_back(field);
+    }
+    cloud.is_bigendian(false);
+    cloud.point_step(12);
+    cloud.row_step(static_cast<std::uint32_t>(12 * points.size()));
+    cloud.data().resize(12 * points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) std::memcpy(cloud.data().data() + 12 * i, points[i].data(), 12);
+    cloud.is_dense(true);
+    cloud_writer_.Write(cloud);
+  }
+}
+
+std::uint32_t RecognizerNode::ViewpointOf(const Eigen::Isometry3d& X_world_camera) const {
+  for (const auto& vp : viewpoints_) {
+    const Eigen::Isometry3d d = vp.X_world_camera.inverse() * X_world_camera;
+    if (d.translation().norm() < 1e-3 && Eigen::AngleAxisd(d.rotation()).angle() < 1e-3) return vp.id;
+  }
+  return 0;
+}
+
+}  // namespace nextview::recognizer
