@@ -172,6 +172,20 @@ class Describer {
   std::ostringstream out_;
 };
 
+/// Visits a nested config struct's fields with `prefix` before each name, so one struct (say
+/// sim::StereoCameraConfig) serves whole inside another: `Prefixed<V> cam{v, "camera_"};
+/// camera.Visit(cam);`.
+template <class V>
+struct Prefixed {
+  V& v;
+  const char* prefix;
+  template <class T, class... Check>
+  void operator()(const char* name, T& value, const char* doc, const Check&... check) {
+    const std::string full = std::string(prefix) + name;
+    v(full.c_str(), value, doc, check...);
+  }
+};
+
 template <class C, class = void>
 struct HasValidate : std::false_type {};
 template <class C>

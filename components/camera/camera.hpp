@@ -24,20 +24,6 @@ namespace nextview::camera {
 /// ViewpointCommand::viewpoint_id meaning "go to the command's `target` pose".
 inline constexpr std::uint32_t kCustomViewpoint = 0;
 
-namespace detail {
-/// Visits a nested config struct's fields under `prefix` (so sim's structs are reused whole).
-template <class V>
-struct Prefixed {
-  V& v;
-  const char* prefix;
-  template <class T, class... Check>
-  void operator()(const char* name, T& value, const char* doc, const Check&... check) {
-    const std::string full = std::string(prefix) + name;
-    v(full.c_str(), value, doc, check...);
-  }
-};
-}  // namespace detail
-
 class Camera final : public component::Component {
  public:
   struct Config {
@@ -100,11 +86,11 @@ class Camera final : public component::Component {
         "sim: motion noise, standard deviation about world z per move (rad; paper V.C: 0.019)",
         Range<double>{0.0, 3.2});
       v("publish_ground_truth", publish_ground_truth, "sim: publish sim/ground_truth (latched)");
-      detail::Prefixed<V> cam{v, "camera_"};
+      config::Prefixed<V> cam{v, "camera_"};
       camera.Visit(cam);
-      detail::Prefixed<V> ren{v, "renderer_"};
+      config::Prefixed<V> ren{v, "renderer_"};
       renderer.Visit(ren);
-      detail::Prefixed<V> vp{v, "viewpoint_"};
+      config::Prefixed<V> vp{v, "viewpoint_"};
       viewpoints.Visit(vp);
       v("files_dir", files_dir, "files: folder of <name>_left.png / <name>_right.png pairs (+ calibration.yaml)");
       v("calibration_file", calibration_file,

@@ -27,19 +27,6 @@ namespace nextview::planner {
 
 class WorkerPool;
 
-namespace detail {
-/// Visits sim::StereoCameraConfig's fields as camera_<name>.
-template <class V>
-struct CameraPrefixed {
-  V& v;
-  template <class T, class... Check>
-  void operator()(const char* name, T& value, const char* doc, const Check&... check) {
-    const std::string full = std::string("camera_") + name;
-    v(full.c_str(), value, doc, check...);
-  }
-};
-}  // namespace detail
-
 /// Every option of the planner, with its default; the node loads it from the `planner:`
 /// section (nextview run --list prints them).
 struct PlannerConfig {
@@ -269,7 +256,7 @@ void PlannerConfig::Visit(V& v) {
   v("workspace_half_y_m", workspace_half_y_m, "exploration box: half width along world y (m)",
     Range<double>{0.01, 10.0});
   v("workspace_height_m", workspace_height_m, "exploration box: height above the table (m)", Range<double>{0.01, 10.0});
-  detail::CameraPrefixed<V> cam{v};
+  config::Prefixed<V> cam{v, "camera_"};
   camera.Visit(cam);
   v("max_range_m", max_range_m, "predicted observation: features further away are not seen (m)",
     Range<double>{0.05, 100.0});

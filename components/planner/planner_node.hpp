@@ -24,19 +24,6 @@
 
 namespace nextview::planner {
 
-namespace detail {
-template <class V>
-struct PrefixedVisitor {
-  V& v;
-  const char* prefix;
-  template <class T, class... Check>
-  void operator()(const char* name, T& value, const char* doc, const Check&... check) {
-    const std::string full = std::string(prefix) + name;
-    v(full.c_str(), value, doc, check...);
-  }
-};
-}  // namespace detail
-
 /// An OctoMap (binary octomap_msgs/Octomap) as the planner's OccupancyMap.
 /// @throws std::invalid_argument naming what is wrong with the message.
 std::unique_ptr<OccupancyMap> OccupancyFromOctomapMsg(const octomap_msgs::msg::Octomap& msg);
@@ -73,7 +60,7 @@ class PlannerNode final : public component::Component {
       v("database_classes", database_classes, "catalogue class names to build (small test databases); empty: all");
       v("measurement_model_file", measurement_model_file,
         "the recognizer's measurement model (YAML); empty: the built-in default");
-      detail::PrefixedVisitor<V> vp{v, "viewpoint_"};
+      config::Prefixed<V> vp{v, "viewpoint_"};
       viewpoints.Visit(vp);
       v("use_octomap", use_octomap, "let occupied space in scene_model/octomap occlude (and unknown space explore)");
       v("entropy_threshold", entropy_threshold, "an object is satisfied under this Eq. 13 bound (nats; as scene_model)",

@@ -28,19 +28,6 @@
 
 namespace nextview::recognizer {
 
-namespace detail {
-template <class V>
-struct Prefixed {
-  V& v;
-  const char* prefix;
-  template <class T, class... Check>
-  void operator()(const char* name, T& value, const char* doc, const Check&... check) {
-    const std::string full = std::string(prefix) + name;
-    v(full.c_str(), value, doc, check...);
-  }
-};
-}  // namespace detail
-
 class RecognizerNode final : public component::Component {
  public:
   struct Config {
@@ -71,9 +58,9 @@ class RecognizerNode final : public component::Component {
         "an image without its partner, camera_info or pose after this long is dropped (s)", Range<double>{0.01, 60.0});
       v("max_pending_frames", max_pending_frames, "frames waiting for their partner at most", Range<int>{1, 100});
       recognizer.Visit(v);
-      detail::Prefixed<V> cl{v, "cloud_"};
+      config::Prefixed<V> cl{v, "cloud_"};
       cloud.Visit(cl);
-      detail::Prefixed<V> vp{v, "viewpoint_"};
+      config::Prefixed<V> vp{v, "viewpoint_"};
       viewpoints.Visit(vp);
     }
     /// @throws config::ConfigError naming the field.
