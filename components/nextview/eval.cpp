@@ -213,19 +213,30 @@ int RunEval(const EvalOptions& options) {
         r.index = task.index;
         r.scene = EvalScene(options.seed, task.index, options.max_objects);
         EpisodeOptions episode;
-        episode.config_root = options.config_root;
+        {
+          std::lock_guard lock(mutex);  // yaml-cpp nodes are not safe to read from two threads
+          episode.config_root = YAML::Clone(options.config_root);
+        }
+        if (!episode.config_root.IsMap()) episode.config_root = YAML::Node(YAML::NodeType::Map);
         episode.domain_id = dds_config.domain_id + 1 + job;
         episode.scene = r.scene;
         episode.strategy = task.strategy;
         episode.max_steps = options.max_steps;
         episode.work_dir = out / "work" / fmt::format("job{}", job);
+        // Each scene its own seeds for the random policy and the camera's noise, the same
+        // for every strategy (paired comparison).
+        const std::string seed = std::to_string(sim::Mix64(options.seed ^ (0x5eedULL + static_cast<std::uint64_t>(task.index))));
+        config::ApplyOverride(episode.config_root, "planner.seed=" + seed);
+        config::ApplyOverride(episode.config_root, "camera.pixel_noise_seed=" + seed);
+        config::ApplyOverride(episode.config_root, "camera.motion_noise_seed=" + seed);
         try {
           const EpisodeResult result = RunEpisode(episode, db);
           r.objects = static_cast<int>(result.truth.size());
           r.steps = static_cast<int>(result.steps.size());
           r.movement_cost = result.TotalMovementCost();
           r.terminated = result.terminated;
-          r.satisfied = result.satisfied;
+          // By the criterion, not by the step limit (steps = moves + 1 measurements).
+          r.satisfied = result.satisfied && r.steps <= options.max_steps;
           r.failure = result.failure;
           r.wall_s = result.wall_s;
           double cumulative = 0.0;
