@@ -2,6 +2,7 @@
 add_subdirectory(dds)
 add_subdirectory(estimation)
 add_subdirectory(sim)
+add_subdirectory(recorder)
 
 add_subdirectory(recognizer)
 add_subdirectory(scene_model)
