@@ -128,7 +128,9 @@ namespace {
 
 constexpr int kChartW = 640, kChartH = 420, kLeft = 70, kRight = 20, kTop = 40, kBottom = 60;
 
-const cv::Scalar kSeriesColours[] = {{200, 90, 30}, {40, 140, 230}, {60, 170, 60}, {150, 60, 170}, {30, 30, 200}};
+const cv::Scalar kSeriesColours[] = {{200, 90, 30},  {240, 180, 120}, {60, 170, 60},
+                                     {150, 220, 150}, {30, 30, 200},  {140, 140, 240}};
+constexpr int kColourCount = 6;
 
 struct Axes {
   double y_min, y_max;
@@ -174,7 +176,7 @@ void WriteBarChart(const std::filesystem::path& path, const BarChart& chart) {
     const double v = chart.values[static_cast<std::size_t>(i)];
     if (!std::isfinite(v)) continue;
     const int x0 = kLeft + i * slot + slot / 4, x1 = kLeft + (i + 1) * slot - slot / 4;
-    cv::rectangle(image, cv::Point(x0, axes.Y(v)), cv::Point(x1, axes.Y(0.0)), kSeriesColours[i % 5], cv::FILLED);
+    cv::rectangle(image, cv::Point(x0, axes.Y(v)), cv::Point(x1, axes.Y(0.0)), kSeriesColours[i % kColourCount], cv::FILLED);
     const double hw = static_cast<std::size_t>(i) < chart.half_widths.size() ? chart.half_widths[static_cast<std::size_t>(i)] : 0.0;
     if (hw > 0.0) {
       const int xc = (x0 + x1) / 2;
@@ -217,18 +219,18 @@ void WriteLineChart(const std::filesystem::path& path, const LineChart& chart) {
     cv::putText(image, std::to_string(k), cv::Point(X(k) - 4, kChartH - kBottom + 16), cv::FONT_HERSHEY_SIMPLEX, 0.4,
                 cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
-  cv::putText(image, chart.x_label, cv::Point(kChartW / 2 - 40, kChartH - kBottom + 36), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+  cv::putText(image, chart.x_label, cv::Point(kChartW - kRight - 70, kChartH - kBottom + 30), cv::FONT_HERSHEY_SIMPLEX, 0.45,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   for (std::size_t si = 0; si < chart.series.size(); ++si) {
     const auto& s = chart.series[si];
-    const cv::Scalar colour = kSeriesColours[si % 5];
+    const cv::Scalar colour = kSeriesColours[si % kColourCount];
     for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
       const cv::Point p(X(s.x[i]), axes.Y(s.y[i]));
       cv::circle(image, p, 3, colour, cv::FILLED, cv::LINE_AA);
       if (i > 0) cv::line(image, cv::Point(X(s.x[i - 1]), axes.Y(s.y[i - 1])), p, colour, 2, cv::LINE_AA);
     }
-    const int ly = kChartH - 16;
-    const int lx = kLeft + static_cast<int>(si) * 150;
+    const int ly = kChartH - 20 + 14 * static_cast<int>(si % 2);
+    const int lx = kLeft + static_cast<int>(si / 2) * 190;
     cv::line(image, {lx, ly - 4}, {lx + 20, ly - 4}, colour, 2);
     cv::putText(image, s.name, cv::Point(lx + 26, ly), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }

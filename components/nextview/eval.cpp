@@ -294,7 +294,7 @@ int RunEval(const EvalOptions& options) {
   evaluator::BarChart steps_chart{"Fig. 6a: steps to termination (mean, 95% interval)", "steps", {}, {}, {}};
   evaluator::BarChart cost_chart{"Fig. 6b: movement cost (mean, 95% interval)", "cost", {}, {}, {}};
   evaluator::LineChart termination{"Fig. 7a: runs terminated by iteration", "iteration", "fraction", {}, 0.0, 1.0};
-  evaluator::LineChart rates{"Fig. 7b: detection (dashed names: class) / recognition rate", "iteration", "rate", {}, 0.0, 1.0};
+  evaluator::LineChart rates{"", "iteration", "rate", {}, 0.0, 1.0};
   std::string table = "| strategy | runs | mean steps (95% interval) | mean movement cost | termination rate |"
                       " recognition rate at steps 1 / 2 / 3 / 4 |\n|---|---|---|---|---|---|\n";
   std::map<std::string, std::vector<double>> steps_of, cost_of;
@@ -358,7 +358,7 @@ int RunEval(const EvalOptions& options) {
   evaluator::WriteBarChart(out / "fig6a_steps.png", steps_chart);
   evaluator::WriteBarChart(out / "fig6b_cost.png", cost_chart);
   evaluator::WriteLineChart(out / "fig7a_termination.png", termination);
-  rates.title = "Fig. 7b: recognition rate and class detection rate ('class') per iteration";
+  rates.title = "Fig. 7b: recognition rate; 'class': class detection rate";
   evaluator::WriteLineChart(out / "fig7b_rates.png", rates);
 
   std::string tests;
