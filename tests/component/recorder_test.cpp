@@ -133,7 +133,7 @@ TEST(Recorder, ReplayRepublishesTheSameBytesWithTheOriginalTiming) {
   }
   dds::Participant participant(DomainConfig(222), "replay_sink");
   dds::Reader<sensor_msgs::msg::Image> reader(participant, "camera/left/image_raw", dds::Qos::Default().KeepLast(50));
-  Process replay({kNextview, "replay", file, "--set", Domain(222), "--rate", "2"});
+  Process replay({kNextview, "replay", file, "--set", Domain(222), "--wait-for-readers-s", "20", "--rate", "2"});
   std::vector<std::pair<std::string, std::chrono::steady_clock::time_point>> received;
   sensor_msgs::msg::Image image;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
@@ -151,7 +151,7 @@ TEST(Recorder, ReplayRepublishesTheSameBytesWithTheOriginalTiming) {
   EXPECT_LT(span, 1.7);  // at rate 1 it would be 1.9 s
 
   // --start-offset-s skips the recording's first second (frames 0..9 were logged in it).
-  Process later({kNextview, "replay", file, "--set", Domain(222), "--rate", "4", "--start-offset-s", "1.0"});
+  Process later({kNextview, "replay", file, "--set", Domain(222), "--wait-for-readers-s", "20", "--rate", "4", "--start-offset-s", "1.0"});
   EXPECT_EQ(later.Wait(std::chrono::seconds(20)), 0) << later.Stderr();
   std::vector<std::uint32_t> frames;
   while (reader.WaitTakeOne(image, std::chrono::milliseconds(300)))
@@ -163,7 +163,7 @@ TEST(Recorder, ReplayRepublishesTheSameBytesWithTheOriginalTiming) {
   EXPECT_EQ(frames.size(), 20u - frames.front());
 
   // --topics keeps only the named topics: none of this recording's.
-  Process filtered({kNextview, "replay", file, "--set", Domain(222), "--topics", "/camera/right/image_raw",
+  Process filtered({kNextview, "replay", file, "--set", Domain(222), "--wait-for-readers-s", "20", "--topics", "/camera/right/image_raw",
                     "--wait-for-readers-s", "0"});
   EXPECT_EQ(filtered.Wait(std::chrono::seconds(20)), 0) << filtered.Stderr();
   EXPECT_NE(filtered.Stdout().find("0 messages published"), std::string::npos) << filtered.Stdout();
