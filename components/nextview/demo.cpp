@@ -184,6 +184,25 @@ int RunDemo(const DemoOptions& options) {
   episode.processes = options.processes;
   episode.work_dir = out / "work";
   episode.keep_images = true;
+  if (recording.recorder) {
+    // The recorder subscribes to each topic as it discovers it: start only once it has
+    // stopped finding new ones, so that the first view is in the file too.
+    recorder::Recorder* rec = recording.recorder.get();
+    episode.before_first_view = [rec] {
+      std::size_t seen = rec->subscribed();
+      auto still_since = std::chrono::steady_clock::now();
+      const auto give_up = still_since + std::chrono::seconds(15);
+      while (std::chrono::steady_clock::now() < give_up) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        if (rec->subscribed() != seen) {
+          seen = rec->subscribed();
+          still_since = std::chrono::steady_clock::now();
+        } else if (seen >= 12 && std::chrono::steady_clock::now() - still_since > std::chrono::milliseconds(1500)) {
+          return;
+        }
+      }
+    };
+  }
   std::ofstream log(out / "steps.jsonl", std::ios::trunc);
   std::ofstream tables(out / "plan_tables.md", std::ios::trunc);
   tables << "# Plan tables (paper Table II) of the demo run\n\n";

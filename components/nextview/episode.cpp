@@ -219,6 +219,7 @@ EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabas
     return result;
   }
 
+  if (options.before_first_view) options.before_first_view();
   // The first view: the start viewpoint (the camera is already there; this takes the picture).
   nextview_msgs::msg::ViewpointCommand command;
   component::StampNow(command.header().stamp());

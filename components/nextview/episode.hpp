@@ -40,6 +40,9 @@ struct EpisodeOptions {
   std::chrono::milliseconds step_timeout{std::chrono::seconds(90)};
   /// Keep the stereo images of each step (for the report).
   bool keep_images{false};
+  /// Called once every component is up and matched, before the first command (a recorder
+  /// can wait here until it has subscribed to everything).
+  std::function<void()> before_first_view;
 };
 
 struct StepRecord {

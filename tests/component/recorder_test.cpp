@@ -163,7 +163,7 @@ TEST(Recorder, ReplayRepublishesTheSameBytesWithTheOriginalTiming) {
   EXPECT_EQ(frames.size(), 20u - frames.front());
 
   // --topics keeps only the named topics: none of this recording's.
-  Process filtered({kNextview, "replay", file, "--set", Domain(222), "--wait-for-readers-s", "20", "--topics", "/camera/right/image_raw",
+  Process filtered({kNextview, "replay", file, "--set", Domain(222), "--topics", "/camera/right/image_raw",
                     "--wait-for-readers-s", "0"});
   EXPECT_EQ(filtered.Wait(std::chrono::seconds(20)), 0) << filtered.Stderr();
   EXPECT_NE(filtered.Stdout().find("0 messages published"), std::string::npos) << filtered.Stdout();
