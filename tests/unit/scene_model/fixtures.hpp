@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/estimation/hypothesis.hpp"
+#include "common/sim/camera.hpp"
 #include "common/sim/database.hpp"
 
 namespace nextview::scene_model::testing {
@@ -39,18 +40,8 @@ inline estimation::Detection MakeDetection(const std::vector<std::pair<estimatio
   return d;
 }
 
-/// Optical frame (z forward, x right, y down) at `eye` looking at `target`, world z up.
-inline Eigen::Isometry3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
-  const Eigen::Vector3d z = (target - eye).normalized();
-  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
-  const Eigen::Vector3d y = z.cross(x);
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear().col(0) = x;
-  X.linear().col(1) = y;
-  X.linear().col(2) = z;
-  X.translation() = eye;
-  return X;
-}
+/// The camera pose helper of the simulated world serves the tests too.
+using sim::LookAt;
 
 /// Points on the face of an axis-aligned box (world) that faces -x, spaced `step_m`: what a
 /// camera on the -x side sees of it.
