@@ -22,8 +22,10 @@ add_library(nextview_dds STATIC
   participant.cpp participant.hpp
   qos.cpp qos.hpp
   raw_type.cpp raw_type.hpp
+  security.cpp security.hpp
   topic_names.cpp topic_names.hpp
   waitset_loop.cpp waitset_loop.hpp
   ${profile_cpp})
 target_include_directories(nextview_dds PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(nextview_dds PUBLIC nextview_idl nextview_config fastrtps PRIVATE nextview_warnings)
+find_package(OpenSSL REQUIRED)
+target_link_libraries(nextview_dds PUBLIC nextview_idl nextview_config fastrtps PRIVATE OpenSSL::Crypto nextview_warnings)

@@ -55,7 +55,9 @@ class TopicDiscovery::Listener : public fdds::DomainParticipantListener {
 };
 
 TopicDiscovery::TopicDiscovery(const DdsConfig& config) : listener_(std::make_unique<Listener>()) {
-  participant_ = std::make_unique<Participant>(config, "nextview_topics");
+  DdsConfig all_endpoints = config;
+  all_endpoints.discovery_super_client = true;
+  participant_ = std::make_unique<Participant>(all_endpoints, "nextview_topics");
   // Discovery callbacks only: no data callbacks on this participant.
   participant_->native().set_listener(listener_.get(), fdds::StatusMask::none());
 }

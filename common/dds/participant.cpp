@@ -3,6 +3,8 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 
+#include "common/dds/security.hpp"
+
 #include <cstdlib>
 #include <set>
 
@@ -41,9 +43,20 @@ int DdsConfig::DefaultDomainId() {
   return 0;
 }
 
+void DdsConfig::Validate() const {
+  if (!discovery_servers.empty()) (void)ParseDiscoveryServers(discovery_servers, "dds.discovery_servers");
+}
+
 std::string DdsConfig::DefaultProfilesFile() {
   const char* env = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE");
   return env ? env : "";
+}
+
+std::string DefaultSecurityIdentity(const std::string& participant_name) {
+  std::string role = participant_name.rfind("nextview_", 0) == 0 ? participant_name.substr(9) : participant_name;
+  if (role == "topics") return "observer";
+  if (role == "record") return "recorder";
+  return role;
 }
 
 Participant::Participant(const DdsConfig& config, const std::string& name) : config_(config) {
@@ -55,9 +68,23 @@ Participant::Participant(const DdsConfig& config, const std::string& name) : con
                    (config_.profiles_file.empty() ? std::string("the built-in profiles") : config_.profiles_file));
   }
   qos.name(name);
+  if (!config_.discovery_servers.empty())
+    ApplyDiscoveryServers(ParseDiscoveryServers(config_.discovery_servers, "dds.discovery_servers"),
+                          config_.discovery_super_client, qos);
+  if (!config_.security_dir.empty()) {
+    const std::string identity =
+        config_.security_identity.empty() ? DefaultSecurityIdentity(name) : config_.security_identity;
+    const SecurityFiles files = SecurityFilesFor(config_.security_dir, identity);
+    VerifySecurityFiles(files);
+    ApplySecurity(files, qos);
+  }
   participant_ = factory->create_participant(config_.domain_id, qos);
-  if (!participant_) throw DdsError("cannot create the DDS participant '" + name + "' on domain " +
-                                    std::to_string(config_.domain_id));
+  if (!participant_) {
+    throw DdsError("cannot create the DDS participant '" + name + "' on domain " + std::to_string(config_.domain_id) +
+                   (config_.security_dir.empty() ? std::string()
+                                                 : " with DDS Security from " + config_.security_dir +
+                                                       " (Fast DDS's log above says why)"));
+  }
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (!publisher_ || !subscriber_) {

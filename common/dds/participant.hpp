@@ -43,6 +43,19 @@ struct DdsConfig {
   /// Data writer / reader profiles the QoS presets are applied on top of.
   std::string writer_profile{"nextview_writer"};
   std::string reader_profile{"nextview_reader"};
+  /// Discovery servers to join as a client ("ADDRESS:PORT;ADDRESS:PORT", the n-th the server
+  /// started with `fastdds discovery -i n`); empty: simple discovery (multicast), or whatever
+  /// ROS_DISCOVERY_SERVER says, which Fast DDS reads itself.
+  std::string discovery_servers;
+  /// DDS Security folder (`deploy/security/make-pki.sh` layout); empty: no security.
+  std::string security_dir;
+  /// Identity in security_dir; empty: the participant's role (the component's name, or
+  /// observer / recorder for the tools).
+  std::string security_identity;
+  /// Not an option: set by participants that must see every endpoint of the domain (topic
+  /// discovery, the recorder). A plain discovery-server client only hears of the endpoints
+  /// that match its own; a super client hears of all.
+  bool discovery_super_client{false};
 
   template <class V>
   void Visit(V& v) {
@@ -52,7 +65,14 @@ struct DdsConfig {
     v("participant_profile", participant_profile, "participant profile name in the XML");
     v("writer_profile", writer_profile, "data_writer profile name in the XML");
     v("reader_profile", reader_profile, "data_reader profile name in the XML");
+    v("discovery_servers", discovery_servers,
+      "discovery servers to join as a client, ADDRESS:PORT;... (position = server id); empty: simple discovery");
+    v("security_dir", security_dir, "DDS Security folder made by deploy/security/make-pki.sh; empty: no security");
+    v("security_identity", security_identity, "identity in security_dir; empty: the component's name");
   }
+
+  /// dds.discovery_servers must parse (checked at load, before anything starts).
+  void Validate() const;
 
   static int DefaultDomainId();
   static std::string DefaultProfilesFile();
@@ -60,6 +80,10 @@ struct DdsConfig {
 
 /// The built-in default profiles (deploy/fastdds/default.xml at build time).
 const std::string& DefaultProfilesXml();
+
+/// The security identity a participant named `participant_name` uses when the config names
+/// none: "nextview_camera" -> camera; the tools' participants map to observer / recorder.
+std::string DefaultSecurityIdentity(const std::string& participant_name);
 
 /// A participant with one publisher and one subscriber. Not copyable; entities are
 /// deleted in the destructor. Create writers/readers from one thread at a time.

@@ -1,6 +1,7 @@
 #include "components/nextview/demo.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <filesystem>
 #include <fstream>
@@ -144,9 +145,15 @@ int RunDemo(const DemoOptions& options) {
   sim::ViewpointConfig viewpoint_config;
   const auto viewpoints = sim::MakeViewpoints(viewpoint_config);
 
-  say(fmt::format("nextview demo: scene {}, strategy {}{}, components {} on DDS domain {}\n", options.scene,
-                  options.strategy, options.explore ? " with exploration of occluded space" : "",
-                  options.processes ? "in separate processes" : "in this process", dds_config.domain_id));
+  if (options.attach) {
+    say(fmt::format("nextview demo: attached to the components running on DDS domain {} (their own configuration "
+                    "decides scene, strategy and exploration)\n",
+                    dds_config.domain_id));
+  } else {
+    say(fmt::format("nextview demo: scene {}, strategy {}{}, components {} on DDS domain {}\n", options.scene,
+                    options.strategy, options.explore ? " with exploration of occluded space" : "",
+                    options.processes ? "in separate processes" : "in this process", dds_config.domain_id));
+  }
 
   /// Records the whole run; finishes the file however the episode ends.
   struct Recording {
@@ -181,7 +188,10 @@ int RunDemo(const DemoOptions& options) {
   episode.scene = options.scene;
   episode.strategy = options.strategy;
   episode.max_steps = options.max_steps;
-  episode.processes = options.processes;
+  episode.start = options.attach      ? EpisodeOptions::Start::kAttach
+                  : options.processes ? EpisodeOptions::Start::kProcesses
+                                      : EpisodeOptions::Start::kThreads;
+  if (options.attach) episode.discovery_timeout = std::chrono::seconds(options.attach_timeout_s);
   episode.work_dir = out / "work";
   episode.keep_images = true;
   if (recording.recorder) {
@@ -239,10 +249,24 @@ int RunDemo(const DemoOptions& options) {
                   result.steps.size(), result.wall_s, result.TotalMovementCost(), last.metrics.recognized,
                   last.metrics.true_objects, last.metrics.class_right, last.metrics.false_hypotheses));
   if (!result.failure.empty()) say("failure: " + result.failure + "\n");
+  // Every measurement the recognizer sent reached the scene model: one step per measurement,
+  // sequence numbers without a gap, each fused into the model the plan was made from.
+  std::vector<std::uint64_t> missing;
+  std::uint64_t expected = result.steps.empty() ? 0 : result.steps.front().measurement.sequence_number();
+  for (const auto& step : result.steps) {
+    for (; expected < step.scene_model.measurement_sequence(); ++expected) missing.push_back(expected);
+    expected = step.scene_model.measurement_sequence() + 1;
+  }
+  if (!result.steps.empty()) {
+    say(fmt::format("measurements: {} fused by the scene model, sequence {} to {}, {} lost{}\n", result.steps.size(),
+                    result.steps.front().scene_model.measurement_sequence(),
+                    result.steps.back().scene_model.measurement_sequence(), missing.size(),
+                    missing.empty() ? std::string() : fmt::format(" ({})", fmt::join(missing, ", "))));
+  }
   say(fmt::format("report: {}/ (stepNN_left/right.png, stepNN_model.png as Fig. 5, plan_tables.md, steps.jsonl{})\n",
                   out.string(), options.record ? ", demo.mcap" : ""));
   std::ofstream(out / "demo.txt") << report.str();
-  return by_criterion && result.failure.empty() ? 0 : 1;
+  return by_criterion && result.failure.empty() && missing.empty() ? 0 : 1;
 }
 
 }  // namespace nextview::app

@@ -22,6 +22,11 @@ struct DemoOptions {
   /// Beyond the paper: the planner also explores occluded space (planner.exploration_weight,
   /// planner.explore_until_m3) unless the configuration sets them.
   bool explore{true};
+  /// Start no components: observe (and start from the start viewpoint) a loop that runs
+  /// elsewhere, e.g. started on several hosts by `nextview launch`.
+  bool attach{false};
+  /// In attach mode, how long to wait for the running components to be discovered.
+  int attach_timeout_s{120};
   /// Record every topic into out_dir/demo.mcap.
   bool record{true};
 };

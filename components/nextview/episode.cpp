@@ -1,8 +1,6 @@
 #include "components/nextview/episode.hpp"
 
 #include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <fstream>
 #include <map>
@@ -18,6 +16,7 @@
 #include "common/dds/qos.hpp"
 #include "common/log/log.hpp"
 #include "common/sim/camera.hpp"
+#include "components/nextview/children.hpp"
 #include "components/nextview/registry.hpp"
 #include "nextview_msgs/msg/GroundTruth.h"
 #include "nextview_msgs/msg/ViewpointCommand.h"
@@ -71,50 +70,32 @@ class InProcessComponents {
 class ChildProcesses {
  public:
   ChildProcesses(const YAML::Node& root, const std::filesystem::path& work_dir) {
-    const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
     const std::string config_path = (work_dir / "loop-config.yaml").string();
     {
       std::ofstream file(config_path);
       file << YAML::Dump(root) << "\n";
     }
     for (const auto& name : kLoopComponents) {
-      const pid_t pid = fork();
-      if (pid < 0) throw std::runtime_error("fork failed");
-      if (pid == 0) {
-        execl(self.c_str(), self.c_str(), "run", name.c_str(), "--config", config_path.c_str(), static_cast<char*>(nullptr));
-        _exit(127);
-      }
-      children_.emplace_back(name, pid);
+      children_.push_back(std::make_unique<ChildProcess>(
+          name, std::vector<std::string>{SelfExecutable().string(), "run", name, "--config", config_path}));
     }
   }
   ~ChildProcesses() {
-    for (auto& [name, pid] : children_) kill(pid, SIGINT);
-    for (auto& [name, pid] : children_) {
-      int status = 0;
-      for (int i = 0; i < 100; ++i) {  // 10 s, then SIGKILL
-        if (waitpid(pid, &status, WNOHANG) == pid) break;
-        std::this_thread::sleep_for(std::chrono::milliseconds(100));
-        if (i == 99) {
-          kill(pid, SIGKILL);
-          waitpid(pid, &status, 0);
-        }
-      }
-    }
+    // SIGINT to all first, so that they stop in parallel.
+    for (auto& c : children_)
+      if (!c->Exited()) kill(-c->pid(), SIGINT);
+    for (auto& c : children_) c->Stop();
   }
   /// A child that has exited names itself here.
   std::string failure() {
-    for (auto& [name, pid] : children_) {
-      int status = 0;
-      if (pid > 0 && waitpid(pid, &status, WNOHANG) == pid) {
-        pid = -1;
-        return name + " exited with status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status));
-      }
+    for (auto& c : children_) {
+      if (c->Exited()) return c->name() + " " + c->exit_text();
     }
     return {};
   }
 
  private:
-  std::vector<std::pair<std::string, pid_t>> children_;
+  std::vector<std::unique_ptr<ChildProcess>> children_;
 };
 
 int Count(const std::vector<dds::DiscoveredTopic>& topics, const std::string& ros_topic, bool writers) {
@@ -184,16 +165,19 @@ EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabas
 
   std::unique_ptr<InProcessComponents> threads;
   std::unique_ptr<ChildProcesses> children;
-  if (options.processes) {
+  if (options.start == EpisodeOptions::Start::kProcesses) {
     children = std::make_unique<ChildProcesses>(root, options.work_dir);
-  } else {
+  } else if (options.start == EpisodeOptions::Start::kThreads) {
     threads = std::make_unique<InProcessComponents>(root, dds_config);
   }
-  const auto failure = [&]() -> std::string { return children ? children->failure() : threads->failure(); };
+  const auto failure = [&]() -> std::string {
+    if (children) return children->failure();
+    return threads ? threads->failure() : std::string();
+  };
 
   // Ready when every link of the loop is matched: images reach the recognizer, measurements
   // the scene model, scene models the planner, and the planner and we can command the camera.
-  const auto ready_by = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  const auto ready_by = std::chrono::steady_clock::now() + options.discovery_timeout;
   while (true) {
     const auto topics = discovery.Topics();
     const int image_readers = Count(topics, "camera/left/image_raw", false) - (options.keep_images ? 1 : 0);
@@ -207,7 +191,8 @@ EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabas
       return result;
     }
     if (std::chrono::steady_clock::now() > ready_by) {
-      result.failure = "the loop's components did not discover each other within 120 s";
+      result.failure = "the loop's components did not discover each other within " +
+                       std::to_string(options.discovery_timeout.count()) + " s";
       return result;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(50));

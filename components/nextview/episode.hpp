@@ -32,8 +32,13 @@ struct EpisodeOptions {
   std::string scene{"kitchen-fig4"};
   std::string strategy{"greedy"};
   int max_steps{10};
-  /// Each component in its own process (`nextview run <name>`), else threads in this one.
-  bool processes{false};
+  /// Where the components come from: threads of this process, a `nextview run <name>` child
+  /// process each, or none (attach: they run elsewhere, e.g. started by `nextview launch`
+  /// on other hosts, and the config only sets this observer's DDS options).
+  enum class Start { kThreads, kProcesses, kAttach };
+  Start start{Start::kThreads};
+  /// Longest wait for every link of the loop to be discovered.
+  std::chrono::seconds discovery_timeout{120};
   /// Where the scene model keeps its snapshot (a fresh file per episode).
   std::filesystem::path work_dir;
   /// Longest wait for one step (measurement -> scene model -> plan).

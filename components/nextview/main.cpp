@@ -5,6 +5,7 @@
 #include "common/dds/discovery.hpp"
 #include "components/nextview/demo.hpp"
 #include "components/nextview/eval.hpp"
+#include "components/nextview/launch.hpp"
 #include "components/recognizer/calibrate.hpp"
 #include "components/nextview/registry.hpp"
 #include "components/recorder/recorder.hpp"
@@ -65,6 +66,19 @@ int main(int argc, char** argv) {
   AddConfigOptions(*run, config_file, overrides);
   run->footer("components:\n" + ComponentList());
 
+  auto* launch = app.add_subcommand("launch", "start this host's part of a multi-host launch file (deploy/launch/)");
+  nextview::app::LaunchOptions launch_options;
+  std::string launch_file;
+  launch->add_option("file", launch_file, "launch description (YAML): hosts, their components, config")
+      ->required()
+      ->check(CLI::ExistingFile);
+  launch->add_option("--host", launch_options.host, "which host of the file this is")->required();
+  launch->add_flag("--dry-run", launch_options.dry_run, "print the processes and their config, start nothing");
+  launch->add_option("-s,--set", launch_options.overrides, "override one option for every component here: section.key=value")
+      ->allow_extra_args(false);
+  std::string launch_config_dir;
+  launch->add_option("--config-dir", launch_config_dir, "where the children's config files go (default: a temp folder)");
+
   auto* topics = app.add_subcommand("topics", "list the topics and types on the DDS domain");
   double wait_s = 2.0;
   topics->add_option("--wait-s", wait_s, "how long to listen for discovery")->check(CLI::PositiveNumber);
@@ -79,6 +93,10 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"greedy", "random", "incremental", "lookahead"}));
   demo->add_option("--max-steps", demo_options.max_steps, "step limit")->check(CLI::Range(1, 100));
   demo->add_flag("--processes", demo_options.processes, "each component in its own process (default: threads of one)");
+  demo->add_flag("--attach", demo_options.attach,
+                 "start no components: drive and report a loop already running on the domain (nextview launch)");
+  demo->add_option("--attach-timeout-s", demo_options.attach_timeout_s, "with --attach: longest wait for the components")
+      ->check(CLI::Range(1, 3600));
   demo->add_flag("!--no-record", demo_options.record, "do not record the run into <out>/demo.mcap");
   demo->add_flag("!--no-explore", demo_options.explore,
                  "the paper's planner only: no exploration of occluded space (beyond the paper, on by default)");
@@ -161,6 +179,11 @@ int main(int argc, char** argv) {
       nextview::component::RunOptions options{names, root, std::nullopt};
       if (duration_s > 0) options.duration = std::chrono::milliseconds(static_cast<long>(duration_s * 1000));
       return nextview::component::RunComponents(nextview::app::AllComponents(), options);
+    }
+    if (*launch) {
+      launch_options.file = launch_file;
+      launch_options.config_dir = launch_config_dir;
+      return nextview::app::RunLaunch(launch_options);
     }
     if (*topics) {
       nextview::dds::TopicDiscovery discovery(nextview::config::Load<nextview::dds::DdsConfig>(root, "dds"));

@@ -52,7 +52,9 @@ class Recorder::Impl : public fdds::DomainParticipantListener {
         log_(log::Get("record")),
         writer_(options.output_path, {options.compression, options.chunk_size_bytes, "ros2", "nextview"}) {
     for (const auto& t : options.topics) wanted_.insert(NormalizeRosTopic(t));
-    participant_ = std::make_unique<dds::Participant>(dds_config, "nextview_record");
+    dds::DdsConfig all_endpoints = dds_config;  // it records topics as it discovers them
+    all_endpoints.discovery_super_client = true;
+    participant_ = std::make_unique<dds::Participant>(all_endpoints, "nextview_record");
     waitset_.attach_condition(wake_);
     participant_->native().set_listener(this, fdds::StatusMask::none());
   }
