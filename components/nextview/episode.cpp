@@ -161,7 +161,7 @@ EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabas
                                                                     dds::Qos::Default().KeepLast(4));
   }
   dds::Writer<nextview_msgs::msg::ViewpointCommand> go_to(participant, "camera/goto");
-  dds::TopicDiscovery discovery(dds_config);
+  auto discovery = std::make_unique<dds::TopicDiscovery>(dds_config);
 
   std::unique_ptr<InProcessComponents> threads;
   std::unique_ptr<ChildProcesses> children;
@@ -178,8 +178,16 @@ EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabas
   // Ready when every link of the loop is matched: images reach the recognizer, measurements
   // the scene model, scene models the planner, and the planner and we can command the camera.
   const auto ready_by = std::chrono::steady_clock::now() + options.discovery_timeout;
+  auto rejoin_at = std::chrono::steady_clock::now() + std::chrono::seconds(10);
   while (true) {
-    const auto topics = discovery.Topics();
+    if (std::chrono::steady_clock::now() > rejoin_at) {
+      // Seen with Fast DDS 2.9's discovery server when the server and its clients start at
+      // the same moment: an early super client never hears of some endpoints, while one that
+      // joins later hears of all. Join again every 10 s until the loop is complete.
+      discovery = std::make_unique<dds::TopicDiscovery>(dds_config);
+      rejoin_at = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    }
+    const auto topics = discovery->Topics();
     const int image_readers = Count(topics, "camera/left/image_raw", false) - (options.keep_images ? 1 : 0);
     if (image_readers >= 1 && Count(topics, "camera/right/image_raw", false) >= 1 &&
         Count(topics, "recognizer/measurement", false) >= 2 && Count(topics, "scene_model/objects", false) >= 2 &&

@@ -39,4 +39,6 @@ target_compile_definitions(nextview_loop_tests PRIVATE NEXTVIEW_BINARY="$<TARGET
 target_link_libraries(nextview_loop_tests PRIVATE nextview_dds nextview_mcap nextview_test_support GTest::gtest_main
     nextview_warnings)
 add_dependencies(nextview_loop_tests nextview)
-gtest_discover_tests(nextview_loop_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+# One lock: ctest runs each test in a process of its own, and every Loop test's suite set-up
+# starts the same demo on domain 177; two at once would talk to each other.
+gtest_discover_tests(nextview_loop_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 RESOURCE_LOCK nextview_loop_domain)
