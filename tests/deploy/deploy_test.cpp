@@ -188,6 +188,18 @@ TEST(DiscoveryServers, ClientsFindEachOtherThroughTheFastddsServer) {
 
 // ---- DDS Security ------------------------------------------------------------------------
 
+/// Replaces the first `from` in `path` by `to` (a tampered signed document). @return found.
+bool ReplaceInFile(const fs::path& path, const std::string& from, const std::string& to) {
+  std::stringstream text;
+  text << std::ifstream(path).rdbuf();
+  std::string content = text.str();
+  const auto at = content.find(from);
+  if (at == std::string::npos) return false;
+  content.replace(at, from.size(), to);
+  std::ofstream(path, std::ios::trunc) << content;
+  return true;
+}
+
 /// Security material made once per test binary by the shipped script (two unrelated PKIs).
 class Security : public ::testing::Test {
  protected:
@@ -243,14 +255,7 @@ TEST_F(Security, ScriptMaterialVerifiesAndEveryComponentHasAnIdentity) {
 TEST_F(Security, TamperedForeignOrMissingFilesAreNamed) {
   {
     const auto dir = Copy("tampered");
-    const auto path = dir / "identities/camera/permissions.p7s";
-    std::stringstream text;
-    text << std::ifstream(path).rdbuf();
-    std::string content = text.str();
-    const auto at = content.find("DENY");
-    ASSERT_NE(at, std::string::npos);
-    content.replace(at, 4, "ALLO");
-    std::ofstream(path, std::ios::trunc) << content;
+    ASSERT_TRUE(ReplaceInFile(dir / "identities/camera/permissions.p7s", "DENY", "ALLO"));
     const auto error = VerifyError(dds::SecurityFilesFor(dir, "camera"));
     EXPECT_NE(error.find("identities/camera/permissions.p7s: its signature does not verify"), std::string::npos) << error;
   }
@@ -277,12 +282,7 @@ TEST_F(Security, TamperedForeignOrMissingFilesAreNamed) {
 
 TEST_F(Security, ComponentWithTamperedPermissionsRefusesToStart) {
   const auto dir = Copy("tampered_cli");
-  const auto path = dir / "identities/camera/permissions.p7s";
-  std::stringstream text;
-  text << std::ifstream(path).rdbuf();
-  std::string content = text.str();
-  content.replace(content.find("rt/camera/goto"), 14, "rt/camera/gone");
-  std::ofstream(path, std::ios::trunc) << content;
+  ASSERT_TRUE(ReplaceInFile(dir / "identities/camera/permissions.p7s", "rt/camera/goto", "rt/camera/gone"));
   test::Process camera({NEXTVIEW_BINARY, "run", "camera", "--set", "dds.domain_id=203", "--set",
                         "dds.security_dir=" + dir.string()});
   const auto status = camera.Wait(seconds(60));
