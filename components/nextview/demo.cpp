@@ -183,6 +183,8 @@ int RunDemo(const DemoOptions& options) {
       config::ApplyOverride(episode.config_root, "planner.exploration_weight=2000");
     if (!episode.config_root["planner"] || !episode.config_root["planner"]["explore_until_m3"])
       config::ApplyOverride(episode.config_root, "planner.explore_until_m3=0.003");
+    if (!episode.config_root["planner"] || !episode.config_root["planner"]["exploration_reveal_depth_m"])
+      config::ApplyOverride(episode.config_root, "planner.exploration_reveal_depth_m=0.04");
   }
   episode.domain_id = dds_config.domain_id;
   episode.scene = options.scene;

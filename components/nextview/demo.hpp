@@ -20,6 +20,7 @@ struct DemoOptions {
   /// Each component in its own process instead of threads of this one.
   bool processes{false};
   /// Beyond the paper: the planner also explores occluded space (planner.exploration_weight,
+  /// planner.exploration_reveal_depth_m,
   /// planner.explore_until_m3) unless the configuration sets them.
   bool explore{true};
   /// Start no components: observe (and start from the start viewpoint) a loop that runs

@@ -20,6 +20,15 @@ class OccupancyMap {
                                              const Eigen::Vector3d& to_world) const = 0;
   /// True when the cell holding the point was never observed.
   [[nodiscard]] virtual bool Unknown(const Eigen::Vector3d& p_world) const = 0;
+
+  /// Along from -> to: how far (m) the segment runs through observed free space before its
+  /// first occupied or unknown cell (the whole length when there is none), and which it was.
+  struct SightLine {
+    double free_m{0.0};
+    bool occupied{false};
+  };
+  [[nodiscard]] virtual SightLine FirstNonFree(const Eigen::Vector3d& from_world,
+                                               const Eigen::Vector3d& to_world) const = 0;
 };
 
 /// An OccupancyMap from two point predicates (tests; simple maps): segments are marched at
@@ -31,6 +40,7 @@ class PointOccupancyMap final : public OccupancyMap {
   PointOccupancyMap(Predicate occupied, Predicate unknown, double step_m);
   [[nodiscard]] bool SegmentOccupied(const Eigen::Vector3d& from_world, const Eigen::Vector3d& to_world) const override;
   [[nodiscard]] bool Unknown(const Eigen::Vector3d& p_world) const override;
+  [[nodiscard]] SightLine FirstNonFree(const Eigen::Vector3d& from_world, const Eigen::Vector3d& to_world) const override;
 
  private:
   Predicate occupied_;

@@ -1,6 +1,7 @@
 // The only file that includes OctoMap: the scene model's map as the planner's OccupancyMap.
 #include <octomap/OcTree.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -29,6 +30,23 @@ class OctomapOccupancy final : public OccupancyMap {
 
   bool Unknown(const Eigen::Vector3d& p_world) const override {
     return tree_->search(p_world.x(), p_world.y(), p_world.z()) == nullptr;
+  }
+
+  SightLine FirstNonFree(const Eigen::Vector3d& from_world, const Eigen::Vector3d& to_world) const override {
+    const Eigen::Vector3d d = to_world - from_world;
+    const double length = d.norm();
+    if (length <= 0) return {0.0, false};
+    if (Unknown(from_world)) return {0.0, false};
+    const octomap::point3d origin(static_cast<float>(from_world.x()), static_cast<float>(from_world.y()),
+                                  static_cast<float>(from_world.z()));
+    const octomap::point3d direction(static_cast<float>(d.x()), static_cast<float>(d.y()), static_cast<float>(d.z()));
+    octomap::point3d end;
+    // With unknown cells not ignored, castRay stops at the first occupied (true) or unknown
+    // (false, `end` in it) cell, or at the range (false, `end` on free space).
+    const bool occupied = tree_->castRay(origin, direction, end, /*ignoreUnknownCells=*/false, length);
+    const double reached = std::min(length, static_cast<double>((end - origin).norm()));
+    if (occupied) return {reached, true};
+    return {Unknown(Eigen::Vector3d(end.x(), end.y(), end.z())) ? reached : length, false};
   }
 
  private:

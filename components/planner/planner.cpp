@@ -325,6 +325,23 @@ struct Planner::Impl {
         }
   }
 
+  /// Distance along eye -> p at which the segment enters the workspace box (0 when the eye
+  /// is inside; slab method).
+  double EnterWorkspace(const Eigen::Vector3d& eye, const Eigen::Vector3d& p) const {
+    const auto& c = config();
+    const Eigen::Vector3d lo(-c.workspace_half_x_m, -c.workspace_half_y_m, 0.0);
+    const Eigen::Vector3d hi(c.workspace_half_x_m, c.workspace_half_y_m, c.workspace_height_m);
+    const Eigen::Vector3d d = p - eye;
+    const double length = d.norm();
+    double t_enter = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      if (std::abs(d[k]) < 1e-12) continue;
+      const double t0 = (lo[k] - eye[k]) / d[k], t1 = (hi[k] - eye[k]) / d[k];
+      t_enter = std::max(t_enter, std::min(t0, t1));
+    }
+    return std::clamp(t_enter, 0.0, 1.0) * length;
+  }
+
   double UnknownWorkspaceVolume() const { return static_cast<double>(unknown_points.size()) * unknown_cell_m3; }
 
   /// Unknown workspace volume the candidate would observe: unknown sample points in its
@@ -335,6 +352,7 @@ struct Planner::Impl {
     const Eigen::Isometry3d X_camera_world = X_world_camera.inverse();
     const Eigen::Vector3d eye = X_world_camera.translation();
     const double margin = config().exploration_grid_m;
+    const double reveal_depth = config().exploration_reveal_depth_m;
     std::size_t seen = 0;
     for (const auto& p : unknown_points) {
       const Eigen::Vector3d q = X_camera_world * p;
@@ -343,8 +361,22 @@ struct Planner::Impl {
       if (uv.x() < 0 || uv.y() < 0 || uv.x() > intrinsics.width - 1 || uv.y() > intrinsics.height - 1) continue;
       // Stop one grid cell short, so that the sample's own cell does not block its view.
       const double length = (p - eye).norm();
-      if (occupancy && length > margin && occupancy->SegmentOccupied(eye, eye + (p - eye) * ((length - margin) / length)))
-        continue;
+      if (occupancy && length > margin) {
+        const Eigen::Vector3d short_of_p = eye + (p - eye) * ((length - margin) / length);
+        if (reveal_depth <= 0.0) {
+          if (occupancy->SegmentOccupied(eye, short_of_p)) continue;
+        } else {
+          // From where the sight line enters the workspace (space outside it, around the
+          // cameras, is taken as free even where no view has covered it yet).
+          const double enter = EnterWorkspace(eye, p);
+          if (enter < length - margin) {
+            const Eigen::Vector3d from = eye + (p - eye) * (enter / length);
+            const auto sight = occupancy->FirstNonFree(from, short_of_p);
+            if (sight.occupied) continue;
+            if ((length - margin - enter) - sight.free_m > reveal_depth) continue;  // deep behind unknown space
+          }
+        }
+      }
       ++seen;
     }
     return static_cast<double>(seen) * unknown_cell_m3;

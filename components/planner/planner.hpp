@@ -67,6 +67,10 @@ struct PlannerConfig {
   double explore_until_m3{0.0};
   /// Grid spacing of the unknown-space samples over the workspace box.
   double exploration_grid_m{0.04};
+  /// A view reveals unknown space only this deep behind the first unknown cell on a sight
+  /// line (inside the workspace box): what lies further in stays hidden behind it (stereo
+  /// sees surfaces). 0: every unknown sample not behind occupied space counts.
+  double exploration_reveal_depth_m{0.0};
   double workspace_half_x_m{0.6};
   double workspace_half_y_m{0.4};
   double workspace_height_m{0.3};
@@ -251,6 +255,9 @@ void PlannerConfig::Visit(V& v) {
     "do not terminate while the last view revealed more unknown workspace than this (m^3; 0: off, as the paper)",
     Range<double>{0.0, 100.0});
   v("exploration_grid_m", exploration_grid_m, "spacing of the unknown-space samples (m)", Range<double>{0.005, 1.0});
+  v("exploration_reveal_depth_m", exploration_reveal_depth_m,
+    "a view reveals unknown space this deep behind a sight line's first unknown cell (m; 0: unlimited)",
+    Range<double>{0.0, 10.0});
   v("workspace_half_x_m", workspace_half_x_m, "exploration box: half length along world x (m)",
     Range<double>{0.01, 10.0});
   v("workspace_half_y_m", workspace_half_y_m, "exploration box: half width along world y (m)",

@@ -20,6 +20,7 @@ config:
     strategy: greedy
     exploration_weight: 2000 # as `nextview demo`: explore occluded space until views stop revealing any
     explore_until_m3: 0.003
+    exploration_reveal_depth_m: 0.04
 
 hosts:
   sensor:

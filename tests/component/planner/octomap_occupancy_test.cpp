@@ -38,6 +38,19 @@ TEST(OctomapOccupancyTest, WallBlocksSightLinesAndUnseenSpaceIsUnknown) {
   EXPECT_FALSE(map->SegmentOccupied({0.25, 0.0, 0.15}, {0.16, 0.0, 0.15}));    // stops short of it
   EXPECT_FALSE(map->Unknown({0.0, 0.0, 0.1}));
   EXPECT_TRUE(map->Unknown({0.5, 0.5, 0.1}));
+
+  // First non-free cell: the wall (occupied) about 0.13 m along; unknown space past the
+  // mapped box's edge at x = 0.3; none on a free segment.
+  const auto to_wall = map->FirstNonFree({0.25, 0.0, 0.15}, {-0.2, 0.0, 0.15});
+  EXPECT_TRUE(to_wall.occupied);
+  EXPECT_NEAR(to_wall.free_m, 0.13, 0.03);
+  const auto to_unknown = map->FirstNonFree({0.0, 0.25, 0.15}, {0.6, 0.25, 0.15});
+  EXPECT_FALSE(to_unknown.occupied);
+  EXPECT_NEAR(to_unknown.free_m, 0.3, 0.03);
+  const auto free = map->FirstNonFree({-0.2, 0.25, 0.15}, {0.2, 0.25, 0.15});
+  EXPECT_FALSE(free.occupied);
+  EXPECT_NEAR(free.free_m, 0.4, 1e-6);
+  EXPECT_EQ(map->FirstNonFree({0.5, 0.5, 0.1}, {0.0, 0.0, 0.1}).free_m, 0.0);  // starts in unknown space
 }
 
 TEST(OctomapOccupancyTest, RejectsWhatItCannotRead) {

@@ -190,6 +190,29 @@ TEST(PlannerTest, ExplorationTermPrefersUnknownSpace) {
   EXPECT_EQ(Row(plain, 7).unknown_volume_m3, 0.0);
 }
 
+// A view reveals only the front of an unknown block (stereo sees surfaces): with a reveal
+// depth, what lies deeper behind unknown space no longer counts, so a revisit that would only
+// look at the same hidden interior is not rewarded again.
+TEST(PlannerTest, ExplorationCountsOnlyTheRevealableFrontOfUnknownSpace) {
+  estimation::Scene empty;
+  const auto candidates = Candidates();
+  PointOccupancyMap map(
+      {}, [](const Eigen::Vector3d& p) { return std::abs(p.x()) < 0.1 && std::abs(p.y()) < 0.1 && p.z() < 0.2; }, 0.01);
+  PlannerConfig unlimited;
+  unlimited.exploration_weight = 1000.0;
+  PlannerConfig front = unlimited;
+  front.exploration_reveal_depth_m = 0.04;
+  PlanInput input = Input(empty, candidates, 3);
+  input.occupancy = &map;
+  Planner a = MakePlanner(unlimited), b = MakePlanner(front);
+  const Plan all = a.MakePlan(input), revealable = b.MakePlan(input);
+  for (const std::uint32_t id : {1u, 5u, 7u}) {
+    const double whole = Row(all, id).unknown_volume_m3, seen = Row(revealable, id).unknown_volume_m3;
+    EXPECT_GT(seen, 0.0) << id;
+    EXPECT_LT(seen, 0.7 * whole) << "viewpoint " << id << ": " << seen << " of " << whole << " m^3";
+  }
+}
+
 // --- workers ---------------------------------------------------------------------------------
 
 TEST(PlannerTest, SamePlanWithOneAndTwoWorkers) {
