@@ -21,6 +21,8 @@ config:                      # every component on every host; sections as in `ne
   camera:
     scene: kitchen-fig4
     capture_at_start: false  # the first view is commanded (nextview demo --attach, or the robot's task)
+  recognizer:
+    pair_timeout_s: 5        # a stereo pair crosses the network (and is decrypted): allow for repairs
   planner:
     strategy: greedy
     exploration_weight: 2000 # as `nextview demo`: explore occluded space until views stop revealing any
