@@ -23,9 +23,18 @@ if [ "$(id -u)" -ne 0 ] || ! command -v ip >/dev/null; then
 fi
 tag=nv$$
 ns_sw=${tag}sw
-if ! ip netns add "$ns_sw" 2>/dev/null; then
-  echo "SKIPPED: cannot create network namespaces here (ip netns add failed)"; exit 77
+# `ip netns add` can half-succeed (in a chroot whose / is no mount point it prints that
+# `mount --make-rslave /` failed): probe by using the namespace.
+if ! ip netns add "$ns_sw" 2>"/tmp/$tag.probe" || ! ip netns exec "$ns_sw" ip link set lo up 2>>"/tmp/$tag.probe" ||
+   grep -q "failed" "/tmp/$tag.probe"; then
+  echo "SKIPPED: cannot make network namespaces here: $(tr '\n' ' ' <"/tmp/$tag.probe")"
+  ip netns del "$ns_sw" 2>/dev/null || true
+  # The half-made /run/netns bind mount would outlive us (and block removing a chroot).
+  if [ -z "$(ls -A /run/netns 2>/dev/null)" ]; then umount /run/netns 2>/dev/null || true; fi
+  rm -f "/tmp/$tag.probe"
+  exit 77
 fi
+rm -f "/tmp/$tag.probe"
 
 work=$(mktemp -d /tmp/nextview-netns-XXXXXX)
 pids=()
