@@ -118,7 +118,8 @@ std::string StepJson(const StepRecord& s, const sim::ObjectDatabase& db) {
 }
 
 void SaveImage(const std::filesystem::path& path, const std::vector<std::uint8_t>& rgb, int width, int height) {
-  if (rgb.size() != static_cast<std::size_t>(width) * height * 3) return;
+  // A step whose images did not reach the observer in time has none (0 x 0): no file.
+  if (width <= 0 || height <= 0 || rgb.size() != static_cast<std::size_t>(width) * height * 3) return;
   sim::ImageU8 image(width, height, 3);
   image.data = rgb;
   sim::WritePng(path, image);

@@ -2,6 +2,7 @@
 
 #include <signal.h>
 
+#include <algorithm>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -271,13 +272,33 @@ EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabas
       step.measurement = it->second;
       step.viewpoint_id = it->second.viewpoint_id();
     }
-    if (options.keep_images && !left_images.empty() && !right_images.empty()) {
-      step.image_width = static_cast<int>(left_images.back().width());
-      step.image_height = static_cast<int>(left_images.back().height());
-      step.left_rgb = left_images.back().data();
-      step.right_rgb = right_images.back().data();
-      left_images.clear();
-      right_images.clear();
+    if (options.keep_images) {
+      // The pair the measurement came from (same stamp); it may still be on its way to us.
+      const auto& stamp = step.measurement.header().stamp();
+      const auto same_stamp = [&](const sensor_msgs::msg::Image& image) {
+        return image.header().stamp().sec() == stamp.sec() && image.header().stamp().nanosec() == stamp.nanosec();
+      };
+      const sensor_msgs::msg::Image* l = nullptr;
+      const sensor_msgs::msg::Image* r = nullptr;
+      for (int i = 0; i < 100; ++i) {
+        left->TakeAll([&](const auto& m, const auto&) { left_images.push_back(m); });
+        right->TakeAll([&](const auto& m, const auto&) { right_images.push_back(m); });
+        const auto lit = std::find_if(left_images.rbegin(), left_images.rend(), same_stamp);
+        const auto rit = std::find_if(right_images.rbegin(), right_images.rend(), same_stamp);
+        l = lit == left_images.rend() ? nullptr : &*lit;
+        r = rit == right_images.rend() ? nullptr : &*rit;
+        if (l && r) break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      if (l && r) {
+        step.image_width = static_cast<int>(l->width());
+        step.image_height = static_cast<int>(l->height());
+        step.left_rgb = l->data();
+        step.right_rgb = r->data();
+      }
+      // Keep only the newest few: the next step's pair is newer.
+      while (left_images.size() > 4) left_images.erase(left_images.begin());
+      while (right_images.size() > 4) right_images.erase(right_images.begin());
     }
     try {
       step.metrics = evaluator::Evaluate(convert::FromSceneModelMsg(model), result.truth, db);
