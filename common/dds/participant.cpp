@@ -3,6 +3,7 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 
+#include "common/dds/discovery_servers.hpp"
 #include "common/dds/security.hpp"
 
 #include <cstdlib>

@@ -1,8 +1,8 @@
 #pragma once
 /// @file
 /// DDS Security (OMG DDS Security 1.1 builtin plugins: PKI-DH authentication,
-/// Access-Permissions access control, AES-GCM-GMAC encryption) and discovery-server client
-/// settings for a participant's QoS, from the `dds:` config.
+/// Access-Permissions access control, AES-GCM-GMAC encryption) for a participant's QoS,
+/// from the `dds:` config.
 ///
 /// Security material follows the layout of `deploy/security/make-pki.sh`:
 ///   DIR/ca/identity_ca.cert.pem, DIR/ca/permissions_ca.cert.pem, DIR/governance.p7s,
@@ -14,6 +14,7 @@
 
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace nextview::dds {
@@ -43,22 +44,5 @@ std::vector<std::pair<std::string, std::string>> SecurityProperties(const Securi
 
 /// Sets SecurityProperties on `qos`.
 void ApplySecurity(const SecurityFiles& files, eprosima::fastdds::dds::DomainParticipantQos& qos);
-
-/// One discovery server: its id (as `fastdds discovery -i ID`), IPv4 address and UDP port.
-struct DiscoveryServer {
-  int id{0};
-  std::string address;
-  int port{11811};
-};
-
-/// Parses "ADDRESS:PORT;ADDRESS:PORT" (also ','-separated) as ROS_DISCOVERY_SERVER does: the
-/// n-th entry is the server with id n, an empty entry skips an id; PORT defaults to 11811.
-/// @throws config::ConfigError (field `field`) for an entry that is not IPv4:PORT.
-std::vector<DiscoveryServer> ParseDiscoveryServers(const std::string& text, const std::string& field);
-
-/// Makes the participant a discovery-server client of `servers` (no multicast discovery); a
-/// super client also hears of endpoints that match none of its own.
-void ApplyDiscoveryServers(const std::vector<DiscoveryServer>& servers, bool super_client,
-                           eprosima::fastdds::dds::DomainParticipantQos& qos);
 
 }  // namespace nextview::dds

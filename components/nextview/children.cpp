@@ -67,4 +67,11 @@ void ChildProcess::Stop(std::chrono::milliseconds grace) {
   }
 }
 
+void StopAll(std::vector<std::unique_ptr<ChildProcess>>& children) {
+  for (auto it = children.rbegin(); it != children.rend(); ++it) {
+    if (!(*it)->Exited()) kill(-(*it)->pid(), SIGINT);
+  }
+  for (auto it = children.rbegin(); it != children.rend(); ++it) (*it)->Stop();
+}
+
 }  // namespace nextview::app

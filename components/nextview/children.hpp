@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -45,5 +46,9 @@ class ChildProcess {
   int exit_status_{-1};
   std::string exit_text_;
 };
+
+/// Stops `children` together: SIGINT to every one still running first, so that they shut
+/// down in parallel, then waits for each (last first) as ChildProcess::Stop does.
+void StopAll(std::vector<std::unique_ptr<ChildProcess>>& children);
 
 }  // namespace nextview::app

@@ -1,7 +1,5 @@
 #include "components/nextview/episode.hpp"
 
-#include <signal.h>
-
 #include <algorithm>
 #include <fstream>
 #include <map>
@@ -81,12 +79,7 @@ class ChildProcesses {
           name, std::vector<std::string>{SelfExecutable().string(), "run", name, "--config", config_path}));
     }
   }
-  ~ChildProcesses() {
-    // SIGINT to all first, so that they stop in parallel.
-    for (auto& c : children_)
-      if (!c->Exited()) kill(-c->pid(), SIGINT);
-    for (auto& c : children_) c->Stop();
-  }
+  ~ChildProcesses() { StopAll(children_); }
   /// A child that has exited names itself here.
   std::string failure() {
     for (auto& c : children_) {

@@ -232,11 +232,7 @@ int RunLaunch(const LaunchOptions& options) {
       break;
     }
   }
-  // Components first (in reverse), the discovery server last.
-  for (auto it = children.rbegin(); it != children.rend(); ++it) {
-    if (!(*it)->Exited()) kill(-(*it)->pid(), SIGINT);
-  }
-  for (auto it = children.rbegin(); it != children.rend(); ++it) (*it)->Stop();
+  StopAll(children);  // last started first: the discovery server goes last
   return status;
 }
 

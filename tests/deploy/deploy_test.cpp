@@ -15,6 +15,7 @@
 #include "common/dds/endpoint.hpp"
 #include "common/dds/participant.hpp"
 #include "common/dds/qos.hpp"
+#include "common/dds/discovery_servers.hpp"
 #include "common/dds/security.hpp"
 #include "components/nextview/launch.hpp"
 #include "geometry_msgs/msg/PoseStamped.h"
