@@ -10,19 +10,48 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <vector>
 
 namespace nextview::perception {
 namespace {
 
-Eigen::Matrix<double, 6, 1> Scales(double distance_m, double matched_features, double reference_features) {
-  const double s = std::sqrt(reference_features / std::max(matched_features, 1.0));
-  Eigen::Matrix<double, 6, 1> d;
-  d << distance_m * s, distance_m * s, distance_m * distance_m * s, s, s, s;
-  return d;
-}
-
 double Logistic(double n, double p_max, double n50, double width) {
   return p_max / (1.0 + std::exp(-(n - n50) / width));
+}
+
+/// The factor k on S for which the mean NEES of the detections (classes without continuous
+/// symmetry, 6 degrees of freedom) under the full model, floors included, is 6. The second-
+/// moment fit alone would give 6 only without the floors, which are of the size of the
+/// typical error and so make the covariances too cautious (mean NEES ~4 measured).
+double ConsistencyScale(std::span<const CalibrationSample> samples, const MeasurementModel& m) {
+  std::vector<std::pair<Vector6d, double>> errors;  // (camera-frame error, distance)
+  std::vector<double> features;
+  for (const auto& s : samples) {
+    if (!s.detected || s.symmetry.kind == estimation::Symmetry::Kind::kContinuousZ) continue;
+    errors.emplace_back(CameraFrameError(s),
+                        (s.X_world_object_true.translation() - s.X_world_camera.translation()).norm());
+    features.push_back(s.matched_features);
+  }
+  if (errors.empty()) return 1.0;
+  auto mean_nees = [&](double k) {
+    MeasurementModel scaled = m;
+    scaled.normalized_covariance *= k;
+    double sum = 0.0;
+    for (std::size_t i = 0; i < errors.size(); ++i) {
+      const Matrix6d c = scaled.CovarianceCamera(std::max(errors[i].second, 1e-3), features[i]);
+      sum += errors[i].first.dot(c.ldlt().solve(errors[i].first));
+    }
+    return sum / static_cast<double>(errors.size());
+  };
+  // Mean NEES falls monotonically with k: bisection on log k.
+  double lo = std::log(1e-3), hi = std::log(1e3);
+  if (mean_nees(std::exp(hi)) > 6.0) return std::exp(hi);  // floors alone are not enough
+  if (mean_nees(std::exp(lo)) < 6.0) return std::exp(lo);  // floors alone are too cautious
+  for (int i = 0; i < 60; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (mean_nees(std::exp(mid)) > 6.0 ? lo : hi) = mid;
+  }
+  return std::exp(0.5 * (lo + hi));
 }
 
 }  // namespace
@@ -35,8 +64,15 @@ MeasurementModel MeasurementModel::Default() {
   return m;
 }
 
+Eigen::Matrix<double, 6, 1> MeasurementModel::Scales(double distance_m, double matched_features) const {
+  const double s = std::pow(reference_features / std::max(matched_features, 1.0), feature_exponent);
+  Eigen::Matrix<double, 6, 1> d;
+  d << distance_m * s, distance_m * s, distance_m * distance_m * s, s, s, s;
+  return d;
+}
+
 Matrix6d MeasurementModel::CovarianceCamera(double distance_m, double matched_features) const {
-  const auto d = Scales(distance_m, matched_features, reference_features);
+  const auto d = Scales(distance_m, matched_features);
   Matrix6d cov = d.asDiagonal() * normalized_covariance * d.asDiagonal();
   cov.diagonal().head<3>().array() += min_translation_sigma_m * min_translation_sigma_m;
   cov.diagonal().tail<3>().array() += min_rotation_sigma_rad * min_rotation_sigma_rad;
@@ -69,6 +105,7 @@ void MeasurementModel::Validate() const {
     if (!std::isfinite(v) || v <= 0.0) throw ModelError(std::string(name) + ": must be positive, is " + std::to_string(v));
   };
   positive(reference_features, "reference_features");
+  positive(feature_exponent, "feature_exponent");
   positive(detection_width, "detection_width");
   positive(match_ratio, "match_ratio");
   if (!std::isfinite(detection_p_max) || detection_p_max <= 0.0 || detection_p_max > 1.0) {
@@ -105,6 +142,7 @@ MeasurementModel MeasurementModel::Load(const std::filesystem::path& path) {
     const auto version = key("format_version").as<int>();
     if (version != 1) throw ModelError(path.string() + ": format_version " + std::to_string(version) + " is not 1");
     m.reference_features = key("reference_features").as<double>();
+    if (const YAML::Node exponent = root["feature_exponent"]) m.feature_exponent = exponent.as<double>();  // optional
     const YAML::Node cov = key("normalized_covariance");
     if (!cov.IsSequence() || cov.size() != 36) {
       throw ModelError(path.string() + ": normalized_covariance must list 36 numbers (row-major 6x6)");
@@ -117,6 +155,7 @@ MeasurementModel MeasurementModel::Load(const std::filesystem::path& path) {
     m.detection_n50 = key("detection_n50").as<double>();
     m.detection_width = key("detection_width").as<double>();
     m.match_ratio = key("match_ratio").as<double>();
+    if (const YAML::Node scale = root["consistency_scale"]) m.consistency_scale = scale.as<double>();  // optional
     m.calibration_views = key("calibration_views").as<int>();
     m.calibration_detections = key("calibration_detections").as<int>();
   } catch (const YAML::Exception& e) {
@@ -137,6 +176,8 @@ void MeasurementModel::Save(const std::filesystem::path& path) const {
   out << "# nextview measurement model (common/perception/measurement_model.hpp), written by nextview calibrate\n"
       << "format_version: 1\n"
       << "reference_features: " << reference_features << "\n"
+      << "# s = (reference_features / matched)^feature_exponent\n"
+      << "feature_exponent: " << feature_exponent << "\n"
       << "# row-major 6x6, camera frame (x, y, z, rx, ry, rz), normalised by diag(d s, d s, d^2 s, s, s, s)\n"
       << "normalized_covariance: [";
   for (int i = 0; i < 36; ++i) out << (i ? ", " : "") << normalized_covariance(i / 6, i % 6);
@@ -148,6 +189,8 @@ void MeasurementModel::Save(const std::filesystem::path& path) const {
       << "detection_n50: " << detection_n50 << "\n"
       << "detection_width: " << detection_width << "\n"
       << "match_ratio: " << match_ratio << "\n"
+      << "# factor already in normalized_covariance: the calibration's mean NEES is 6\n"
+      << "consistency_scale: " << consistency_scale << "\n"
       << "calibration_views: " << calibration_views << "\n"
       << "calibration_detections: " << calibration_detections << "\n";
   const std::filesystem::path tmp = path.string() + ".tmp";
@@ -175,21 +218,12 @@ Vector6d CameraFrameError(const CalibrationSample& sample) {
 
 MeasurementModel FitMeasurementModel(std::span<const CalibrationSample> samples, const MeasurementModel& base) {
   MeasurementModel m = base;
-  Eigen::Matrix3d sum_translation = Eigen::Matrix3d::Zero();
-  Matrix6d sum_full = Matrix6d::Zero();
   int n_translation = 0, n_full = 0;
   double matched = 0.0, visible = 0.0;
   for (const auto& s : samples) {
     if (!s.detected) continue;
-    const double distance_m = (s.X_world_object_true.translation() - s.X_world_camera.translation()).norm();
-    const Vector6d u =
-        CameraFrameError(s).cwiseQuotient(Scales(distance_m, s.matched_features, base.reference_features));
-    sum_translation += u.head<3>() * u.head<3>().transpose();
     ++n_translation;
-    if (s.symmetry.kind != estimation::Symmetry::Kind::kContinuousZ) {
-      sum_full += u * u.transpose();
-      ++n_full;
-    }
+    n_full += s.symmetry.kind != estimation::Symmetry::Kind::kContinuousZ;
     matched += s.matched_features;
     visible += s.visible_features;
   }
@@ -197,8 +231,48 @@ MeasurementModel FitMeasurementModel(std::span<const CalibrationSample> samples,
     throw ModelError("calibration: " + std::to_string(n_translation) + " detections (" + std::to_string(n_full) +
                      " of classes without continuous symmetry); at least 10 of each are needed");
   }
-  m.normalized_covariance = sum_full / n_full;
-  m.normalized_covariance.topLeftCorner<3, 3>() = sum_translation / n_translation;
+  // Second moments of the normalised errors u for a feature exponent; the translation block
+  // from every detection, the rest from classes whose rotation is fully observable.
+  struct Moments {
+    Eigen::Matrix3d translation = Eigen::Matrix3d::Zero();
+    Matrix6d full = Matrix6d::Zero();
+    double log_likelihood{0.0};
+  };
+  auto moments = [&](double exponent) {
+    MeasurementModel trial = base;
+    trial.feature_exponent = exponent;
+    Moments mo;
+    double sum_log_t = 0.0, sum_log_r = 0.0;  // sum of log s over the samples of each block
+    for (const auto& s : samples) {
+      if (!s.detected) continue;
+      const double distance_m = (s.X_world_object_true.translation() - s.X_world_camera.translation()).norm();
+      const auto scales = trial.Scales(distance_m, s.matched_features);
+      const Vector6d u = CameraFrameError(s).cwiseQuotient(scales);
+      mo.translation += u.head<3>() * u.head<3>().transpose();
+      sum_log_t += std::log(scales(3));
+      if (s.symmetry.kind != estimation::Symmetry::Kind::kContinuousZ) {
+        mo.full += u * u.transpose();
+        sum_log_r += std::log(scales(3));
+      }
+    }
+    mo.translation /= n_translation;
+    mo.full /= n_full;
+    // Gaussian log-likelihood at the ML covariance (constants dropped): the translation
+    // errors of all detections and the rotation errors of the fully observable ones.
+    mo.log_likelihood = -0.5 * n_translation * std::log(mo.translation.determinant()) - 3.0 * sum_log_t -
+                        0.5 * n_full * std::log(mo.full.bottomRightCorner<3, 3>().determinant()) - 3.0 * sum_log_r;
+    return mo;
+  };
+  // How fast the error shrinks with the matched features: sqrt (0.5) for independent
+  // features; fitted, since few-inlier fits are worse than that (their error has a tail).
+  double best_ll = -std::numeric_limits<double>::infinity();
+  for (double exponent = 0.2; exponent <= 1.5001; exponent += 0.05) {
+    const double ll = moments(exponent).log_likelihood;
+    if (std::isfinite(ll) && ll > best_ll) best_ll = ll, m.feature_exponent = exponent;
+  }
+  const Moments fitted = moments(m.feature_exponent);
+  m.normalized_covariance = fitted.full;
+  m.normalized_covariance.topLeftCorner<3, 3>() = fitted.translation;
   m.normalized_covariance = 0.5 * (m.normalized_covariance + m.normalized_covariance.transpose()).eval();
   // A rotation block fitted without one cross term can lose definiteness; nudge it back.
   Eigen::SelfAdjointEigenSolver<Matrix6d> eig(m.normalized_covariance);
@@ -207,6 +281,8 @@ MeasurementModel FitMeasurementModel(std::span<const CalibrationSample> samples,
     m.normalized_covariance = eig.eigenvectors() * values.asDiagonal() * eig.eigenvectors().transpose();
   }
   m.match_ratio = visible > 0.0 ? std::max(matched / visible, 1e-3) : base.match_ratio;
+  m.consistency_scale = ConsistencyScale(samples, m);
+  m.normalized_covariance *= m.consistency_scale;
 
   // Detection curve: grid search of the Bernoulli log-likelihood, over samples binned by
   // their (integer) visible-feature count so that the search does not scale with the views.

@@ -7,12 +7,13 @@
 /// planner (predicted observations).
 ///
 /// Error model, in the left camera's optical frame (x right, y down, z forward): with
-/// d the camera-object distance (m), n the matched features and s = sqrt(n_ref / n),
+/// d the camera-object distance (m), n the matched features and s = (n_ref / n)^beta,
 ///   e = D * u,  D = diag(d s, d s, d^2 s, s, s, s),  u ~ N(0, S)
 /// where e = (translation error (m), rotation error (rad) as the rotation vector of
 /// R_measured R_true^T, both in camera axes) and S is a full 6x6 covariance: lateral error
 /// grows with d, stereo depth error with d^2 (disparity ~ 1/d), and both shrink with the
-/// square root of the features, as a least-squares fit over n points does. S captures the
+/// features: beta = 0.5 (a least-squares fit over n independent points) by default, fitted
+/// by calibration (few-inlier fits are worse than that). S captures the
 /// correlations (the tilted ellipsoid of Fig. 3). Floors (variances added in quadrature)
 /// keep very many features from claiming sub-pixel certainty.
 
@@ -39,6 +40,8 @@ class ModelError : public std::runtime_error {
 struct MeasurementModel {
   /// n_ref of the file comment: S is the normalised error covariance at this many features.
   double reference_features{30.0};
+  /// beta of the file comment.
+  double feature_exponent{0.5};
   /// Normalised error covariance S (see the file comment); units m^2 / m^2 (x, y), m^2 / m^4 (z),
   /// rad^2 (rotation).
   Matrix6d normalized_covariance{Matrix6d::Zero()};
@@ -52,6 +55,9 @@ struct MeasurementModel {
   double detection_width{8.0};
   /// Matched features per visible model feature (when detected).
   double match_ratio{0.3};
+  /// Factor already applied to S so that the calibration detections' mean NEES (6 DOF,
+  /// floors included) is 6 (1: not calibrated). Written for the record.
+  double consistency_scale{1.0};
   /// Views the model was fitted from (0: the built-in default).
   int calibration_views{0};
   /// Detections behind the fit.
@@ -64,6 +70,8 @@ struct MeasurementModel {
   /// Error covariance in the camera frame (e of the file comment) for an object at
   /// `distance_m` with `matched_features` features. @pre distance_m > 0.
   [[nodiscard]] Matrix6d CovarianceCamera(double distance_m, double matched_features) const;
+  /// The diagonal of D (file comment).
+  [[nodiscard]] Eigen::Matrix<double, 6, 1> Scales(double distance_m, double matched_features) const;
   /// The covariance of the 6D pose vector (x, y, z, r) in the world frame, its rotation part
   /// in the rotation-vector chart at r_world_object (inverse left Jacobian): ready for a
   /// PoseGaussian whose mean is (p_world_object_m, r_world_object).
@@ -98,7 +106,9 @@ struct CalibrationSample {
 Vector6d CameraFrameError(const CalibrationSample& sample);
 
 /// Maximum-likelihood fit: S = mean of u u^T over the detections (rotation block from the
-/// classes without continuous symmetry, whose rotation about z is not observable); the
+/// classes without continuous symmetry, whose rotation about z is not observable), then
+/// scaled by `consistency_scale` so that the detections' mean NEES under the model with its
+/// floors is the 6 of an honest covariance; the
 /// detection curve by maximum likelihood over every sample (grid search); match_ratio as
 /// matched / visible over the detections. Floors and min_matched_features are kept from
 /// `base`. @throws ModelError with fewer than 10 detections.

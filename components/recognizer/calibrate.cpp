@@ -85,7 +85,8 @@ ObjectVisibility ComputeVisibility(const sim::ObjectClass& object_class, const E
 }
 
 int MatchDetection(const sim::ObjectDatabase& db, const std::vector<RecognizedObject>& objects,
-                   const sim::SceneObject& truth, double max_distance_m) {
+                   const std::vector<sim::SceneObject>& scene_objects, std::size_t truth_index, double max_distance_m) {
+  const auto& truth = scene_objects.at(truth_index);
   const auto* truth_class = db.Find(truth.class_id);
   if (!truth_class) return -1;
   int best = -1;
@@ -93,11 +94,20 @@ int MatchDetection(const sim::ObjectDatabase& db, const std::vector<RecognizedOb
   for (std::size_t i = 0; i < objects.size(); ++i) {
     const auto* c = db.Find(objects[i].top_class);
     if (!c || PrintGroup(*c) != PrintGroup(*truth_class)) continue;
-    const double d = (objects[i].X_world_object.translation() - truth.X_world_object.translation()).norm();
-    if (d < best_distance) {
-      best_distance = d;
-      best = static_cast<int>(i);
+    const Eigen::Vector3d p = objects[i].X_world_object.translation();
+    const double d = (p - truth.X_world_object.translation()).norm();
+    if (d >= best_distance) continue;
+    // One object per detection: another object of the print group nearer to it claims it
+    // (the green soup box lies on the blue one, 4 cm apart).
+    bool nearer_other = false;
+    for (std::size_t j = 0; j < scene_objects.size() && !nearer_other; ++j) {
+      const auto* other = db.Find(scene_objects[j].class_id);
+      nearer_other = j != truth_index && other && PrintGroup(*other) == PrintGroup(*truth_class) &&
+                     (p - scene_objects[j].X_world_object.translation()).norm() < d;
     }
+    if (nearer_other) continue;
+    best_distance = d;
+    best = static_cast<int>(i);
   }
   return best;
 }
@@ -198,7 +208,7 @@ CalibrationReport Calibrate(const CalibrateOptions& options) {
       sample.X_world_object_true = truth.X_world_object;
       sample.visible_features = visibility.expected_features;
       sample.symmetry = cls.shape.symmetry;
-      const int match = MatchDetection(db, objects, truth);
+      const int match = MatchDetection(db, objects, view.scene.objects, i);
       if (match >= 0) {
         sample.detected = true;
         sample.X_world_object_measured = objects[static_cast<std::size_t>(match)].X_world_object;

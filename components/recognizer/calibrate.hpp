@@ -56,10 +56,12 @@ ObjectVisibility ComputeVisibility(const sim::ObjectClass& object_class, const E
                                    std::uint32_t instance_id, const sim::RenderedView& left,
                                    const RecognizerConfig& config);
 
-/// Index into `objects` of the detection of ground-truth object `truth` (same print group:
-/// its class or a look-alike of it, within `max_distance_m`), or -1.
+/// Index into `objects` of the detection of ground-truth object `scene_objects[truth_index]`
+/// (same print group: its class or a look-alike of it, within `max_distance_m`, and no other
+/// object of that print group nearer to it), or -1.
 int MatchDetection(const sim::ObjectDatabase& db, const std::vector<RecognizedObject>& objects,
-                   const sim::SceneObject& truth, double max_distance_m = 0.05);
+                   const std::vector<sim::SceneObject>& scene_objects, std::size_t truth_index,
+                   double max_distance_m = 0.05);
 
 /// A detection this far off is a gross error (a wrong pose mode), not measurement noise: the
 /// calibration fit leaves it out and the quality test counts it apart from the NEES.

@@ -23,6 +23,7 @@
 #include <string>
 
 #include "common/estimation/errors.hpp"
+#include "common/estimation/geometry.hpp"
 #include "common/estimation/pose.hpp"
 #include "common/perception/visibility.hpp"
 #include "common/sim/renderer.hpp"
@@ -112,14 +113,21 @@ bool PatchChroma(const sim::ImageU8& rgb, double x, double y, Eigen::Vector2d& c
 }
 
 
-/// One feature of the recognizer's model: learnt from a rendered training view, so it sees
-/// the object as the camera does (scale, mipmapping, shading, noise).
-struct ModelFeature {
+/// Where one feature of the recognizer's model sits on its object, and its colour.
+struct ModelPoint {
   Eigen::Vector3f p_object_m{0, 0, 0};
   Eigen::Vector3f n_object{0, 0, 1};
   Eigen::Vector2f chroma{-1, -1};  ///< (r, g) / (r + g + b) in the training view; < 0: too dark
-  std::array<float, 128> descriptor{};
 };
+/// One feature of the recognizer's model: learnt from a rendered training view, so it sees
+/// the object as the camera does (scale, mipmapping, shading, noise). OpenCV's SIFT
+/// descriptor entries are whole numbers 0-255, so a byte each holds them exactly (the cache
+/// file is a quarter of the float size).
+struct ModelFeature {
+  ModelPoint point;
+  std::array<std::uint8_t, 128> descriptor{};
+};
+static_assert(sizeof(ModelFeature) == 160, "written to the cache file as is");
 
 /// Outward normal of the class's shape at a surface point (object frame).
 Eigen::Vector3f NormalAt(const estimation::ObjectShape& shape, const Eigen::Vector3d& p) {
@@ -143,9 +151,13 @@ Eigen::Vector3f NormalAt(const estimation::ObjectShape& shape, const Eigen::Vect
   return Eigen::Vector3f(static_cast<float>(p.x() / radial.norm()), static_cast<float>(p.y() / radial.norm()), 0.f);
 }
 
+estimation::Vector6d PoseVector(const Eigen::Isometry3d& X) {
+  return estimation::MakePose(X.translation(), estimation::RotationVectorFromRotationMatrix(X.rotation()));
+}
+
 /// Bumped whenever BuildViewModel changes what it produces (part of the cache file name).
-constexpr int kViewModelVersion = 2;
-constexpr char kViewModelMagic[8] = {'N', 'V', 'R', 'V', 'I', 'E', 'W', '1'};
+constexpr int kViewModelVersion = 3;
+constexpr char kViewModelMagic[8] = {'N', 'V', 'R', 'V', 'I', 'E', 'W', '2'};
 
 /// Renders every class alone from `views` directions of a Fibonacci sphere (object rotated,
 /// camera above the table), runs SIFT, and lifts each keypoint that lies well inside the
@@ -214,15 +226,16 @@ std::vector<std::vector<ModelFeature>> BuildViewModel(const sim::ObjectDatabase&
                                        depth);
         const Eigen::Vector3d p_object = X_object_camera * p_camera;
         ModelFeature f;
-        f.p_object_m = p_object.cast<float>();
-        f.n_object = NormalAt(cls.shape, p_object);
+        f.point.p_object_m = p_object.cast<float>();
+        f.point.n_object = NormalAt(cls.shape, p_object);
         // keep features on surfaces facing the camera well: oblique ones are unstable
-        const Eigen::Vector3d n_camera = X_object_camera.linear().transpose() * f.n_object.cast<double>();
+        const Eigen::Vector3d n_camera = X_object_camera.linear().transpose() * f.point.n_object.cast<double>();
         if (n_camera.dot(-p_camera.normalized()) < 0.3) continue;
         Eigen::Vector2d chroma;
-        if (PatchChroma(view.rgb, keypoints[k].pt.x, keypoints[k].pt.y, chroma)) f.chroma = chroma.cast<float>();
+        if (PatchChroma(view.rgb, keypoints[k].pt.x, keypoints[k].pt.y, chroma)) f.point.chroma = chroma.cast<float>();
         const float* row = descriptors.ptr<float>(static_cast<int>(k));
-        std::copy(row, row + 128, f.descriptor.begin());
+        for (int j = 0; j < 128; ++j)
+          f.descriptor[static_cast<std::size_t>(j)] = static_cast<std::uint8_t>(std::clamp(std::lround(row[j]), 0L, 255L));
         model[c].push_back(f);
       }
     }
@@ -271,7 +284,31 @@ bool LoadViewModel(const std::filesystem::path& path, std::size_t classes,
   return true;
 }
 
+/// What the feature model depends on: database content, views, SIFT threshold, builder.
+std::string ViewModelKey(const sim::ObjectDatabase& db, const RecognizerConfig& config) {
+  std::ostringstream key;
+  key << std::hex << db.content_hash() << std::dec << "-v" << config.training_views << "-c"
+      << config.sift_contrast_threshold << "-m" << kViewModelVersion;
+  return key.str();
+}
+
 }  // namespace
+
+std::filesystem::path ViewModelCachePath(const sim::ObjectDatabase& db, const RecognizerConfig& config) {
+  return db.dir() / ("recognizer-views-" + ViewModelKey(db, config) + ".bin");
+}
+
+std::filesystem::path IndexCachePath(const sim::ObjectDatabase& db, const RecognizerConfig& config) {
+  // The index belongs to one feature model: named by the model's key.
+  return db.dir() / ("flann-" + ViewModelKey(db, config) + "-t" + std::to_string(config.flann_trees) + ".bin");
+}
+
+void PrepareCaches(const sim::ObjectDatabase& db, const RecognizerConfig& config) {
+  if (std::filesystem::exists(ViewModelCachePath(db, config)) &&
+      (!config.cache_index || std::filesystem::exists(IndexCachePath(db, config))))
+    return;
+  const Recognizer build(db, perception::MeasurementModel::Default(), config);  // builds and saves both
+}
 
 void RecognizerConfig::Validate() const {
   if (min_disparity_px >= max_disparity_px)
@@ -289,13 +326,13 @@ sim::ImageU8 ToGrey(const sim::ImageU8& rgb) {
 std::filesystem::path DefaultModelPath() { return NEXTVIEW_RECOGNIZER_DEFAULT_MODEL; }
 
 struct Recognizer::Impl {
-  cv::Ptr<cv::SIFT> sift = cv::SIFT::create();
+  cv::Ptr<cv::SIFT> sift;
   cv::Mat descriptors;  // all database features, float, one row each
   std::vector<int> row_class;    // row -> class index
   std::vector<int> row_feature;  // row -> feature index in that class
   std::vector<int> class_group;  // class index -> print group (family, or the class alone)
   std::vector<std::vector<int>> group_members;  // print group -> class indices
-  std::vector<std::vector<ModelFeature>> model;  // per class, learnt from rendered views
+  std::vector<std::vector<ModelPoint>> model;  // per class, learnt from rendered views (descriptors: rows above)
   std::unique_ptr<cv::flann::Index> index;
   bool cached{false};
 };
@@ -322,35 +359,37 @@ Recognizer::Recognizer(const sim::ObjectDatabase& db, perception::MeasurementMod
   // The feature model, learnt from rendered views of every class and cached by the
   // database's content hash (the database's own atlas features match rendered views poorly:
   // at table distances the camera sees the prints at a third of the atlas resolution).
-  std::ostringstream model_name;
-  model_name << "recognizer-views-" << std::hex << db_.content_hash() << std::dec << "-v" << config_.training_views
-             << "-m" << kViewModelVersion << ".bin";
-  const std::filesystem::path model_cache = db_.dir() / model_name.str();
-  if (!LoadViewModel(model_cache, classes.size(), impl_->model)) {
-    impl_->model = BuildViewModel(db_, config_.training_views, *impl_->sift);
-    SaveViewModel(model_cache, impl_->model);
+  impl_->sift = cv::SIFT::create(0, 3, config_.sift_contrast_threshold);
+  const std::filesystem::path model_cache = ViewModelCachePath(db_, config_);
+  std::vector<std::vector<ModelFeature>> features_by_class;
+  if (!LoadViewModel(model_cache, classes.size(), features_by_class)) {
+    features_by_class = BuildViewModel(db_, config_.training_views, *impl_->sift);
+    SaveViewModel(model_cache, features_by_class);
   }
 
   std::size_t rows = 0;
-  for (const auto& features : impl_->model) rows += features.size();
+  for (const auto& features : features_by_class) rows += features.size();
   if (rows < 2) throw sim::DatabaseError(db_.dir().string() + ": the object database has no features");
   impl_->descriptors.create(static_cast<int>(rows), 128, CV_32F);
   impl_->row_class.reserve(rows);
   impl_->row_feature.reserve(rows);
   int row = 0;
   for (std::size_t c = 0; c < classes.size(); ++c)
-    for (std::size_t f = 0; f < impl_->model[c].size(); ++f, ++row) {
-      std::copy(impl_->model[c][f].descriptor.begin(), impl_->model[c][f].descriptor.end(),
+    for (std::size_t f = 0; f < features_by_class[c].size(); ++f, ++row) {
+      std::copy(features_by_class[c][f].descriptor.begin(), features_by_class[c][f].descriptor.end(),
                 impl_->descriptors.ptr<float>(row));
       impl_->row_class.push_back(static_cast<int>(c));
       impl_->row_feature.push_back(static_cast<int>(f));
     }
+  impl_->model.resize(classes.size());
+  for (std::size_t c = 0; c < classes.size(); ++c) {
+    impl_->model[c].reserve(features_by_class[c].size());
+    for (const auto& f : features_by_class[c]) impl_->model[c].push_back(f.point);
+  }
+  features_by_class = {};  // the descriptors live on in the matrix above
 
   const cv::flann::KDTreeIndexParams params(config_.flann_trees);
-  std::ostringstream name;
-  name << "flann-" << std::hex << db_.content_hash() << std::dec << "-t" << config_.flann_trees << "-v"
-       << config_.training_views << ".bin";
-  const std::filesystem::path cache = db_.dir() / name.str();
+  const std::filesystem::path cache = IndexCachePath(db_, config_);
   if (config_.cache_index && std::filesystem::exists(cache)) {
     try {
       impl_->index = std::make_unique<cv::flann::Index>();
@@ -523,7 +562,7 @@ std::vector<RecognizedObject> Recognizer::Recognize(const sim::ImageU8& left_gre
   const auto t3 = Clock::now();
 
   // --- pose: RANSAC per class in pixel/disparity space, refined by Gauss-Newton on inliers
-  auto residual_ok = [&](const Eigen::Isometry3d& X, const ModelFeature& f, const StereoPoint& p) {
+  auto residual_ok = [&](const Eigen::Isometry3d& X, const ModelPoint& f, const StereoPoint& p) {
     const Eigen::Vector3d q = X * f.p_object_m.cast<double>();
     if (q.z() <= 1e-3) return false;
     const Eigen::Vector3d n = X.linear() * f.n_object.cast<double>();
@@ -533,7 +572,7 @@ std::vector<RecognizedObject> Recognizer::Recognize(const sim::ImageU8& left_gre
     return std::abs(u - p.u) < config_.inlier_px && std::abs(v - p.v) < config_.inlier_px &&
            std::abs(d - p.d) < config_.inlier_disparity_px;
   };
-  auto collect_inliers = [&](const Eigen::Isometry3d& X, const std::vector<ModelFeature>& feats,
+  auto collect_inliers = [&](const Eigen::Isometry3d& X, const std::vector<ModelPoint>& feats,
                              const std::vector<Correspondence>& corr) {
     std::vector<Correspondence> inl;
     std::vector<char> used(points.size(), 0);
@@ -546,7 +585,7 @@ std::vector<RecognizedObject> Recognizer::Recognize(const sim::ImageU8& left_gre
     }
     return inl;
   };
-  auto refine = [&](Eigen::Isometry3d X, const std::vector<ModelFeature>& feats, const std::vector<Correspondence>& inl) {
+  auto refine = [&](Eigen::Isometry3d X, const std::vector<ModelPoint>& feats, const std::vector<Correspondence>& inl) {
     // Gauss-Newton on (u, v, d) residuals: stereo depth is far noisier than the image
     // position, which a 3D least-squares fit would weigh equally.
     const double sd = 1.4;  // disparity = difference of two positions
@@ -706,8 +745,15 @@ std::vector<RecognizedObject> Recognizer::Recognize(const sim::ImageU8& left_gre
           (p.X_camera_object.translation() - c.X_camera_object.translation()).norm() < 0.03;
       const bool same_print = impl_->class_group[static_cast<std::size_t>(p.class_index)] ==
                               impl_->class_group[static_cast<std::size_t>(c.class_index)];
-      if ((same_print && same_place) || shared * 10 >= 3 * std::min(pts.size(), g.points.size())) {
-        absorbed = true;  // a look-alike of this group, or it lost the shared matches
+      // Solid objects do not interpenetrate: a weaker fit whose shape overlaps a stronger
+      // one's by more than the pose noise (1 cm on every side) is a wrong pose mode of it
+      // (a second instance on the print's repeated patches) or a confusion with it.
+      const auto& shape_p = classes[static_cast<std::size_t>(p.class_index)].shape;
+      const auto& shape_c = classes[static_cast<std::size_t>(c.class_index)].shape;
+      const bool overlaps = estimation::ShapesIntersect(
+          shape_p, PoseVector(p.X_camera_object), shape_c, PoseVector(c.X_camera_object), config_.overlap_shrink_m);
+      if ((same_print && same_place) || overlaps || shared * 10 >= 3 * std::min(pts.size(), g.points.size())) {
+        absorbed = true;  // a look-alike of this group, it lost the shared matches, or overlaps
         break;
       }
     }

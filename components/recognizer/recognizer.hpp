@@ -41,7 +41,7 @@ struct RecognizerConfig {
   double max_disparity_px{320.0};
   int flann_trees{4};
   int flann_checks{64};
-  int knn{10};                          ///< database neighbours per query (look-alike copies)
+  int knn{20};                          ///< database neighbours per query (look-alike copies)
   int ransac_iterations{1000};
   int ransac_stall_iterations{200};     ///< stop after this many samples without a better fit
   std::uint64_t ransac_seed{1};
@@ -49,13 +49,15 @@ struct RecognizerConfig {
   double inlier_disparity_px{1.5};      ///< tolerance in disparity
   int min_inliers{6};
   int max_instances_per_class{4};
+  double overlap_shrink_m{0.01};        ///< fits whose shapes overlap by more are one object
   double colour_sigma{0.03};            ///< chromaticity noise of one feature's colour
   int colour_max_points{6};             ///< effective number of independent colour samples
   double min_class_probability{0.02};   ///< look-alike members below are dropped
   double max_range_m{3.0};
   double max_view_angle_rad{1.3};       ///< features seen more obliquely are not expected visible
   double min_feature_size_px{2.0};      ///< nor those projecting smaller than this
-  int training_views{16};               ///< rendered views per class the feature model is learnt from
+  double sift_contrast_threshold{0.02}; ///< OpenCV SIFT's contrastThreshold (its default: 0.04)
+  int training_views{64};               ///< rendered views per class the feature model is learnt from
   bool cache_index{true};               ///< keep the FLANN index in <db dir>/flann-<hash>.bin
 
   template <class V>
@@ -80,6 +82,9 @@ struct RecognizerConfig {
     v("inlier_disparity_px", inlier_disparity_px, "inlier disparity tolerance (px)", Range<double>{0.1, 50.0});
     v("min_inliers", min_inliers, "inliers needed for a detection", Range<int>{3, 10000});
     v("max_instances_per_class", max_instances_per_class, "instances of one class searched", Range<int>{1, 64});
+    v("overlap_shrink_m", overlap_shrink_m,
+      "a weaker fit whose shape, shrunk by this on every side, overlaps a stronger one's is dropped (m)",
+      Range<double>{0.0, 0.2});
     v("colour_sigma", colour_sigma, "chromaticity noise per feature", Range<double>{1e-4, 1.0});
     v("colour_max_points", colour_max_points, "colour samples counted as independent", Range<int>{1, 1000});
     v("min_class_probability", min_class_probability, "look-alike classes below are dropped",
@@ -89,6 +94,8 @@ struct RecognizerConfig {
       Range<double>{0.1, 1.5708});
     v("min_feature_size_px", min_feature_size_px, "features projecting smaller are not expected visible (px)",
       Range<double>{0.0, 100.0});
+    v("sift_contrast_threshold", sift_contrast_threshold,
+      "SIFT contrast threshold, images and feature model (lower: more, weaker keypoints)", Range<double>{0.001, 0.2});
     v("training_views", training_views, "rendered views per class the feature model is learnt from",
       Range<int>{1, 1000});
     v("cache_index", cache_index, "cache the FLANN index next to the database");
@@ -149,6 +156,13 @@ class Recognizer {
   RecognizerConfig config_;
   std::unique_ptr<Impl> impl_;
 };
+
+/// Where the recognizer caches its feature model and FLANN index for `db` and `config`.
+std::filesystem::path ViewModelCachePath(const sim::ObjectDatabase& db, const RecognizerConfig& config);
+std::filesystem::path IndexCachePath(const sim::ObjectDatabase& db, const RecognizerConfig& config);
+/// Builds the feature model and index into their caches unless they are there (minutes the
+/// first time for 100 classes): lets a tool do it before it starts a loop with deadlines.
+void PrepareCaches(const sim::ObjectDatabase& db, const RecognizerConfig& config);
 
 /// Grey image (BT.601, as the renderer's and OpenCV's RGB2GRAY) of an RGB image.
 sim::ImageU8 ToGrey(const sim::ImageU8& rgb);

@@ -126,15 +126,27 @@ TEST(MeasurementModel, SaveLoadRoundTripAndBrokenFiles) {
   std::filesystem::remove_all(dir);
 }
 
+/// Places the measured pose of `s` (camera, distance and features set) at an error drawn
+/// from `truth`: e = D u, u ~ N(0, S).
+void DrawError(const MeasurementModel& truth, std::mt19937_64& rng, CalibrationSample& s) {
+  std::normal_distribution<double> normal;
+  const Eigen::LLT<Matrix6d> llt(truth.normalized_covariance);
+  Vector6d u;
+  for (int k = 0; k < 6; ++k) u(k) = normal(rng);
+  const Vector6d e =
+      truth.Scales(s.X_world_camera.translation().norm(), s.matched_features).cwiseProduct(llt.matrixL() * u);
+  const Eigen::Matrix3d R_wc = s.X_world_camera.rotation();
+  s.X_world_object_measured.translation() = R_wc * e.head<3>();
+  s.X_world_object_measured.linear() = estimation::RotationMatrixFromRotationVector(R_wc * e.tail<3>());
+}
+
 TEST(MeasurementModel, FitRecoversTheGeneratingModel) {
   MeasurementModel truth = MeasurementModel::Default();
   truth.min_translation_sigma_m = 0.0;
   truth.min_rotation_sigma_rad = 0.0;
   truth.normalized_covariance(0, 2) = truth.normalized_covariance(2, 0) = 0.5 * 0.002 * 0.004;
   std::mt19937_64 rng(5);
-  std::normal_distribution<double> normal;
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
-  const Eigen::LLT<Matrix6d> llt(truth.normalized_covariance);
   std::vector<CalibrationSample> samples;
   for (int i = 0; i < 3000; ++i) {
     CalibrationSample s;
@@ -143,21 +155,14 @@ TEST(MeasurementModel, FitRecoversTheGeneratingModel) {
     s.visible_features = 100.0 * uniform(rng);
     s.detected = uniform(rng) < truth.DetectionProbability(s.visible_features);
     s.matched_features = std::max(8.0, 0.3 * s.visible_features);
-    if (s.detected) {
-      Vector6d u;
-      for (int k = 0; k < 6; ++k) u(k) = normal(rng);
-      const double d = s.X_world_camera.translation().norm();
-      const double sc = std::sqrt(truth.reference_features / s.matched_features);
-      Eigen::Matrix<double, 6, 1> scales;
-      scales << d * sc, d * sc, d * d * sc, sc, sc, sc;
-      const Vector6d e = scales.cwiseProduct(llt.matrixL() * u);
-      const Eigen::Matrix3d R_wc = s.X_world_camera.rotation();
-      s.X_world_object_measured.translation() = R_wc * e.head<3>();
-      s.X_world_object_measured.linear() = estimation::RotationMatrixFromRotationVector(R_wc * e.tail<3>());
-    }
+    if (s.detected) DrawError(truth, rng, s);
     samples.push_back(s);
   }
-  const MeasurementModel fit = FitMeasurementModel(samples);
+  MeasurementModel base = MeasurementModel::Default();  // without floors: S itself is recovered
+  base.min_translation_sigma_m = base.min_rotation_sigma_rad = 0.0;
+  const MeasurementModel fit = FitMeasurementModel(samples, base);
+  EXPECT_NEAR(fit.feature_exponent, 0.5, 0.051);
+  EXPECT_NEAR(fit.consistency_scale, 1.0, 0.02);
   for (int k = 0; k < 6; ++k) {
     EXPECT_NEAR(fit.normalized_covariance(k, k), truth.normalized_covariance(k, k), 0.12 * truth.normalized_covariance(k, k));
   }
@@ -165,6 +170,42 @@ TEST(MeasurementModel, FitRecoversTheGeneratingModel) {
   EXPECT_NEAR(fit.detection_n50, truth.detection_n50, 6.0);
   EXPECT_NEAR(fit.match_ratio, 0.3, 0.1);
   EXPECT_THROW((void)FitMeasurementModel(std::span(samples).first(5)), ModelError);
+
+  // With the default floors (of the size of these errors) the fit shrinks S so that the
+  // model, floors included, is still honest on its data: mean NEES 6.
+  const MeasurementModel floored = FitMeasurementModel(samples);
+  EXPECT_LT(floored.consistency_scale, 0.95);
+  double nees = 0.0;
+  int n = 0;
+  for (const auto& s : samples) {
+    if (!s.detected) continue;
+    const Vector6d e = CameraFrameError(s);
+    const Matrix6d c = floored.CovarianceCamera(s.X_world_camera.translation().norm(), s.matched_features);
+    nees += e.dot(c.ldlt().solve(e));
+    ++n;
+  }
+  EXPECT_NEAR(nees / n, 6.0, 1e-3);
+}
+
+// Errors that shrink as 1/n with the features (beta = 1), not 1/sqrt(n): the fit finds it.
+TEST(MeasurementModel, FitFindsHowFastTheErrorShrinksWithFeatures) {
+  MeasurementModel truth = MeasurementModel::Default();
+  truth.min_translation_sigma_m = truth.min_rotation_sigma_rad = 0.0;
+  truth.feature_exponent = 1.0;
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  std::vector<CalibrationSample> samples;
+  for (int i = 0; i < 2000; ++i) {
+    CalibrationSample s;
+    s.X_world_camera = sim::LookAt({0.5 + uniform(rng), 0.1, 0.3}, {0, 0, 0});
+    s.detected = true;
+    s.matched_features = 6.0 + 100.0 * uniform(rng);
+    DrawError(truth, rng, s);
+    samples.push_back(s);
+  }
+  MeasurementModel base = MeasurementModel::Default();
+  base.min_translation_sigma_m = base.min_rotation_sigma_rad = 0.0;
+  EXPECT_NEAR(FitMeasurementModel(samples, base).feature_exponent, 1.0, 0.051);
 }
 
 }  // namespace
