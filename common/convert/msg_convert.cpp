@@ -236,6 +236,10 @@ builtin_interfaces::msg::Time ToTimeMsg(std::chrono::system_clock::time_point t)
 
 builtin_interfaces::msg::Time NowMsg() { return ToTimeMsg(std::chrono::system_clock::now()); }
 
+std::int64_t ToNanoseconds(const builtin_interfaces::msg::Time& t) {
+  return static_cast<std::int64_t>(t.sec()) * 1'000'000'000 + static_cast<std::int64_t>(t.nanosec());
+}
+
 double ToSeconds(const builtin_interfaces::msg::Time& t) { return t.sec() + 1e-9 * t.nanosec(); }
 
 }  // namespace nextview::convert

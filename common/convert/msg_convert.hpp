@@ -66,5 +66,7 @@ builtin_interfaces::msg::Time ToTimeMsg(std::chrono::system_clock::time_point t)
 builtin_interfaces::msg::Time NowMsg();
 /// Seconds since the epoch; for comparisons of stamps.
 double ToSeconds(const builtin_interfaces::msg::Time& t);
+/// The stamp as nanoseconds since the epoch (exact: a key for matching stamps).
+std::int64_t ToNanoseconds(const builtin_interfaces::msg::Time& t);
 
 }  // namespace nextview::convert

@@ -16,6 +16,7 @@
 #include "common/sim/image.hpp"
 #include "components/evaluator/plots.hpp"
 #include "components/nextview/episode.hpp"
+#include "components/recognizer/recognizer_node.hpp"
 #include "components/recorder/recorder.hpp"
 
 namespace nextview::app {
@@ -219,6 +220,11 @@ int RunDemo(const DemoOptions& options) {
   std::ofstream log(out / "steps.jsonl", std::ios::trunc);
   std::ofstream tables(out / "plan_tables.md", std::ios::trunc);
   tables << "# Plan tables (paper Table II) of the demo run\n\n";
+  if (!options.attach) {
+    // Built once per machine (minutes): before the loop, whose steps have deadlines.
+    say("preparing the recognizer's feature model (cached after the first run)\n");
+    recognizer::RecognizerNode::PrepareCaches(episode.config_root);
+  }
   const EpisodeResult result = RunEpisode(episode, db, [&](const StepRecord& step, const EpisodeResult& so_far) {
     say(StepText(step, db));
     log << StepJson(step, db) << "\n" << std::flush;
@@ -266,6 +272,9 @@ int RunDemo(const DemoOptions& options) {
                     result.steps.back().scene_model.measurement_sequence(), missing.size(),
                     missing.empty() ? std::string() : fmt::format(" ({})", fmt::join(missing, ", "))));
   }
+  if (result.first_view_repeats > 0)
+    say(fmt::format("the first view was commanded {} more time(s): no measurement followed (images lost)\n",
+                    result.first_view_repeats));
   say(fmt::format("report: {}/ (stepNN_left/right.png, stepNN_model.png as Fig. 5, plan_tables.md, steps.jsonl{})\n",
                   out.string(), options.record ? ", demo.mcap" : ""));
   std::ofstream(out / "demo.txt") << report.str();

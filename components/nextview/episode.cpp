@@ -224,7 +224,16 @@ EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabas
   std::vector<sensor_msgs::msg::Image> left_images, right_images;
   double pending_cost = 0.0;
   auto deadline = std::chrono::steady_clock::now() + options.step_timeout;
+  // The first view's images can be lost (a reader matched a moment after the capture): ask
+  // again while no plan has come. Later views are the planner's to repeat (command_repeat_s).
+  auto ask_again_at = std::chrono::steady_clock::now() + options.first_view_repeat;
   while (result.steps.size() < static_cast<std::size_t>(options.max_steps) + 1) {
+    if (result.steps.empty() && std::chrono::steady_clock::now() > ask_again_at) {
+      component::StampNow(command.header().stamp());
+      go_to.Write(command);  // the same command (sequence 1) again
+      ++result.first_view_repeats;
+      ask_again_at = std::chrono::steady_clock::now() + options.first_view_repeat;
+    }
     measurements.TakeAll([&](const auto& m, const auto&) { measurement_by_sequence[m.sequence_number()] = m; });
     scene_models.TakeAll([&](const auto& m, const auto&) { model_by_sequence[m.sequence_number()] = m; });
     if (left) left->TakeAll([&](const auto& m, const auto&) { left_images.push_back(m); });

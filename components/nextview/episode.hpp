@@ -43,6 +43,8 @@ struct EpisodeOptions {
   std::filesystem::path work_dir;
   /// Longest wait for one step (measurement -> scene model -> plan).
   std::chrono::milliseconds step_timeout{std::chrono::seconds(90)};
+  /// The first view is commanded again after this long without a plan.
+  std::chrono::milliseconds first_view_repeat{std::chrono::seconds(10)};
   /// Keep the stereo images of each step (for the report).
   bool keep_images{false};
   /// Called once every component is up and matched, before the first command (a recorder
@@ -74,6 +76,8 @@ struct EpisodeResult {
   /// Why the episode ended early (timeout, a component failed); empty when it ran through.
   std::string failure;
   double wall_s{0.0};
+  /// How often the first view had to be commanded again (its images were lost).
+  int first_view_repeats{0};
   [[nodiscard]] double TotalMovementCost() const;
 };
 

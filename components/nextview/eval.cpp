@@ -19,6 +19,7 @@
 #include "components/evaluator/plots.hpp"
 #include "components/evaluator/statistics.hpp"
 #include "components/nextview/episode.hpp"
+#include "components/recognizer/recognizer_node.hpp"
 
 namespace nextview::app {
 namespace {
@@ -202,6 +203,8 @@ int RunEval(const EvalOptions& options) {
                              Duration(elapsed), Duration(eta), tty ? "" : "\n")
               << std::flush;
   };
+  // Built once per machine (minutes): before the episodes, whose steps have deadlines.
+  if (!todo.empty()) recognizer::RecognizerNode::PrepareCaches(options.config_root);
   progress();
   std::vector<std::thread> workers;
   for (int job = 0; job < std::max(1, options.jobs); ++job) {

@@ -80,7 +80,9 @@ PlannerNode::PlannerNode(const std::string& name, component::Context& context)
       terminations_(status().Counter("terminations")),
       empty_scenes_(status().Counter("plans.empty_scene")),
       unreachable_(status().Counter("candidates.unreachable")),
-      failed_(status().Counter("candidates.failed")) {
+      failed_(status().Counter("candidates.failed")),
+      plans_with_older_map_(status().Counter("plans.older_map")),
+      commands_repeated_(status().Counter("commands.repeated")) {
   perception::MeasurementModel model = perception::MeasurementModel::Default();
   if (!config_.measurement_model_file.empty())
     model = perception::MeasurementModel::Load(config_.measurement_model_file);
@@ -100,6 +102,10 @@ PlannerNode::PlannerNode(const std::string& name, component::Context& context)
   // The pose first: a scene model and the pose it was measured from may arrive together.
   loop().OnData(pose_, [this] { OnPose(); });
   loop().OnData(scene_, [this] { OnScene(); });
+  loop().Every(std::chrono::milliseconds(20), [this] {
+    PlanWhenMapIsReady();
+    RepeatUnansweredCommand();
+  });
   log().info("planner: strategy {}, {} candidates, {} workers", config_.planner.strategy, candidates_.size(),
              config_.planner.workers);
 }
@@ -111,6 +117,7 @@ void PlannerNode::OnPose() {
     try {
       X_world_camera_ = convert::FromPoseMsg(msg.pose(), "camera/pose.pose");
       have_pose_ = true;
+      pose_stamp_ns_ = convert::ToNanoseconds(msg.header().stamp());
     } catch (const std::exception& e) {
       status().Reject("bad_pose", e.what());
     }
@@ -121,10 +128,13 @@ void PlannerNode::OnOctomap() {
   octomap_->TakeAll([this](const octomap_msgs::msg::Octomap& msg, const auto&) {
     try {
       occupancy_ = OccupancyFromOctomapMsg(msg);
+      have_octomap_ = true;
+      octomap_stamp_ns_ = convert::ToNanoseconds(msg.header().stamp());
     } catch (const std::exception& e) {
       status().Reject("bad_octomap", std::string("scene_model/octomap: ") + e.what());
     }
   });
+  PlanWhenMapIsReady();
 }
 
 void PlannerNode::OnScene() {
@@ -136,7 +146,38 @@ void PlannerNode::OnScene() {
   if (sequence == 0) return;  // nothing measured yet (a server's initial, empty model)
   if (last_measurement_sequence_ && *last_measurement_sequence_ == sequence) return;
   last_measurement_sequence_ = sequence;
-  PlanFor(scene_msg_);
+  unanswered_command_.reset();  // a new measurement: the last command was answered
+  pending_scene_ = scene_msg_;
+  pending_since_ = std::chrono::steady_clock::now();
+  PlanWhenMapIsReady();
+}
+
+void PlannerNode::RepeatUnansweredCommand() {
+  if (!unanswered_command_ || config_.command_repeat_s <= 0.0) return;
+  if (std::chrono::steady_clock::now() - command_sent_at_ < std::chrono::duration<double>(config_.command_repeat_s))
+    return;
+  // The same command again (same sequence number): the camera takes the view once more.
+  component::StampNow(unanswered_command_->header().stamp());
+  goto_.Write(*unanswered_command_);
+  command_sent_at_ = std::chrono::steady_clock::now();
+  commands_repeated_.fetch_add(1);
+  log().warn("planner: no measurement {} s after command {} (viewpoint {}); sent it again", config_.command_repeat_s,
+             unanswered_command_->sequence_number(), unanswered_command_->viewpoint_id());
+}
+
+void PlannerNode::PlanWhenMapIsReady() {
+  if (!pending_scene_) return;
+  // The scene model stamps its map with the newest cloud's stamp, the camera its pose with
+  // the images'; planning before the map holds the view just measured would make the plan
+  // depend on timing (it would count as unknown what that view has seen).
+  const bool map_ready = !octomap_ || !have_octomap_ || octomap_stamp_ns_ >= pose_stamp_ns_;
+  const bool waited_enough = std::chrono::steady_clock::now() - pending_since_ >=
+                             std::chrono::duration<double>(config_.octomap_wait_s);
+  if (!map_ready && !waited_enough) return;
+  if (!map_ready) plans_with_older_map_.fetch_add(1);
+  const nextview_msgs::msg::SceneModel scene = std::move(*pending_scene_);
+  pending_scene_.reset();
+  PlanFor(scene);
 }
 
 void PlannerNode::PlanFor(const nextview_msgs::msg::SceneModel& msg) {
@@ -207,6 +248,8 @@ void PlannerNode::PlanFor(const nextview_msgs::msg::SceneModel& msg) {
   command.viewpoint_id(plan.chosen_viewpoint_id);
   command.target(convert::ToPoseMsg(viewpoints_.at(plan.chosen_viewpoint_id - 1).X_world_camera));
   goto_.Write(command);
+  unanswered_command_ = command;
+  command_sent_at_ = std::chrono::steady_clock::now();
   commanded_viewpoint_ = plan.chosen_viewpoint_id;
   ++steps_;
   commands_.fetch_add(1);

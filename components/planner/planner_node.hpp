@@ -6,6 +6,7 @@
 /// publishes `planner/plan` (Table II) and, unless it terminates, `camera/goto`.
 /// Topics and choices: components/planner/README.md.
 
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -42,6 +43,12 @@ class PlannerNode final : public component::Component {
     sim::ViewpointConfig viewpoints;
     /// Use scene_model/octomap for occlusion (and exploration) when it is published.
     bool use_octomap{true};
+    /// How long a plan waits for the OctoMap that holds the view just measured (its header
+    /// stamp reaches the camera pose's); then it plans with the map it has, counted.
+    double octomap_wait_s{2.0};
+    /// A command that no new measurement follows within this long is sent again (its images
+    /// were lost: a pair dropped, a link cut); 0: never.
+    double command_repeat_s{10.0};
     // The estimation settings a "what if" update needs (keep equal to the scene model's).
     double entropy_threshold{-12.0};
     double motion_sigma_xy_m{0.0168};
@@ -63,6 +70,11 @@ class PlannerNode final : public component::Component {
       config::Prefixed<V> vp{v, "viewpoint_"};
       viewpoints.Visit(vp);
       v("use_octomap", use_octomap, "let occupied space in scene_model/octomap occlude (and unknown space explore)");
+      v("octomap_wait_s", octomap_wait_s,
+        "a plan waits this long for the OctoMap holding the view just measured, then uses the map it has (s)",
+        Range<double>{0.0, 60.0});
+      v("command_repeat_s", command_repeat_s,
+        "a command no new measurement follows within this long is sent again (s; 0: never)", Range<double>{0.0, 3600.0});
       v("entropy_threshold", entropy_threshold, "an object is satisfied under this Eq. 13 bound (nats; as scene_model)",
         Range<double>{-100.0, 100.0});
       v("motion_sigma_xy_m", motion_sigma_xy_m, "transition noise per move, world x and y (m; paper V.C)",
@@ -85,6 +97,11 @@ class PlannerNode final : public component::Component {
   void OnScene();
   void OnPose();
   void OnOctomap();
+  /// Plans for the pending scene once the map holds the camera's current view (or the wait
+  /// is over).
+  void PlanWhenMapIsReady();
+  /// Sends the last command again when no measurement has followed it (command_repeat_s).
+  void RepeatUnansweredCommand();
   void PlanFor(const nextview_msgs::msg::SceneModel& msg);
 
   Config config_;
@@ -103,6 +120,13 @@ class PlannerNode final : public component::Component {
   bool have_pose_{false};
   std::uint32_t commanded_viewpoint_{0};
   std::unique_ptr<OccupancyMap> occupancy_;
+  bool have_octomap_{false};
+  std::int64_t octomap_stamp_ns_{0};  ///< header stamp of the map: its newest cloud's
+  std::int64_t pose_stamp_ns_{0};     ///< header stamp of camera/pose: the view last captured
+  std::optional<nextview_msgs::msg::SceneModel> pending_scene_;
+  std::chrono::steady_clock::time_point pending_since_;
+  std::optional<nextview_msgs::msg::ViewpointCommand> unanswered_command_;
+  std::chrono::steady_clock::time_point command_sent_at_;
   std::optional<std::uint64_t> last_measurement_sequence_;
   std::uint64_t command_sequence_{0};
   int steps_{0};
@@ -115,6 +139,8 @@ class PlannerNode final : public component::Component {
   std::atomic<std::uint64_t>& empty_scenes_;
   std::atomic<std::uint64_t>& unreachable_;
   std::atomic<std::uint64_t>& failed_;
+  std::atomic<std::uint64_t>& plans_with_older_map_;
+  std::atomic<std::uint64_t>& commands_repeated_;
   nextview_msgs::msg::SceneModel scene_msg_;  // reused between takes
 };
 

@@ -74,6 +74,29 @@ std::string CalibrationOf(const sensor_msgs::msg::CameraInfo& left, const sensor
   return "";
 }
 
+std::unique_ptr<sim::ObjectDatabase> LoadDatabase(const RecognizerNode::Config& config) {
+  const std::filesystem::path dir =
+      config.database_dir.empty() ? sim::DefaultDatabaseDir() : std::filesystem::path(config.database_dir);
+  sim::DatabaseOptions options;
+  options.only_classes = config.database_classes;
+  return std::make_unique<sim::ObjectDatabase>(sim::BuildDatabase(config.database_seed, dir, options));
+}
+
+std::unique_ptr<Recognizer> MakeRecognizer(const std::string& name, const RecognizerNode::Config& config,
+                                           const sim::ObjectDatabase& db) {
+  const std::filesystem::path model_path =
+      config.model_file.empty() ? DefaultModelPath() : std::filesystem::path(config.model_file);
+  perception::MeasurementModel model = perception::MeasurementModel::Default();
+  if (std::filesystem::exists(model_path) || !config.model_file.empty()) {
+    try {
+      model = perception::MeasurementModel::Load(model_path);
+    } catch (const perception::ModelError& e) {
+      throw config::ConfigError(name + ".model_file", e.what());
+    }
+  }
+  return std::make_unique<Recognizer>(db, model, config.recognizer);
+}
+
 }  // namespace
 
 void RecognizerNode::Config::Validate() const {
@@ -82,34 +105,30 @@ void RecognizerNode::Config::Validate() const {
   if (cloud.min_range_m >= cloud.max_range_m) throw config::ConfigError("cloud_min_range_m", "must be below cloud_max_range_m");
 }
 
+void RecognizerNode::PrepareCaches(const YAML::Node& root, const std::string& name) {
+  const auto config = config::Load<Config>(root, name);
+  recognizer::PrepareCaches(*LoadDatabase(config), config.recognizer);
+}
+
 RecognizerNode::RecognizerNode(const std::string& name, component::Context& context)
     : Component(name, context),
       config_(config::Load<Config>(context.config_root, name)),
+      // The database and the recognizer (feature model and FLANN index: seconds to load,
+      // minutes to build once) before any endpoint: whoever sees this node's readers may
+      // send it images and expect it to keep up.
+      db_(LoadDatabase(config_)),
+      recognizer_(MakeRecognizer(name, config_, *db_)),
       viewpoints_(sim::MakeViewpoints(config_.viewpoints)),
       left_image_reader_(participant(), "camera/left/image_raw", dds::Qos::Default().KeepLast(2)),
       right_image_reader_(participant(), "camera/right/image_raw", dds::Qos::Default().KeepLast(2)),
       left_info_reader_(participant(), "camera/left/camera_info", dds::Qos::Default().KeepLast(2)),
       right_info_reader_(participant(), "camera/right/camera_info", dds::Qos::Default().KeepLast(2)),
-      pose_reader_(participant(), "camera/pose", dds::Qos::Latched()),
+      pose_reader_(participant(), "camera/pose", dds::Qos::Latched().KeepLast(16)),
       measurement_writer_(participant(), "recognizer/measurement", dds::Qos::Default().KeepLast(10)),
       cloud_writer_(participant(), "recognizer/points", dds::Qos::Default().KeepLast(2)),
       frames_(status().Counter("frames")),
       measurements_(status().Counter("measurements")),
       detections_(status().Counter("detections")) {
-  const std::filesystem::path dir = config_.database_dir.empty() ? sim::DefaultDatabaseDir() : std::filesystem::path(config_.database_dir);
-  sim::DatabaseOptions options;
-  options.only_classes = config_.database_classes;
-  db_ = std::make_unique<sim::ObjectDatabase>(sim::BuildDatabase(config_.database_seed, dir, options));
-  const std::filesystem::path model_path = config_.model_file.empty() ? DefaultModelPath() : std::filesystem::path(config_.model_file);
-  perception::MeasurementModel model = perception::MeasurementModel::Default();
-  if (std::filesystem::exists(model_path) || !config_.model_file.empty()) {
-    try {
-      model = perception::MeasurementModel::Load(model_path);
-    } catch (const perception::ModelError& e) {
-      throw config::ConfigError(name + ".model_file", e.what());
-    }
-  }
-  recognizer_ = std::make_unique<Recognizer>(*db_, model, config_.recognizer);
   for (auto* reader : {&left_image_reader_, &right_image_reader_}) {
     const bool right = reader == &right_image_reader_;
     loop().OnData(*reader, [this, reader, right] {

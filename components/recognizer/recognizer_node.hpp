@@ -68,6 +68,10 @@ class RecognizerNode final : public component::Component {
   };
 
   RecognizerNode(const std::string& name, component::Context& context);
+  /// Builds the database and the recognizer's feature model and FLANN index into their caches
+  /// for the `name` section of `root` unless they are there (minutes the first time), so that
+  /// a tool can do it before it starts a loop with deadlines. @throws config::ConfigError.
+  static void PrepareCaches(const YAML::Node& root, const std::string& name = "recognizer");
   ~RecognizerNode() override;
 
  private:

@@ -107,7 +107,7 @@ SceneModelNode::SceneModelNode(const std::string& name, component::Context& cont
       server_(LoadConfig(context.config_root, name)),
       measurements_(participant(), "recognizer/measurement", dds::Qos::Default().KeepLast(10)),
       clouds_(participant(), "recognizer/points", dds::Qos::Default().KeepLast(2)),
-      camera_pose_(participant(), "camera/pose", dds::Qos::Latched()),
+      camera_pose_(participant(), "camera/pose", dds::Qos::Latched().KeepLast(16)),
       objects_(participant(), "scene_model/objects", dds::Qos::Latched()),
       octomap_(participant(), "scene_model/octomap", dds::Qos::Latched()),
       measurement_count_(status().Counter("measurements")),
@@ -117,7 +117,8 @@ SceneModelNode::SceneModelNode(const std::string& name, component::Context& cont
       instances_removed_(status().Counter("instances_removed")),
       transitions_(status().Counter("transitions")),
       registrations_(status().Counter("registrations")),
-      camera_poses_(status().Counter("camera_poses")) {
+      camera_poses_(status().Counter("camera_poses")),
+      clouds_without_their_pose_(status().Counter("clouds_without_their_pose")) {
   if (server_.config().publish_markers)
     markers_ = std::make_unique<dds::Writer<visualization_msgs::msg::MarkerArray>>(participant(), "scene_model/markers",
                                                                                    dds::Qos::Default().KeepLast(1));
@@ -146,6 +147,8 @@ void SceneModelNode::OnCameraPose() {
   camera_pose_.TakeAll([this](const geometry_msgs::msg::PoseStamped& msg, const auto&) {
     try {
       X_world_camera_latest_ = convert::FromPoseMsg(msg.pose(), "camera/pose.pose");
+      camera_pose_by_stamp_[convert::ToNanoseconds(msg.header().stamp())] = *X_world_camera_latest_;
+      while (camera_pose_by_stamp_.size() > 64) camera_pose_by_stamp_.erase(camera_pose_by_stamp_.begin());
       camera_poses_.fetch_add(1);
     } catch (const InvalidInput& e) {
       status().Reject(std::string(estimation::InvalidInputKindName(e.kind())), e.what());
@@ -228,8 +231,16 @@ void SceneModelNode::HandleCloud(const sensor_msgs::msg::PointCloud2& msg) {
                     std::string("recognizer/points: ") + e.what());
     return;
   }
-  const std::optional<Eigen::Isometry3d> X_world_sensor =
-      X_world_camera_latest_ ? X_world_camera_latest_ : server_.state().X_world_last_camera;
+  std::optional<Eigen::Isometry3d> X_world_sensor;
+  if (const auto it = camera_pose_by_stamp_.find(convert::ToNanoseconds(msg.header().stamp()));
+      it != camera_pose_by_stamp_.end()) {
+    X_world_sensor = it->second;
+  } else {
+    // No pose of the cloud's own stamp (a sensor that does not publish camera/pose, or one
+    // older than the history): the newest one known, counted.
+    X_world_sensor = X_world_camera_latest_ ? X_world_camera_latest_ : server_.state().X_world_last_camera;
+    if (X_world_sensor) clouds_without_their_pose_.fetch_add(1);
+  }
   if (!X_world_sensor) {
     status().Reject("no_camera_pose",
                     "recognizer/points: no camera pose yet (camera/pose or a measurement), "
@@ -237,6 +248,7 @@ void SceneModelNode::HandleCloud(const sensor_msgs::msg::PointCloud2& msg) {
     return;
   }
   server_.InsertCloud(points, X_world_sensor->translation());
+  if (convert::ToNanoseconds(msg.header().stamp()) > convert::ToNanoseconds(map_stamp_)) map_stamp_ = msg.header().stamp();
   cloud_count_.fetch_add(1);
   Snapshot(true);
   PublishMap();
@@ -264,7 +276,11 @@ void SceneModelNode::PublishModel() {
   if (markers_) markers_->Write(MakeMarkers(server_.scene()));
 }
 
-void SceneModelNode::PublishMap() { octomap_.Write(MakeOctomapMsg(server_.map())); }
+void SceneModelNode::PublishMap() {
+  auto msg = MakeOctomapMsg(server_.map());
+  msg.header().stamp(map_stamp_);  // zero until a cloud is in (a restored map's time is unknown)
+  octomap_.Write(msg);
+}
 
 octomap_msgs::msg::Octomap SceneModelNode::MakeOctomapMsg(const OccupancyMap& map) {
   octomap_msgs::msg::Octomap msg;

@@ -7,6 +7,7 @@
 /// (server.hpp); this class converts messages and counts rejections on the status topic.
 
 #include <memory>
+#include <map>
 #include <optional>
 #include <string>
 
@@ -51,6 +52,12 @@ class SceneModelNode final : public component::Component {
 
   SceneModelServer server_;
   std::optional<Eigen::Isometry3d> X_world_camera_latest_;
+  /// Recent camera poses by header stamp (ns): a cloud's rays start at the pose of its own
+  /// images, not at wherever the camera has moved since.
+  std::map<std::int64_t, Eigen::Isometry3d> camera_pose_by_stamp_;
+  /// Stamp of the newest cloud in the map: the OctoMap's header stamp (the data's time, as
+  /// ROS maps are stamped), which tells the planner which view the map already holds.
+  builtin_interfaces::msg::Time map_stamp_;
 
   dds::Reader<nextview_msgs::msg::Measurement> measurements_;
   dds::Reader<sensor_msgs::msg::PointCloud2> clouds_;
@@ -67,6 +74,7 @@ class SceneModelNode final : public component::Component {
   std::atomic<std::uint64_t>& transitions_;
   std::atomic<std::uint64_t>& registrations_;
   std::atomic<std::uint64_t>& camera_poses_;
+  std::atomic<std::uint64_t>& clouds_without_their_pose_;
   std::atomic<std::uint64_t> instances_{0};
 };
 

@@ -1,12 +1,14 @@
 // The planner node over a real DDS domain (in-process: one participant, the node's Run() on a
-// thread): SceneModel in -> PlanResult + ViewpointCommand out, and bad input. Domains 160-169
+// thread): SceneModel in -> PlanResult + ViewpointCommand out, waits and repeats, bad input. Domains 160-169
 // (the assigned 260-269 minus 100: Fast DDS computes ports only for ids up to 232).
 #include "components/planner/planner_node.hpp"
 
 #include <gtest/gtest.h>
+#include <octomap/OcTree.h>
 
 #include <chrono>
 #include <limits>
+#include <sstream>
 #include <thread>
 
 #include "common/convert/msg_convert.hpp"
@@ -69,6 +71,29 @@ struct Rig {
     msg.header().frame_id("world");
     msg.pose(convert::ToPoseMsg(node->viewpoints().at(viewpoint_id - 1).X_world_camera));
     pose.Write(msg);
+  }
+  void SendPose(std::uint32_t viewpoint_id, std::int32_t stamp_s) {
+    geometry_msgs::msg::PoseStamped msg;
+    msg.header().frame_id("world");
+    msg.header().stamp().sec(stamp_s);
+    msg.pose(convert::ToPoseMsg(node->viewpoints().at(viewpoint_id - 1).X_world_camera));
+    pose.Write(msg);
+  }
+  /// An empty 2 cm OctoMap stamped `stamp_s` (the scene model stamps with its newest cloud).
+  void SendMap(std::int32_t stamp_s) {
+    const octomap::OcTree tree(0.02);
+    std::stringstream data;
+    tree.writeBinaryData(data);
+    const std::string bytes = data.str();
+    octomap_msgs::msg::Octomap msg;
+    msg.header().frame_id("world");
+    msg.header().stamp().sec(stamp_s);
+    msg.binary(true);
+    msg.id("OcTree");
+    msg.resolution(0.02);
+    msg.data().assign(reinterpret_cast<const std::int8_t*>(bytes.data()),
+                      reinterpret_cast<const std::int8_t*>(bytes.data()) + bytes.size());
+    octomap.Write(msg);
   }
   void SendScene(const estimation::Scene& belief, std::uint64_t sequence, std::uint64_t measurement) {
     SceneModel msg;
@@ -138,6 +163,59 @@ TEST(PlannerNodeTest, SceneModelInPlanAndCommandOut) {
   const auto next_command = rig.commands.WaitTakeOne(10s);
   ASSERT_TRUE(next_command);
   EXPECT_EQ(next_command->sequence_number(), 2u);
+}
+
+// The plan for a view waits for the OctoMap that holds that view (map stamp reaches the
+// camera pose's), so that it does not depend on which of the two arrives first; without it
+// for octomap_wait_s, the plan goes ahead with the older map and says so.
+TEST(PlannerNodeTest, PlanWaitsForTheMapOfTheViewJustMeasured) {
+  YAML::Node root = NodeConfig();
+  root["planner"]["octomap_wait_s"] = 1.5;
+  Rig rig(163, root);
+  ASSERT_TRUE(rig.octomap.WaitForMatched(1, 5s));
+  rig.SendMap(0);  // the scene model's map before any cloud
+  rig.SendPose(6, 50);
+  rig.SendScene(testing::KitchenBelief(Db()), 1, 1);
+  EXPECT_FALSE(rig.plans.WaitTakeOne(700ms));  // the map does not hold view 50 s yet
+  rig.SendMap(50);
+  const auto plan = rig.plans.WaitTakeOne(20s);
+  ASSERT_TRUE(plan);
+  EXPECT_EQ(plan->scene_sequence(), 1u);
+  EXPECT_EQ(rig.Count("plans.older_map"), 0u);
+
+  // The next view's cloud never comes: planned after the wait, with the map it has, counted.
+  ASSERT_TRUE(rig.commands.WaitTakeOne(10s));
+  const auto start = std::chrono::steady_clock::now();
+  rig.SendPose(plan->chosen_viewpoint(), 60);
+  rig.SendScene(testing::KitchenBelief(Db()), 2, 2);
+  const auto late = rig.plans.WaitTakeOne(20s);
+  ASSERT_TRUE(late);
+  EXPECT_EQ(late->scene_sequence(), 2u);
+  EXPECT_GE(std::chrono::steady_clock::now() - start, 1400ms);
+  EXPECT_EQ(rig.Count("plans.older_map"), 1u);
+}
+
+// A command whose view never comes back as a measurement (its images lost) is sent again,
+// the same command; a measurement that answers it stops the repeats.
+TEST(PlannerNodeTest, UnansweredCommandIsSentAgain) {
+  YAML::Node root = NodeConfig();
+  root["planner"]["command_repeat_s"] = 1.0;
+  Rig rig(164, root);
+  rig.SendPose(6);
+  rig.SendScene(testing::KitchenBelief(Db()), 1, 1);
+  const auto first = rig.commands.WaitTakeOne(20s);
+  ASSERT_TRUE(first);
+  const auto again = rig.commands.WaitTakeOne(5s);
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->sequence_number(), first->sequence_number());
+  EXPECT_EQ(again->viewpoint_id(), first->viewpoint_id());
+  EXPECT_GE(rig.Count("commands.repeated"), 1u);
+  EXPECT_EQ(rig.Count("commands"), 1u);
+  rig.SendPose(first->viewpoint_id());
+  rig.SendScene(testing::KitchenBelief(Db()), 2, 2);
+  const auto next = rig.commands.WaitTakeOne(20s);
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->sequence_number(), first->sequence_number() + 1);
 }
 
 TEST(PlannerNodeTest, SatisfiedModelTerminatesWithoutACommand) {

@@ -1,4 +1,4 @@
-// The scene_model node over real DDS domains kDomainBase + 0..3 (224-227): a scripted measurement sequence,
+// The scene_model node over real DDS domains kDomainBase + 0..3 (224-227) and 229: a scripted measurement sequence,
 // bad input, the OctoMap from a cloud, and a restart after SIGKILL (child process).
 #include "components/scene_model/node.hpp"
 
@@ -237,15 +237,46 @@ sensor_msgs::msg::PointCloud2 MakeCloud(const std::vector<Eigen::Vector3f>& poin
   return cloud;
 }
 
+/// The first map with data on `octomap` (the latched map of the empty tree comes first),
+/// with its tree.
+struct ReceivedMap {
+  octomap_msgs::msg::Octomap msg;
+  std::unique_ptr<octomap::OcTree> tree;
+  /// 'u' unknown, 'o' occupied, 'f' free.
+  char State(double x, double y, double z) const {
+    const auto* n = tree->search(x, y, z);
+    return n == nullptr ? 'u' : tree->isNodeOccupied(n) ? 'o' : 'f';
+  }
+};
+std::optional<ReceivedMap> FirstMapWithData(dds::Reader<octomap_msgs::msg::Octomap>& octomap) {
+  ReceivedMap map;
+  while (octomap.WaitTakeOne(map.msg, 10s)) {
+    if (map.msg.data().empty()) continue;
+    map.tree = std::make_unique<octomap::OcTree>(map.msg.resolution());
+    std::stringstream bytes(std::string(map.msg.data().begin(), map.msg.data().end()));
+    map.tree->readBinaryData(bytes);
+    return map;
+  }
+  return std::nullopt;
+}
+
+/// The endpoints that feed the node clouds and camera poses and read its map.
+struct CloudPeers {
+  explicit CloudPeers(dds::Participant& participant)
+      : pose(participant, "camera/pose", dds::Qos::Latched().KeepLast(4)),
+        points(participant, "recognizer/points", dds::Qos::Default().KeepLast(2)),
+        octomap(participant, "scene_model/octomap", dds::Qos::Latched().KeepLast(4)) {}
+  dds::Writer<geometry_msgs::msg::PoseStamped> pose;
+  dds::Writer<sensor_msgs::msg::PointCloud2> points;
+  dds::Reader<octomap_msgs::msg::Octomap> octomap;
+};
+
 TEST(SceneModelNode, CloudOfABoxGivesAnOctomapFreeInFrontUnknownBehind) {
   Rig rig(kDomainBase + 2, YAML::Node());
-  dds::Writer<geometry_msgs::msg::PoseStamped> pose(rig.participant, "camera/pose", dds::Qos::Latched());
-  dds::Writer<sensor_msgs::msg::PointCloud2> points(rig.participant, "recognizer/points",
-                                                    dds::Qos::Default().KeepLast(2));
-  dds::Reader<octomap_msgs::msg::Octomap> octomap(rig.participant, "scene_model/octomap",
-                                                  dds::Qos::Latched().KeepLast(4));
-  ASSERT_TRUE(points.WaitForMatched(1, 10s));
-  ASSERT_TRUE(pose.WaitForMatched(1, 10s));
+  CloudPeers peers(rig.participant);
+  ASSERT_TRUE(peers.points.WaitForMatched(1, 10s));
+  ASSERT_TRUE(peers.pose.WaitForMatched(1, 10s));
+  auto& [pose, points, octomap] = peers;
   geometry_msgs::msg::PoseStamped camera;
   camera.header().frame_id("world");
   camera.pose(convert::ToPoseMsg(LookAt({-0.55, 0.0, 0.05}, {0.0, 0.0, 0.05})));
@@ -258,25 +289,47 @@ TEST(SceneModelNode, CloudOfABoxGivesAnOctomapFreeInFrontUnknownBehind) {
   ASSERT_TRUE(rig.WaitCounter("rejected.invalid_argument", 1));
   points.Write(MakeCloud(testing::BoxFrontFace({0.0, -0.1, 0.0}, {0.1, 0.1, 0.2}, 0.004)));
   ASSERT_TRUE(rig.WaitCounter("clouds", 1));
-  // The latched map of the empty tree came first; the one after the cloud has data.
-  octomap_msgs::msg::Octomap map;
-  std::optional<octomap_msgs::msg::Octomap> received;
-  while (!received && octomap.WaitTakeOne(map, 10s))
-    if (!map.data().empty()) received = map;
+  const auto received = FirstMapWithData(octomap);
   ASSERT_TRUE(received);
-  EXPECT_TRUE(received->binary());
-  EXPECT_EQ(received->id(), "OcTree");
-  EXPECT_DOUBLE_EQ(received->resolution(), ServerConfig{}.octomap_resolution_m);
-  octomap::OcTree tree(received->resolution());
-  std::stringstream bytes(std::string(received->data().begin(), received->data().end()));
-  tree.readBinaryData(bytes);
-  auto state = [&](double x, double y, double z) {
-    const auto* n = tree.search(x, y, z);
-    return n == nullptr ? 'u' : tree.isNodeOccupied(n) ? 'o' : 'f';
-  };
-  EXPECT_EQ(state(-0.3, 0.0, 0.05), 'f');
-  EXPECT_EQ(state(0.003, 0.0, 0.1), 'o');
-  EXPECT_EQ(state(0.3, 0.0, 0.1), 'u');
+  EXPECT_TRUE(received->msg.binary());
+  EXPECT_EQ(received->msg.id(), "OcTree");
+  EXPECT_DOUBLE_EQ(received->msg.resolution(), ServerConfig{}.octomap_resolution_m);
+  EXPECT_EQ(received->State(-0.3, 0.0, 0.05), 'f');
+  EXPECT_EQ(received->State(0.003, 0.0, 0.1), 'o');
+  EXPECT_EQ(received->State(0.3, 0.0, 0.1), 'u');
+}
+
+// The camera moves on before a view's cloud arrives (the planner commands the next view as
+// soon as the measurement is fused): the cloud's rays must still start where its images were
+// taken, and the map is stamped with the cloud's stamp so the planner knows what it holds.
+TEST(SceneModelNode, CloudRaysStartAtThePoseOfTheirOwnStamp) {
+  Rig rig(229, YAML::Node());  // 229: outside the base range, free (README's domain list)
+  CloudPeers peers(rig.participant);
+  ASSERT_TRUE(peers.points.WaitForMatched(1, 10s));
+  ASSERT_TRUE(peers.pose.WaitForMatched(1, 10s));
+  auto& [pose, points, octomap] = peers;
+  geometry_msgs::msg::PoseStamped first, second;
+  first.header().frame_id("world");
+  first.header().stamp().sec(100);
+  first.header().stamp().nanosec(5);
+  first.pose(convert::ToPoseMsg(LookAt({-0.55, 0.0, 0.05}, {0.0, 0.0, 0.05})));
+  second = first;
+  second.header().stamp().sec(101);
+  second.pose(convert::ToPoseMsg(LookAt({0.55, 0.0, 0.05}, {0.0, 0.0, 0.05})));  // the far side
+  pose.Write(first);
+  pose.Write(second);
+  ASSERT_TRUE(rig.WaitCounter("camera_poses", 2));
+  auto cloud = MakeCloud(testing::BoxFrontFace({0.0, -0.1, 0.0}, {0.1, 0.1, 0.2}, 0.004));  // seen from -x
+  cloud.header().stamp(first.header().stamp());
+  points.Write(cloud);
+  ASSERT_TRUE(rig.WaitCounter("clouds", 1));
+  EXPECT_EQ(rig.Counter("clouds_without_their_pose"), 0u);
+  const auto received = FirstMapWithData(octomap);
+  ASSERT_TRUE(received);
+  EXPECT_EQ(received->msg.header().stamp().sec(), 100);
+  EXPECT_EQ(received->msg.header().stamp().nanosec(), 5u);
+  EXPECT_EQ(received->State(-0.3, 0.0, 0.05), 'f');  // between the first pose and the face
+  EXPECT_EQ(received->State(0.3, 0.0, 0.1), 'u');    // from the second pose this would have been carved free
 }
 
 TEST(SceneModelNode, RestartAfterSigkillPublishesTheSameModel) {
