@@ -97,10 +97,7 @@ TEST_F(Loop, ComponentsInSeparateProcessesTerminateWithEveryFoundObjectRight) {
   const std::string& last = steps.back();
   EXPECT_NE(last.find("\"terminate\":true"), std::string::npos) << last;
   EXPECT_NE(last.find("\"all_satisfied\":true"), std::string::npos) << last;
-  // Issue 7 asks for every object right; the recognizer's recall (issue 5: 0.70 against 0.90)
-  // leaves two of kitchen-fig4's 11 objects unfound from every viewpoint (the lying blue soup
-  // box and a jam tin). Asserted is what is reached: at least 9 found, and every object found
-  // has the right class and an accurate pose.
+  // Issue 7: every object of kitchen-fig4 found, with the right class and an accurate pose.
   const auto count = [&](const std::string& needle) {
     int n = 0;
     for (std::size_t at = last.find(needle); at != std::string::npos; at = last.find(needle, at + 1)) ++n;
@@ -110,7 +107,7 @@ TEST_F(Loop, ComponentsInSeparateProcessesTerminateWithEveryFoundObjectRight) {
   std::cout << "kitchen-fig4: " << found << " of 11 objects found, " << count("\"class_right\":true")
             << " with the right class, " << count("\"pose_accurate\":true") << " with an accurate pose, in "
             << steps.size() << " steps" << std::endl;
-  EXPECT_GE(found, 9) << output_;
+  EXPECT_EQ(found, 11) << output_;
   EXPECT_EQ(count("\"class_right\":true"), found) << output_;
   EXPECT_EQ(count("\"pose_accurate\":true"), found) << output_;
   EXPECT_NE(output_.find("terminated, every object satisfied"), std::string::npos) << output_;

@@ -109,21 +109,24 @@ int main(int argc, char** argv) {
   }
   std::printf("\n## kitchen-fig4 belief (11 objects), greedy, from viewpoint 6\n\n");
   std::printf(
-      "| candidates | 1 worker (ms) | 2 workers (ms) | speed-up | target | chosen |\n|---|---|---|---|---|---|\n");
+      "| candidates | 1 worker (ms) | 2 workers (ms) | speed-up (median of 11 rounds' ratios) | target | chosen |\n|---|---|---|---|---|---|\n");
   for (int n : {8, 64}) {
     const auto candidates = Candidates(RingConfig(n));
     auto one = MakePlanner(db, 1);
     auto two = MakePlanner(db, 2);
     std::uint32_t chosen1 = 0, chosen2 = 0;
-    // Interleave so that load from other processes hits both alike.
-    std::vector<double> t1, t2;
-    for (int round = 0; round < 3; ++round) {
+    // Interleaved rounds, and the speed-up as the median of each round's ratio: load from
+    // other processes on this shared machine comes and goes, and hits the two of one round
+    // alike more than it hits rounds apart.
+    std::vector<double> t1, t2, ratios;
+    for (int round = 0; round < 11; ++round) {
       t1.push_back(TimePlan(one, kitchen, candidates, reps, &chosen1));
       t2.push_back(TimePlan(two, kitchen, candidates, reps, &chosen2));
+      ratios.push_back(t1.back() / t2.back());
     }
     const double m1 = Median(t1), m2 = Median(t2);
-    std::printf("| %d | %.2f | %.2f | %.2fx | < %d ms | %u%s |\n", n, m1, m2, m1 / m2, n == 8 ? 100 : 500, chosen1,
-                chosen1 == chosen2 ? "" : " (workers disagree!)");
+    std::printf("| %d | %.2f | %.2f | %.2fx | < %d ms | %u%s |\n", n, m1, m2, Median(ratios), n == 8 ? 100 : 500,
+                chosen1, chosen1 == chosen2 ? "" : " (workers disagree!)");
   }
 
   std::printf("\n## lookahead (horizon 2, most likely outcome), kitchen: work enough to share\n\n");
@@ -133,13 +136,14 @@ int main(int argc, char** argv) {
     auto one = MakePlanner(db, 1, "lookahead");
     auto two = MakePlanner(db, 2, "lookahead");
     const int r = n == 8 ? std::max(1, reps / 3) : std::max(1, reps / 5);
-    std::vector<double> t1, t2;
-    for (int round = 0; round < 3; ++round) {
+    std::vector<double> t1, t2, ratios;
+    for (int round = 0; round < 5; ++round) {
       t1.push_back(TimePlan(one, kitchen, candidates, r));
       t2.push_back(TimePlan(two, kitchen, candidates, r));
+      ratios.push_back(t1.back() / t2.back());
     }
     const double m1 = Median(t1), m2 = Median(t2);
-    std::printf("| %d | %.2f | %.2f | %.2fx |\n", n, m1, m2, m1 / m2);
+    std::printf("| %d | %.2f | %.2f | %.2fx |\n", n, m1, m2, Median(ratios));
   }
 
   std::printf("\n## time (ms, 1 worker) vs objects and candidates\n\n");

@@ -54,30 +54,37 @@ int main(int argc, char** argv) {
     const auto& vp = viewpoints[static_cast<std::size_t>(f) % viewpoints.size()];
     const auto frame = renderer.RenderStereo(scene, vp.X_world_camera, camera, 1 + static_cast<std::uint64_t>(f), false);
     const auto left = recognizer::ToGrey(frame.left.rgb), right = recognizer::ToGrey(frame.right.rgb);
-    // bare OpenCV SIFT on the same two images
-    const auto b0 = std::chrono::steady_clock::now();
-    for (const auto* img : {&left, &right}) {
-      cv::Mat m(img->height, img->width, CV_8UC1, const_cast<std::uint8_t*>(img->data.data()));
-      std::vector<cv::KeyPoint> kp;
-      cv::Mat d;
-      sift->detectAndCompute(m, cv::noArray(), kp, d);
-    }
-    const auto b1 = std::chrono::steady_clock::now();
+    // bare OpenCV SIFT on the same two images, before the recognizer on even frames and
+    // after it on odd ones (whichever runs first pays for cold caches)
+    const auto bare_sift = [&] {
+      const auto start = std::chrono::steady_clock::now();
+      for (const auto* img : {&left, &right}) {
+        cv::Mat m(img->height, img->width, CV_8UC1, const_cast<std::uint8_t*>(img->data.data()));
+        std::vector<cv::KeyPoint> kp;
+        cv::Mat d;
+        sift->detectAndCompute(m, cv::noArray(), kp, d);
+      }
+      return Ms(start, std::chrono::steady_clock::now());
+    };
+    double bare_ms = f % 2 == 0 ? bare_sift() : 0.0;
+    const auto r0 = std::chrono::steady_clock::now();
     recognizer::RecognizeTiming t;
     const auto objects = rec.Recognize(left, right, &frame.left.rgb, calibration, vp.X_world_camera, &t);
     const auto r1 = std::chrono::steady_clock::now();
+    if (f % 2 == 1) bare_ms = bare_sift();
+    const auto c0 = std::chrono::steady_clock::now();
     double disparity_ms = 0;
     recognizer::StereoCloud(left, right, calibration, vp.X_world_camera, {}, &disparity_ms);
     const auto c1 = std::chrono::steady_clock::now();
     detections += objects.size();
-    bare.push_back(Ms(b0, b1));
+    bare.push_back(bare_ms);
     features.push_back(t.features_ms);
     stereo.push_back(t.stereo_ms);
     matching.push_back(t.matching_ms);
     pose.push_back(t.pose_ms);
     disparity.push_back(disparity_ms);
-    cloud.push_back(Ms(r1, c1));
-    total.push_back(Ms(b1, c1));
+    cloud.push_back(Ms(c0, c1));
+    total.push_back(Ms(r0, r1) + Ms(c0, c1));
   }
   std::printf("%d frames (640x480 stereo, kitchen-fig4, 8 viewpoints), %.1f detections per frame\n", frames,
               static_cast<double>(detections) / frames);
