@@ -496,64 +496,86 @@ struct Planner::Impl {
 
   /// Scores one (already reachable) candidate on `belief`. @throws on a numerical failure
   /// (the caller reports the candidate failed).
-  Evaluated Evaluate(const Belief& belief, const Candidate& candidate, const Eigen::Isometry3d& X_world_from,
-                     const OccupancyMap* occupancy, bool keep_outcomes) const {
-    Evaluated out;
-    CandidateEvaluation& e = out.evaluation;
-    e.viewpoint_id = candidate.viewpoint_id;
-    e.cost = MovementCost(config(), X_world_from, candidate.X_world_camera);
-    const bool moves = !SamePose(X_world_from, candidate.X_world_camera);
+  perception::ViewGeometry ViewFrom(const Candidate& candidate) const {
     perception::ViewGeometry view;
     view.intrinsics = intrinsics;
     view.X_world_camera = candidate.X_world_camera;
     view.max_range_m = config().max_range_m;
     view.min_feature_size_px = config().min_feature_size_px;
     view.max_view_angle_rad = config().max_view_angle_rad;
+    return view;
+  }
 
-    double expected_total = 0;
-    if (keep_outcomes) out.outcomes.resize(belief.objects.size());
-    for (std::size_t i = 0; i < belief.objects.size(); ++i) {
-      const Object& object = belief.objects[i];
-      const estimation::ObjectHypothesis& prior = moves ? object.moved : object.hypothesis;
-      const double prior_entropy = moves ? object.entropy_moved : object.entropy_now;
-      ObjectPrediction p;
-      p.instance_id = object.hypothesis.instance_id;
-      p.prior_entropy = prior_entropy;
-      double expected = 0;
-      double mass = 0;
-      if (keep_outcomes) out.outcomes[i].resize(object.components.size());
-      for (std::size_t k = 0; k < object.components.size(); ++k) {
-        const Component& comp = object.components[k];
-        if (!comp.enumerated) continue;
-        const FeaturePrediction features = PredictFeatures(belief, i, comp, view, occupancy);
-        double pd = 0;
-        const auto detection = PredictDetection(object, comp, features, candidate.X_world_camera, &pd);
-        double h_detected = prior_entropy;
-        if (detection) {
-          auto posterior = estimation::UpdateHypothesis(prior, *detection, update_config, shapes);
-          h_detected = estimation::EntropyUpperBound(posterior.belief);
-          if (keep_outcomes) out.outcomes[i][k].posterior = std::move(posterior);
-        }
-        if (keep_outcomes) out.outcomes[i][k].detection_probability = pd;
-        expected += comp.weight * (pd * h_detected + (1.0 - pd) * prior_entropy);
-        mass += comp.weight;
-        p.visible_features += comp.weight * features.visible;
-        p.unoccluded_features += comp.weight * features.unoccluded;
-        p.detection_probability += comp.weight * pd;
+  /// Object `i`'s predicted observation from `view` (the candidate moves the camera or not).
+  /// `outcomes`, when given, receives each component's outcome (look-ahead).
+  /// @throws std::runtime_error when the expected entropy is not finite.
+  ObjectPrediction PredictObject(const Belief& belief, std::size_t i, const perception::ViewGeometry& view, bool moves,
+                                 const OccupancyMap* occupancy, std::vector<ComponentOutcome>* outcomes) const {
+    const Object& object = belief.objects[i];
+    const estimation::ObjectHypothesis& prior = moves ? object.moved : object.hypothesis;
+    const double prior_entropy = moves ? object.entropy_moved : object.entropy_now;
+    ObjectPrediction p;
+    p.instance_id = object.hypothesis.instance_id;
+    p.prior_entropy = prior_entropy;
+    double expected = 0;
+    double mass = 0;
+    if (outcomes) outcomes->resize(object.components.size());
+    for (std::size_t k = 0; k < object.components.size(); ++k) {
+      const Component& comp = object.components[k];
+      if (!comp.enumerated) continue;
+      const FeaturePrediction features = PredictFeatures(belief, i, comp, view, occupancy);
+      double pd = 0;
+      const auto detection = PredictDetection(object, comp, features, view.X_world_camera, &pd);
+      double h_detected = prior_entropy;
+      if (detection) {
+        auto posterior = estimation::UpdateHypothesis(prior, *detection, update_config, shapes);
+        h_detected = estimation::EntropyUpperBound(posterior.belief);
+        if (outcomes) (*outcomes)[k].posterior = std::move(posterior);
       }
-      expected += (1.0 - mass) * prior_entropy;  // components not enumerated: not observed
-      p.expected_entropy = expected;
-      if (!std::isfinite(expected))
-        throw std::runtime_error("object " + std::to_string(p.instance_id) + ": expected entropy is not finite");
-      expected_total += expected;
-      e.objects.push_back(p);
+      if (outcomes) (*outcomes)[k].detection_probability = pd;
+      expected += comp.weight * (pd * h_detected + (1.0 - pd) * prior_entropy);
+      mass += comp.weight;
+      p.visible_features += comp.weight * features.visible;
+      p.unoccluded_features += comp.weight * features.unoccluded;
+      p.detection_probability += comp.weight * pd;
     }
+    expected += (1.0 - mass) * prior_entropy;  // components not enumerated: not observed
+    p.expected_entropy = expected;
+    if (!std::isfinite(expected))
+      throw std::runtime_error("object " + std::to_string(p.instance_id) + ": expected entropy is not finite");
+    return p;
+  }
+
+  /// The row of Table II from the objects' predictions (summed in object order: the same sum
+  /// however the predictions were computed) and the unknown volume in view.
+  CandidateEvaluation Row(const Belief& belief, const Candidate& candidate, const Eigen::Isometry3d& X_world_from,
+                          std::vector<ObjectPrediction> objects, double unknown_volume_m3) const {
+    CandidateEvaluation e;
+    e.viewpoint_id = candidate.viewpoint_id;
+    e.cost = MovementCost(config(), X_world_from, candidate.X_world_camera);
+    double expected_total = 0;
+    for (const auto& p : objects) expected_total += p.expected_entropy;
+    e.objects = std::move(objects);
     e.expected_entropy = expected_total;
     e.value = belief.entropy_now - expected_total;
-    e.unknown_volume_m3 = UnknownVolumeInView(candidate.X_world_camera, occupancy);
+    e.unknown_volume_m3 = unknown_volume_m3;
     const double exploration = config().exploration_weight * e.unknown_volume_m3;
     e.reward = -config().alpha * expected_total - e.cost + exploration;
     e.lookahead_value = config().alpha * e.value - e.cost + exploration;
+    return e;
+  }
+
+  Evaluated Evaluate(const Belief& belief, const Candidate& candidate, const Eigen::Isometry3d& X_world_from,
+                     const OccupancyMap* occupancy, bool keep_outcomes) const {
+    Evaluated out;
+    const bool moves = !SamePose(X_world_from, candidate.X_world_camera);
+    const perception::ViewGeometry view = ViewFrom(candidate);
+    std::vector<ObjectPrediction> objects;
+    if (keep_outcomes) out.outcomes.resize(belief.objects.size());
+    for (std::size_t i = 0; i < belief.objects.size(); ++i)
+      objects.push_back(PredictObject(belief, i, view, moves, occupancy, keep_outcomes ? &out.outcomes[i] : nullptr));
+    out.evaluation =
+        Row(belief, candidate, X_world_from, std::move(objects), UnknownVolumeInView(candidate.X_world_camera, occupancy));
     return out;
   }
 
@@ -649,31 +671,73 @@ Plan Planner::MakePlan(const PlanInput& input) {
 
   const std::size_t n = input.candidates.size();
   plan.candidates.resize(n);
-  pool_->ParallelFor(n, [&](std::size_t i) {
-    const Candidate& candidate = input.candidates[i];
-    CandidateEvaluation& out = plan.candidates[i];
-    out.viewpoint_id = candidate.viewpoint_id;
-    const std::string unavailable = impl.Unavailable(candidate, current_id, X_world_from, input);
-    if (!unavailable.empty()) {
-      out.status = CandidateStatus::kUnreachable;
-      out.reason = unavailable;
-      return;
+  std::vector<std::string> unavailable(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    plan.candidates[i].viewpoint_id = input.candidates[i].viewpoint_id;
+    unavailable[i] = impl.Unavailable(input.candidates[i], current_id, X_world_from, input);
+    if (!unavailable[i].empty()) {
+      plan.candidates[i].status = CandidateStatus::kUnreachable;
+      plan.candidates[i].reason = unavailable[i];
     }
-    try {
-      if (strategy_ == Strategy::kLookahead) {
+  }
+  const auto fail = [&](std::size_t i, const std::string& reason) {
+    plan.candidates[i] = CandidateEvaluation{};
+    plan.candidates[i].viewpoint_id = input.candidates[i].viewpoint_id;
+    plan.candidates[i].status = CandidateStatus::kFailed;
+    plan.candidates[i].reason = reason;
+  };
+  if (strategy_ == Strategy::kLookahead) {
+    // A look-ahead tree per candidate: work enough to share by candidates.
+    pool_->ParallelFor(n, [&](std::size_t i) {
+      if (!unavailable[i].empty()) return;
+      const Candidate& candidate = input.candidates[i];
+      try {
         std::mt19937_64 rng(Mix(Mix(config_.seed, static_cast<std::uint64_t>(input.step)), candidate.viewpoint_id));
-        impl.Q(belief, candidate, X_world_from, input, config_.lookahead_horizon, rng, &out);
-      } else {
-        out = impl.Evaluate(belief, candidate, X_world_from, input.occupancy, false).evaluation;
+        impl.Q(belief, candidate, X_world_from, input, config_.lookahead_horizon, rng, &plan.candidates[i]);
+        plan.candidates[i].status = CandidateStatus::kOk;
+      } catch (const std::exception& e) {
+        fail(i, e.what());
       }
-      out.status = CandidateStatus::kOk;
-    } catch (const std::exception& e) {
-      out = CandidateEvaluation{};
-      out.viewpoint_id = candidate.viewpoint_id;
-      out.status = CandidateStatus::kFailed;
-      out.reason = e.what();
+    });
+  } else {
+    // One work item per (candidate, object), and one per candidate for the unknown space in
+    // view: a few candidates of many objects still share out evenly (by candidate alone, 7
+    // candidates split 4 / 3 between two workers). Rows are summed in object order, so the
+    // plan is the same for any worker count.
+    const std::size_t m = belief.objects.size() + 1;
+    std::vector<ObjectPrediction> predictions(n * m);
+    std::vector<double> unknown_m3(n, 0.0);
+    std::vector<std::string> errors(n * m);
+    pool_->ParallelFor(n * m, [&](std::size_t item) {
+      const std::size_t i = item / m, j = item % m;
+      if (!unavailable[i].empty()) return;
+      const Candidate& candidate = input.candidates[i];
+      try {
+        if (j + 1 == m) {
+          unknown_m3[i] = impl.UnknownVolumeInView(candidate.X_world_camera, input.occupancy);
+        } else {
+          const bool moves = !SamePose(X_world_from, candidate.X_world_camera);
+          predictions[item] = impl.PredictObject(belief, j, impl.ViewFrom(candidate), moves, input.occupancy, nullptr);
+        }
+      } catch (const std::exception& e) {
+        errors[item] = e.what();
+      }
+    });
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!unavailable[i].empty()) continue;
+      const auto first_error = std::find_if(errors.begin() + static_cast<std::ptrdiff_t>(i * m),
+                                            errors.begin() + static_cast<std::ptrdiff_t>((i + 1) * m),
+                                            [](const std::string& e) { return !e.empty(); });
+      if (first_error != errors.begin() + static_cast<std::ptrdiff_t>((i + 1) * m)) {
+        fail(i, *first_error);
+        continue;
+      }
+      std::vector<ObjectPrediction> objects(predictions.begin() + static_cast<std::ptrdiff_t>(i * m),
+                                            predictions.begin() + static_cast<std::ptrdiff_t>(i * m + m - 1));
+      plan.candidates[i] = impl.Row(belief, input.candidates[i], X_world_from, std::move(objects), unknown_m3[i]);
+      plan.candidates[i].status = CandidateStatus::kOk;
     }
-  });
+  }
 
   // Termination (paper V.D): every object satisfied, or the step limit. Beyond the paper
   // (explore_until_m3 > 0): not while some candidate would still reveal more unknown
