@@ -158,9 +158,9 @@ void PlannerNode::RepeatUnansweredCommand() {
     return;
   // The same command again (same sequence number): the camera takes the view once more.
   component::StampNow(unanswered_command_->header().stamp());
+  commands_repeated_.fetch_add(1);  // counted first: whoever gets the command may read the counter
   goto_.Write(*unanswered_command_);
   command_sent_at_ = std::chrono::steady_clock::now();
-  commands_repeated_.fetch_add(1);
   log().warn("planner: no measurement {} s after command {} (viewpoint {}); sent it again", config_.command_repeat_s,
              unanswered_command_->sequence_number(), unanswered_command_->viewpoint_id());
 }
@@ -247,12 +247,12 @@ void PlannerNode::PlanFor(const nextview_msgs::msg::SceneModel& msg) {
   command.sequence_number(++command_sequence_);
   command.viewpoint_id(plan.chosen_viewpoint_id);
   command.target(convert::ToPoseMsg(viewpoints_.at(plan.chosen_viewpoint_id - 1).X_world_camera));
+  commands_.fetch_add(1);  // counted first: whoever gets the command may read the counter
   goto_.Write(command);
   unanswered_command_ = command;
   command_sent_at_ = std::chrono::steady_clock::now();
   commanded_viewpoint_ = plan.chosen_viewpoint_id;
   ++steps_;
-  commands_.fetch_add(1);
   log().info("planner: scene {} -> viewpoint {} ({:.1f} ms; unknown workspace {:.1f} l)", msg.sequence_number(),
              plan.chosen_viewpoint_id, plan.planning_ms, 1000.0 * plan.unknown_workspace_m3);
 }
