@@ -277,15 +277,15 @@ void SceneModelNode::PublishModel() {
 }
 
 void SceneModelNode::PublishMap() {
-  auto msg = MakeOctomapMsg(server_.map());
-  msg.header().stamp(map_stamp_);  // zero until a cloud is in (a restored map's time is unknown)
-  octomap_.Write(msg);
+  // Stamped zero until a cloud is in (a restored map's time is unknown).
+  octomap_.Write(MakeOctomapMsg(server_.map(), map_stamp_));
 }
 
-octomap_msgs::msg::Octomap SceneModelNode::MakeOctomapMsg(const OccupancyMap& map) {
+octomap_msgs::msg::Octomap SceneModelNode::MakeOctomapMsg(const OccupancyMap& map,
+                                                          const builtin_interfaces::msg::Time& stamp) {
   octomap_msgs::msg::Octomap msg;
   msg.header().frame_id("world");
-  msg.header().stamp(convert::NowMsg());
+  msg.header().stamp(stamp);
   msg.binary(true);
   msg.id("OcTree");
   msg.resolution(map.resolution_m());

@@ -38,7 +38,8 @@ class SceneModelNode final : public component::Component {
 
   /// Builders, public for tests and tools.
   static visualization_msgs::msg::MarkerArray MakeMarkers(const estimation::Scene& scene);
-  static octomap_msgs::msg::Octomap MakeOctomapMsg(const OccupancyMap& map);
+  /// `stamp`: the time of the newest data in the map (its newest cloud's stamp).
+  static octomap_msgs::msg::Octomap MakeOctomapMsg(const OccupancyMap& map, const builtin_interfaces::msg::Time& stamp);
 
  private:
   void OnMeasurements();
