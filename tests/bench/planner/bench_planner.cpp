@@ -2,7 +2,7 @@
 // poses, uncertainty growing with the distance from viewpoint 6, the lower soup box blue or
 // green), the full 100-class database, 8 and 64 candidates, 1 and 2 workers in the same run,
 // and how the time grows with objects and candidates. Run by hand:
-//   build/bench_planner [--reps N] [--quick] [--lookahead64 WORKERS]
+//   build/bench_planner [--reps N] [--quick] [--case STRATEGY CANDIDATES WORKERS]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -63,16 +63,21 @@ planner::Planner MakePlanner(const sim::ObjectDatabase& db, int workers, const c
 int main(int argc, char** argv) {
   int reps = 15;
   bool quick = false;
-  int only_lookahead_workers = 0;  // --lookahead64 W: just that case (for CPU-time profiling)
+  // --case S N W: just that case, timed (for profiling)
+  const char* only_strategy = nullptr;
+  int only_candidates = 0, only_workers = 0;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--reps") && i + 1 < argc)
       reps = std::max(1, std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--quick"))
       quick = true;
-    else if (!std::strcmp(argv[i], "--lookahead64") && i + 1 < argc)
-      only_lookahead_workers = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--case") && i + 3 < argc) {
+      only_strategy = argv[++i];
+      only_candidates = std::max(1, std::atoi(argv[++i]));
+      only_workers = std::max(1, std::atoi(argv[++i]));
+    }
     else {
-      std::fprintf(stderr, "usage: %s [--reps N] [--quick] [--lookahead64 WORKERS]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--reps N] [--quick] [--case STRATEGY CANDIDATES WORKERS]\n", argv[0]);
       return 2;
     }
   }
@@ -84,10 +89,10 @@ int main(int argc, char** argv) {
               std::thread::hardware_concurrency(), reps);
 
   const estimation::Scene kitchen = KitchenBelief(db);
-  if (only_lookahead_workers > 0) {
-    auto p = MakePlanner(db, only_lookahead_workers, "lookahead");
-    std::printf("lookahead, 64 candidates, %d workers: %.2f ms\n", only_lookahead_workers,
-                TimePlan(p, kitchen, Candidates(RingConfig(64)), reps));
+  if (only_strategy) {
+    auto p = MakePlanner(db, only_workers, only_strategy);
+    std::printf("%s, %d candidates, %d workers: %.3f ms\n", only_strategy, only_candidates, only_workers,
+                TimePlan(p, kitchen, Candidates(RingConfig(only_candidates)), reps));
     return 0;
   }
   {
@@ -109,7 +114,7 @@ int main(int argc, char** argv) {
   }
   std::printf("\n## kitchen-fig4 belief (11 objects), greedy, from viewpoint 6\n\n");
   std::printf(
-      "| candidates | 1 worker (ms) | 2 workers (ms) | speed-up (median of 11 rounds' ratios) | target | chosen |\n|---|---|---|---|---|---|\n");
+      "| candidates | 1 worker (ms) | 2 workers (ms) | speed-up (median of 21 rounds' ratios) | target | chosen |\n|---|---|---|---|---|---|\n");
   for (int n : {8, 64}) {
     const auto candidates = Candidates(RingConfig(n));
     auto one = MakePlanner(db, 1);
@@ -117,11 +122,14 @@ int main(int argc, char** argv) {
     std::uint32_t chosen1 = 0, chosen2 = 0;
     // Interleaved rounds, and the speed-up as the median of each round's ratio: load from
     // other processes on this shared machine comes and goes, and hits the two of one round
-    // alike more than it hits rounds apart.
+    // alike more than it hits rounds apart. Each timing spans >= ~50 ms of plans (a 0.5 ms
+    // plan timed 15 times would be one scheduler tick).
+    const int round_reps = quick ? reps
+                                 : std::clamp(static_cast<int>(50.0 / TimePlan(one, kitchen, candidates, reps)), reps, 1000);
     std::vector<double> t1, t2, ratios;
-    for (int round = 0; round < 11; ++round) {
-      t1.push_back(TimePlan(one, kitchen, candidates, reps, &chosen1));
-      t2.push_back(TimePlan(two, kitchen, candidates, reps, &chosen2));
+    for (int round = 0; round < (quick ? 1 : 21); ++round) {
+      t1.push_back(TimePlan(one, kitchen, candidates, round_reps, &chosen1));
+      t2.push_back(TimePlan(two, kitchen, candidates, round_reps, &chosen2));
       ratios.push_back(t1.back() / t2.back());
     }
     const double m1 = Median(t1), m2 = Median(t2);
