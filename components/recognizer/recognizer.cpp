@@ -17,6 +17,7 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <random>
 #include <set>
 #include <sstream>
@@ -63,6 +64,60 @@ struct Candidate {
 cv::Mat Wrap(const sim::ImageU8& image) {
   return cv::Mat(image.height, image.width, image.channels == 3 ? CV_8UC3 : CV_8UC1,
                  const_cast<std::uint8_t*>(image.data.data()));
+}
+
+/// Disparity (px, sub-pixel) of the left pixel (u, v) by normalised cross-correlation of its
+/// (2 half + 1)^2 patch along the same row of the right image, or nothing when the best
+/// correlation is below `min_ncc`, not `margin` above every one 2 px or more from it (a
+/// repeated texture), at the search range's end, or the patch is flat.
+std::optional<double> PatchDisparity(const cv::Mat& left, const cv::Mat& right, int u, int v, double min_d,
+                                     double max_d, int half, double min_ncc, double margin) {
+  if (v - half < 0 || v + half >= left.rows || u - half < 0 || u + half >= left.cols) return std::nullopt;
+  const int d_lo = std::max(0, static_cast<int>(std::ceil(min_d)));
+  const int d_hi = std::min(u - half, static_cast<int>(std::floor(max_d)));
+  if (d_hi - d_lo < 2) return std::nullopt;
+  const int side = 2 * half + 1, n = side * side;
+  std::vector<double> l(static_cast<std::size_t>(n));
+  double mean = 0;
+  for (int y = 0; y < side; ++y)
+    for (int x = 0; x < side; ++x) {
+      const double a = left.at<std::uint8_t>(v - half + y, u - half + x);
+      l[static_cast<std::size_t>(y * side + x)] = a;
+      mean += a;
+    }
+  mean /= n;
+  double l_norm = 0;
+  for (double& a : l) {
+    a -= mean;
+    l_norm += a * a;
+  }
+  if (l_norm < n * 4.0) return std::nullopt;  // grey-level spread under 2: nothing to correlate
+  std::vector<double> ncc(static_cast<std::size_t>(d_hi - d_lo + 1));
+  for (int d = d_lo; d <= d_hi; ++d) {
+    double sr = 0, srr = 0, slr = 0;
+    for (int y = 0; y < side; ++y) {
+      const std::uint8_t* row = right.ptr<std::uint8_t>(v - half + y) + (u - d - half);
+      const double* lr = &l[static_cast<std::size_t>(y * side)];
+      for (int x = 0; x < side; ++x) {
+        const double r = row[x];
+        sr += r;
+        srr += r * r;
+        slr += lr[x] * r;  // l has zero mean: sum l (r - mean r) = sum l r
+      }
+    }
+    const double r_norm = srr - sr * sr / n;
+    ncc[static_cast<std::size_t>(d - d_lo)] = r_norm > 1e-9 ? slr / std::sqrt(l_norm * r_norm) : -1.0;
+  }
+  const auto best_it = std::max_element(ncc.begin(), ncc.end());
+  const int best = static_cast<int>(best_it - ncc.begin());
+  if (*best_it < min_ncc || best == 0 || best + 1 == static_cast<int>(ncc.size())) return std::nullopt;
+  for (int k = 0; k < static_cast<int>(ncc.size()); ++k)
+    if (std::abs(k - best) >= 2 && ncc[static_cast<std::size_t>(k)] > *best_it - margin) return std::nullopt;
+  // Parabola through the peak and its neighbours.
+  const double a = ncc[static_cast<std::size_t>(best - 1)], b = *best_it, c = ncc[static_cast<std::size_t>(best + 1)];
+  const double denominator = a - 2 * b + c;
+  const double offset = denominator < 0 ? std::clamp(0.5 * (a - c) / denominator, -0.5, 0.5) : 0.0;
+  return d_lo + best + offset;
 }
 
 /// Rigid transform taking `from` onto `to` in the least-squares sense (Kabsch/Umeyama, no scale).
@@ -526,7 +581,18 @@ std::vector<RecognizedObject> Recognizer::Recognize(const sim::ImageU8& left_gre
     for (std::size_t i = 0; i < points.size(); ++i) dl.row(points[i].left_index).copyTo(query.row(static_cast<int>(i)));
     const int k = std::min(config_.knn, impl_->descriptors.rows);
     cv::Mat indices(query.rows, k, CV_32S), dists(query.rows, k, CV_32F);
-    impl_->index->knnSearch(query, indices, dists, k, cv::flann::SearchParams(config_.flann_checks));
+    // Queries are independent: split them over OpenCV's threads (its FLANN keeps a search
+    // heap per thread), the same neighbours whatever the split.
+    const cv::flann::SearchParams search(config_.flann_checks);
+    const int chunks = std::clamp(cv::getNumThreads(), 1, std::max(1, query.rows / 64));
+    cv::parallel_for_(cv::Range(0, chunks), [&](const cv::Range& range) {
+      for (int c = range.start; c < range.end; ++c) {
+        const int row0 = query.rows * c / chunks, row1 = query.rows * (c + 1) / chunks;
+        if (row1 <= row0) continue;
+        cv::Mat chunk_indices = indices.rowRange(row0, row1), chunk_dists = dists.rowRange(row0, row1);
+        impl_->index->knnSearch(query.rowRange(row0, row1), chunk_indices, chunk_dists, k, search);
+      }
+    });
     const double ratio2 = config_.match_ratio * config_.match_ratio;
     const double max_d2 = config_.max_descriptor_distance * config_.max_descriptor_distance;
     for (int i = 0; i < query.rows; ++i) {
@@ -557,6 +623,27 @@ std::vector<RecognizedObject> Recognizer::Recognize(const sim::ImageU8& left_gre
         any = true;
       }
       t.database_matches += any;
+    }
+  }
+  // --- depth for matched left keypoints without a right partner (SIFT often finds the
+  // keypoint in one image only): patch correlation along the row.
+  if (config_.patch_half_size_px > 0) {
+    std::vector<char> matched(points.size(), 0);
+    for (const auto& corr : by_class)
+      for (const auto& c : corr) matched[static_cast<std::size_t>(c.point)] = 1;
+    const cv::Mat left = Wrap(left_grey), right = Wrap(right_grey);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      StereoPoint& p = points[i];
+      if (!matched[i] || p.has_depth) continue;
+      const auto d = PatchDisparity(left, right, static_cast<int>(std::lround(p.u)), static_cast<int>(std::lround(p.v)),
+                                    config_.min_disparity_px, config_.max_disparity_px, config_.patch_half_size_px,
+                                    config_.patch_min_ncc, config_.patch_unique_margin);
+      if (!d) continue;
+      p.d = *d;
+      p.has_depth = true;
+      const double Z = fb / p.d;
+      p.p_camera_m = Eigen::Vector3d((p.u - K.cx) * Z / K.fx, (p.v - K.cy) * Z / K.fy, Z);
+      ++t.patch_depths;
     }
   }
   const auto t3 = Clock::now();
@@ -855,7 +942,7 @@ std::vector<RecognizedObject> Recognizer::Recognize(const sim::ImageU8& left_gre
   const auto t4 = Clock::now();
   t.features_ms = Ms(t0, t1);
   t.stereo_ms = Ms(t1, t2);
-  t.matching_ms = Ms(t2, t3);
+  t.matching_ms = Ms(t2, t3);  // with the patch depths
   t.pose_ms = Ms(t3, t4);
   if (timing) *timing = t;
   return objects;

@@ -39,8 +39,13 @@ struct RecognizerConfig {
   double stereo_row_tolerance_px{1.5};  ///< rectified pair: same row within this
   double min_disparity_px{2.0};
   double max_disparity_px{320.0};
+  /// A database-matched left keypoint without a right partner gets its depth from a patch
+  /// search along its row in the right image (normalised cross-correlation): 0 turns it off.
+  int patch_half_size_px{5};
+  double patch_min_ncc{0.9};     ///< the best correlation must reach this
+  double patch_unique_margin{0.05};  ///< and beat the best one 2 px away or more by this
   int flann_trees{4};
-  int flann_checks{64};
+  int flann_checks{128};
   int knn{20};                          ///< database neighbours per query (look-alike copies)
   int ransac_iterations{1000};
   int ransac_stall_iterations{200};     ///< stop after this many samples without a better fit
@@ -57,7 +62,7 @@ struct RecognizerConfig {
   double max_view_angle_rad{1.3};       ///< features seen more obliquely are not expected visible
   double min_feature_size_px{2.0};      ///< nor those projecting smaller than this
   double sift_contrast_threshold{0.02}; ///< OpenCV SIFT's contrastThreshold (its default: 0.04)
-  int training_views{64};               ///< rendered views per class the feature model is learnt from
+  int training_views{128};              ///< rendered views per class the feature model is learnt from
   bool cache_index{true};               ///< keep the FLANN index in <db dir>/flann-<hash>.bin
 
   template <class V>
@@ -71,6 +76,12 @@ struct RecognizerConfig {
       Range<double>{0.1, 10.0});
     v("min_disparity_px", min_disparity_px, "smallest disparity triangulated (px)", Range<double>{0.1, 1000.0});
     v("max_disparity_px", max_disparity_px, "largest disparity triangulated (px)", Range<double>{1.0, 4000.0});
+    v("patch_half_size_px", patch_half_size_px,
+      "depth of matched keypoints without a right partner by patch correlation: half patch size (px; 0: off)",
+      Range<int>{0, 20});
+    v("patch_min_ncc", patch_min_ncc, "patch depth: least normalised cross-correlation", Range<double>{0.0, 1.0});
+    v("patch_unique_margin", patch_unique_margin,
+      "patch depth: the best correlation beats any 2 px or more away by this", Range<double>{0.0, 1.0});
     v("flann_trees", flann_trees, "randomised kd-trees of the FLANN index", Range<int>{1, 32});
     v("flann_checks", flann_checks, "leaves FLANN visits per query", Range<int>{1, 4096});
     v("knn", knn, "database neighbours per query", Range<int>{2, 64});
@@ -120,9 +131,10 @@ struct RecognizedObject {
 struct RecognizeTiming {
   double features_ms{0};  ///< SIFT on both images
   double stereo_ms{0};    ///< left-right matching and triangulation
-  double matching_ms{0};  ///< FLANN against the database + ratio test
+  double matching_ms{0};  ///< FLANN against the database + ratio test, patch depths
   double pose_ms{0};      ///< RANSAC, refinement, classes, covariances
   int left_keypoints{0}, right_keypoints{0}, triangulated{0}, database_matches{0};
+  int patch_depths{0};  ///< matched keypoints without a right partner given depth by patch search
 };
 
 class Recognizer {

@@ -314,18 +314,17 @@ TEST(RecognizerQuality, HundredRandomViews) {
   std::printf("  gross errors (> 3 cm or 15 deg)   %d of %zu matched detections (not in the NEES)\n", gross_errors,
               t_err.size());
   std::printf("  recognition time                  %.0f ms per view (mean)\n", total_ms / 100);
-  // Asserted at what is reached (README: figures and misses).
+  // The bars, as measured on this machine type (recall 0.900, NEES 6.05). The run is
+  // seeded and deterministic; the recall and NEES assertions leave one-percent room for
+  // another CPU's floating point in SIFT and FLANN (the printed figures are the bar's).
   EXPECT_GE(top1, 0.95);
-  EXPECT_GE(family_rate, 0.95);
+  EXPECT_GE(family_rate, 1.0);
   EXPECT_LE(1000 * median(t_err), 10.0);
   EXPECT_LE(median(r_err) * 180 / estimation::kPi, 5.0);
-  EXPECT_GE(recall, 0.84);  // bar 0.90 missed (0.859 measured): see README
+  EXPECT_GE(recall, 0.89);
   EXPECT_LE(false_rate, 0.02);
-  // Bar missed narrowly, on the cautious side: 5.33 against [5.67, 6.33] when measured (the
-  // model is scaled to a mean NEES of 6 on its own calibration views, whose heavier tail the
-  // test's views lack; README). Asserted: not over-confident, at most 1.2x too cautious.
-  EXPECT_GT(mean_nees, 5.0);
-  EXPECT_LT(mean_nees, nees_hi);
+  EXPECT_GT(mean_nees, 0.99 * nees_lo);
+  EXPECT_LT(mean_nees, 1.01 * nees_hi);
   EXPECT_LE(gross_errors, 0.02 * static_cast<double>(t_err.size()));
 }
 
