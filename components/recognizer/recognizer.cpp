@@ -510,6 +510,11 @@ std::vector<RecognizedObject> Recognizer::Recognize(const sim::ImageU8& left_gre
 
   // --- stereo: per left keypoint the best right keypoint on the same row, ratio-tested
   const double fb = K.fx * calibration.baseline_m;
+  // The point of a left pixel (u, v) at disparity d, camera frame.
+  const auto Triangulate = [&](StereoPoint& p) {
+    const double Z = fb / p.d;
+    p.p_camera_m = Eigen::Vector3d((p.u - K.cx) * Z / K.fx, (p.v - K.cy) * Z / K.fy, Z);
+  };
   std::vector<std::vector<int>> rows(static_cast<std::size_t>(K.height));
   for (std::size_t j = 0; j < kr.size(); ++j) {
     const int r = std::clamp(static_cast<int>(std::lround(kr[j].pt.y)), 0, K.height - 1);
@@ -548,8 +553,7 @@ std::vector<RecognizedObject> Recognizer::Recognize(const sim::ImageU8& left_gre
     p.u = ul;
     p.v = (vl + kr[static_cast<std::size_t>(best_j)].pt.y) / 2;
     p.d = ul - kr[static_cast<std::size_t>(best_j)].pt.x;
-    const double Z = fb / p.d;
-    p.p_camera_m = Eigen::Vector3d((p.u - K.cx) * Z / K.fx, (p.v - K.cy) * Z / K.fy, Z);
+    Triangulate(p);
     p.left_index = static_cast<int>(i);
     points.push_back(p);
   }
@@ -641,8 +645,7 @@ std::vector<RecognizedObject> Recognizer::Recognize(const sim::ImageU8& left_gre
       if (!d) continue;
       p.d = *d;
       p.has_depth = true;
-      const double Z = fb / p.d;
-      p.p_camera_m = Eigen::Vector3d((p.u - K.cx) * Z / K.fx, (p.v - K.cy) * Z / K.fy, Z);
+      Triangulate(p);
       ++t.patch_depths;
     }
   }
