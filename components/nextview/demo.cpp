@@ -178,16 +178,7 @@ int RunDemo(const DemoOptions& options) {
 
   EpisodeOptions episode;
   episode.config_root = YAML::Clone(options.config_root);
-  if (options.explore) {
-    // Beyond the paper: look into occluded space until views stop revealing any (unless the
-    // configuration says otherwise).
-    if (!episode.config_root["planner"] || !episode.config_root["planner"]["exploration_weight"])
-      config::ApplyOverride(episode.config_root, "planner.exploration_weight=2000");
-    if (!episode.config_root["planner"] || !episode.config_root["planner"]["explore_until_m3"])
-      config::ApplyOverride(episode.config_root, "planner.explore_until_m3=0.003");
-    if (!episode.config_root["planner"] || !episode.config_root["planner"]["exploration_reveal_depth_m"])
-      config::ApplyOverride(episode.config_root, "planner.exploration_reveal_depth_m=0.04");
-  }
+  if (options.explore) ApplyExplorationDefaults(episode.config_root);
   episode.domain_id = dds_config.domain_id;
   episode.scene = options.scene;
   episode.strategy = options.strategy;

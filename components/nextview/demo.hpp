@@ -19,9 +19,8 @@ struct DemoOptions {
   int max_steps{10};
   /// Each component in its own process instead of threads of this one.
   bool processes{false};
-  /// Beyond the paper: the planner also explores occluded space (planner.exploration_weight,
-  /// planner.exploration_reveal_depth_m,
-  /// planner.explore_until_m3) unless the configuration sets them.
+  /// Beyond the paper: the planner also explores occluded space (ApplyExplorationDefaults,
+  /// for the keys the configuration leaves unset).
   bool explore{true};
   /// Start no components: observe (and start from the start viewpoint) a loop that runs
   /// elsewhere, e.g. started on several hosts by `nextview launch`.

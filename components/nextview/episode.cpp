@@ -108,6 +108,16 @@ double EpisodeResult::TotalMovementCost() const {
   return total;
 }
 
+void ApplyExplorationDefaults(YAML::Node& config_root) {
+  static const std::pair<const char*, const char*> kDefaults[] = {{"exploration_weight", "2000"},
+                                                                   {"explore_until_m3", "0.003"},
+                                                                   {"exploration_reveal_depth_m", "0.04"},
+                                                                   {"value_below_threshold", "false"}};
+  for (const auto& [key, value] : kDefaults)
+    if (!config_root["planner"] || !config_root["planner"][key])
+      config::ApplyOverride(config_root, std::string("planner.") + key + "=" + value);
+}
+
 std::vector<evaluator::TrueObject> TrueObjectsFromMsg(const std::vector<nextview_msgs::msg::GroundTruthObject>& objects) {
   std::vector<evaluator::TrueObject> truth;
   for (const auto& o : objects) {

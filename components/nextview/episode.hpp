@@ -87,6 +87,11 @@ EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabas
                          const std::function<void(const StepRecord&, const EpisodeResult&)>& on_step = {});
 
 /// Ground truth of the scene as the evaluator reads it.
+/// Beyond the paper: the planner also explores occluded space (until no view would reveal
+/// more than 3 l of it; satisfied objects have nothing left to gain). Sets only the keys
+/// the configuration leaves unset.
+void ApplyExplorationDefaults(YAML::Node& config_root);
+
 std::vector<evaluator::TrueObject> TrueObjectsFromMsg(const std::vector<nextview_msgs::msg::GroundTruthObject>& objects);
 
 }  // namespace nextview::app

@@ -221,6 +221,7 @@ int RunEval(const EvalOptions& options) {
           episode.config_root = YAML::Clone(options.config_root);
         }
         if (!episode.config_root.IsMap()) episode.config_root = YAML::Node(YAML::NodeType::Map);
+        if (options.explore) ApplyExplorationDefaults(episode.config_root);
         episode.domain_id = dds_config.domain_id + 1 + job;
         episode.scene = r.scene;
         episode.strategy = task.strategy;
@@ -365,16 +366,20 @@ int RunEval(const EvalOptions& options) {
   evaluator::WriteLineChart(out / "fig7b_rates.png", rates);
 
   std::string tests;
-  if (steps_of.count("greedy")) {
-    tests = "| greedy vs | steps: W+ , n, p (two-sided) | movement cost: W+, n, p |\n|---|---|---|\n";
-    for (const auto& strategy : options.strategies) {
-      if (strategy == "greedy" || steps_of[strategy].size() != steps_of["greedy"].size()) continue;
-      const auto ws = evaluator::WilcoxonSignedRank(steps_of["greedy"], steps_of[strategy]);
-      const auto wc = evaluator::WilcoxonSignedRank(cost_of["greedy"], cost_of[strategy]);
-      tests += fmt::format("| {} | {:.1f}, {}, {:.3g}{} | {:.1f}, {}, {:.3g}{} |\n", strategy, ws.w_plus, ws.n,
-                           ws.p_two_sided, ws.exact ? " (exact)" : "", wc.w_plus, wc.n, wc.p_two_sided,
-                           wc.exact ? " (exact)" : "");
-    }
+  // Greedy against each baseline, and the baselines against each other (the paper's
+  // ordering: greedy, incremental, random). W+ sums the ranks where the first has more.
+  std::vector<std::pair<std::string, std::string>> pairs;
+  for (const auto& strategy : options.strategies)
+    if (strategy != "greedy") pairs.emplace_back("greedy", strategy);
+  pairs.emplace_back("incremental", "random");
+  for (const auto& [a, b] : pairs) {
+    if (!steps_of.count(a) || !steps_of.count(b) || steps_of[a].size() != steps_of[b].size()) continue;
+    if (tests.empty()) tests = "| pair | steps: W+, n, p (two-sided) | movement cost: W+, n, p |\n|---|---|---|\n";
+    const auto ws = evaluator::WilcoxonSignedRank(steps_of[a], steps_of[b]);
+    const auto wc = evaluator::WilcoxonSignedRank(cost_of[a], cost_of[b]);
+    tests += fmt::format("| {} vs {} | {:.1f}, {}, {:.3g}{} | {:.1f}, {}, {:.3g}{} |\n", a, b, ws.w_plus, ws.n,
+                         ws.p_two_sided, ws.exact ? " (exact)" : "", wc.w_plus, wc.n, wc.p_two_sided,
+                         wc.exact ? " (exact)" : "");
   }
   std::ofstream report(out / "report.md", std::ios::trunc);
   report << "# nextview evaluation: strategies compared (paper VI.B, Figs. 6 and 7)\n\n"
@@ -384,8 +389,14 @@ int RunEval(const EvalOptions& options) {
                         options.scenes, options.seed, options.max_objects, fmt::join(options.strategies, ", "),
                         options.max_steps, options.jobs, Duration(wall_s))
          << "## Summary\n\n" << table
-         << "\nTermination: every object's Eq. 13 bound under the threshold within the step limit. Recognition: class "
-            "right and ADD-S under 10% of the object's diameter.\n\n"
+         << (options.explore
+                 ? "\nTermination: every object's Eq. 13 bound under the threshold and no viewpoint left that would "
+                   "reveal more than planner.explore_until_m3 of unknown workspace (beyond the paper: exploration; "
+                   "space a view taken had in sight and left unknown counts as not revealable), within the step "
+                   "limit."
+                 : "\nTermination: every object's Eq. 13 bound under the threshold within the step limit (the paper's "
+                   "planner, no exploration).")
+         << " Recognition: class right and ADD-S under 10% of the object's diameter.\n\n"
          << "## Paired tests (Wilcoxon signed-rank, same scenes)\n\n" << tests
          << "\n## Beside the paper\n\nThe paper (Eidenberger & Scharinger 2010, Fig. 6) reports 1.68 average steps for "
             "its planner over 80 runs, fewer steps and lower movement cost than the random and incremental "

@@ -24,6 +24,9 @@ struct EvalOptions {
   /// Episodes at once, each on its own DDS domain (dds.domain_id + 1 + job).
   int jobs{2};
   int max_steps{10};
+  /// Beyond the paper: the planner also explores occluded space (ApplyExplorationDefaults);
+  /// false: the paper's planner and termination.
+  bool explore{true};
 };
 
 /// @return 0 when every run finished (terminated or not), 1 when some run failed.

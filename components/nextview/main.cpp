@@ -113,6 +113,8 @@ int main(int argc, char** argv) {
   eval->add_option("--out", eval_options.out_dir, "output folder (finished runs in it are kept: resumable)");
   eval->add_option("--jobs", eval_options.jobs, "episodes at once, each on its own DDS domain")->check(CLI::Range(1, 32));
   eval->add_option("--max-steps", eval_options.max_steps, "step limit per run")->check(CLI::Range(1, 100));
+  eval->add_flag("!--no-explore", eval_options.explore,
+                 "the paper's planner only: no exploration of occluded space (beyond the paper, on by default)");
   AddConfigOptions(*eval, config_file, overrides);
 
   auto* calibrate = app.add_subcommand(

@@ -162,6 +162,8 @@ struct Planner::Impl {
   std::map<std::pair<ClassId, ClassId>, std::vector<float>> discrimination;
   /// Unknown-space samples of the current plan.
   std::vector<Eigen::Vector3d> unknown_points;
+  /// The unknown samples no view taken so far had in sight (PrepareUnknown).
+  std::vector<Eigen::Vector3d> revealable_points;
   double unknown_cell_m3{0.0};
 
   explicit Impl(Planner& p) : planner(p) {
@@ -250,14 +252,20 @@ struct Planner::Impl {
     }
   }
 
+  /// An object's entropy as the value counts it: below the satisfaction threshold nothing
+  /// is left to gain unless PlannerConfig::value_below_threshold.
+  double Counted(double entropy) const {
+    return config().value_below_threshold ? entropy : std::max(entropy, planner.estimation_.entropy_threshold);
+  }
+
   /// @throws for a hypothesis the estimation core rejects.
   Object MakeObject(const estimation::ObjectHypothesis& h) const {
     Object o;
     o.hypothesis = h;
     o.moved = h;
     o.moved.belief = estimation::TransitionUpdate(h.belief, transition);
-    o.entropy_now = estimation::EntropyUpperBound(h.belief);
-    o.entropy_moved = estimation::EntropyUpperBound(o.moved.belief);
+    o.entropy_now = Counted(estimation::EntropyUpperBound(h.belief));
+    o.entropy_moved = Counted(estimation::EntropyUpperBound(o.moved.belief));
     o.satisfied = estimation::IsSatisfied(h, planner.estimation_);
     std::size_t heaviest = 0;
     for (std::size_t k = 0; k < h.belief.components.size(); ++k) {
@@ -311,8 +319,9 @@ struct Planner::Impl {
 
   // ---- unknown space ---------------------------------------------------------------------
 
-  void PrepareUnknown(const OccupancyMap* occupancy) {
+  void PrepareUnknown(const OccupancyMap* occupancy, std::span<const Eigen::Isometry3d> measured_views) {
     unknown_points.clear();
+    revealable_points.clear();
     const auto& c = config();
     if (!occupancy || (c.exploration_weight <= 0.0 && c.explore_until_m3 <= 0.0)) return;
     const double g = c.exploration_grid_m;
@@ -323,6 +332,19 @@ struct Planner::Impl {
           const Eigen::Vector3d p(x, y, z);
           if (occupancy->Unknown(p)) unknown_points.push_back(p);
         }
+    // Unknown space that a view already taken had in sight and did not reveal is where stereo
+    // finds no surface to carve up to (texture-poor or in another object's shadow for the
+    // right camera): another view is not expected to reveal it either, so it earns no
+    // exploration reward and does not hold up the termination.
+    std::vector<std::pair<Eigen::Isometry3d, Eigen::Vector3d>> views;  // (X_camera_world, eye)
+    for (const auto& X : measured_views)
+      if (IsFinite(X)) views.emplace_back(X.inverse(), X.translation());
+    for (const auto& p : unknown_points) {
+      const bool seen_before = std::any_of(views.begin(), views.end(), [&](const auto& v) {
+        return InSight(v.first, v.second, p, occupancy);
+      });
+      if (!seen_before) revealable_points.push_back(p);
+    }
   }
 
   /// Distance along eye -> p at which the segment enters the workspace box (0 when the eye
@@ -344,41 +366,39 @@ struct Planner::Impl {
 
   double UnknownWorkspaceVolume() const { return static_cast<double>(unknown_points.size()) * unknown_cell_m3; }
 
-  /// Unknown workspace volume the candidate would observe: unknown sample points in its
-  /// frustum and range whose sight line is not blocked by occupied space (the inside of an
-  /// object, surrounded by its occupied surface, does not count: no view reveals it).
+  /// Whether a view (X_camera_world, eye in world) has the unknown sample p in sight: in its
+  /// frustum and range, and its sight line not blocked by occupied space (the inside of an
+  /// object, surrounded by its occupied surface, is in no view's sight).
+  bool InSight(const Eigen::Isometry3d& X_camera_world, const Eigen::Vector3d& eye, const Eigen::Vector3d& p,
+               const OccupancyMap* occupancy) const {
+    const Eigen::Vector3d q = X_camera_world * p;
+    if (q.z() <= 0.05 || q.norm() > config().max_range_m) return false;
+    const Eigen::Vector2d uv = intrinsics.Project(q);
+    if (uv.x() < 0 || uv.y() < 0 || uv.x() > intrinsics.width - 1 || uv.y() > intrinsics.height - 1) return false;
+    // Stop one grid cell short, so that the sample's own cell does not block its view.
+    const double margin = config().exploration_grid_m;
+    const double length = (p - eye).norm();
+    if (!occupancy || length <= margin) return true;
+    const Eigen::Vector3d short_of_p = eye + (p - eye) * ((length - margin) / length);
+    const double reveal_depth = config().exploration_reveal_depth_m;
+    if (reveal_depth <= 0.0) return !occupancy->SegmentOccupied(eye, short_of_p);
+    // From where the sight line enters the workspace (space outside it, around the cameras,
+    // is taken as free even where no view has covered it yet).
+    const double enter = EnterWorkspace(eye, p);
+    if (enter >= length - margin) return true;
+    const Eigen::Vector3d from = eye + (p - eye) * (enter / length);
+    const auto sight = occupancy->FirstNonFree(from, short_of_p);
+    if (sight.occupied) return false;
+    return (length - margin - enter) - sight.free_m <= reveal_depth;  // not deep behind unknown space
+  }
+
+  /// Unknown workspace volume the candidate would reveal: the revealable unknown samples
+  /// (PrepareUnknown) in its sight.
   double UnknownVolumeInView(const Eigen::Isometry3d& X_world_camera, const OccupancyMap* occupancy) const {
-    if (unknown_points.empty()) return 0.0;
     const Eigen::Isometry3d X_camera_world = X_world_camera.inverse();
     const Eigen::Vector3d eye = X_world_camera.translation();
-    const double margin = config().exploration_grid_m;
-    const double reveal_depth = config().exploration_reveal_depth_m;
-    std::size_t seen = 0;
-    for (const auto& p : unknown_points) {
-      const Eigen::Vector3d q = X_camera_world * p;
-      if (q.z() <= 0.05 || q.norm() > config().max_range_m) continue;
-      const Eigen::Vector2d uv = intrinsics.Project(q);
-      if (uv.x() < 0 || uv.y() < 0 || uv.x() > intrinsics.width - 1 || uv.y() > intrinsics.height - 1) continue;
-      // Stop one grid cell short, so that the sample's own cell does not block its view.
-      const double length = (p - eye).norm();
-      if (occupancy && length > margin) {
-        const Eigen::Vector3d short_of_p = eye + (p - eye) * ((length - margin) / length);
-        if (reveal_depth <= 0.0) {
-          if (occupancy->SegmentOccupied(eye, short_of_p)) continue;
-        } else {
-          // From where the sight line enters the workspace (space outside it, around the
-          // cameras, is taken as free even where no view has covered it yet).
-          const double enter = EnterWorkspace(eye, p);
-          if (enter < length - margin) {
-            const Eigen::Vector3d from = eye + (p - eye) * (enter / length);
-            const auto sight = occupancy->FirstNonFree(from, short_of_p);
-            if (sight.occupied) continue;
-            if ((length - margin - enter) - sight.free_m > reveal_depth) continue;  // deep behind unknown space
-          }
-        }
-      }
-      ++seen;
-    }
+    const auto seen = std::count_if(revealable_points.begin(), revealable_points.end(),
+                                    [&](const Eigen::Vector3d& p) { return InSight(X_camera_world, eye, p, occupancy); });
     return static_cast<double>(seen) * unknown_cell_m3;
   }
 
@@ -529,7 +549,7 @@ struct Planner::Impl {
       double h_detected = prior_entropy;
       if (detection) {
         auto posterior = estimation::UpdateHypothesis(prior, *detection, update_config, shapes);
-        h_detected = estimation::EntropyUpperBound(posterior.belief);
+        h_detected = Counted(estimation::EntropyUpperBound(posterior.belief));
         if (outcomes) (*outcomes)[k].posterior = std::move(posterior);
       }
       if (outcomes) (*outcomes)[k].detection_probability = pd;
@@ -658,7 +678,7 @@ Plan Planner::MakePlan(const PlanInput& input) {
   const Impl::Belief belief = impl.MakeBelief(*input.belief, &plan.skipped_objects);
   plan.current_entropy = belief.entropy_now;
   impl.EnsureDiscrimination(belief);
-  impl.PrepareUnknown(input.occupancy);
+  impl.PrepareUnknown(input.occupancy, input.measured_views);
 
   // Where the camera stands: the given id, else the candidate at the camera's pose.
   std::uint32_t current_id = input.current_viewpoint_id;
@@ -741,13 +761,17 @@ Plan Planner::MakePlan(const PlanInput& input) {
 
   // Termination (paper V.D): every object satisfied, or the step limit. Beyond the paper
   // (explore_until_m3 > 0): not while some candidate would still reveal more unknown
-  // workspace than that, where undiscovered objects may hide.
-  // Without a map nothing is known about unknown space: exploration cannot be finished.
+  // workspace than that, where undiscovered objects may hide. Decided on what is left to
+  // see, not on what the last move saw, so a wasted move (back to a view already taken) does
+  // not end the search. Without a map nothing is known about unknown space: exploration
+  // cannot be finished.
   const bool exploring = input.occupancy != nullptr && (config_.exploration_weight > 0.0 || config_.explore_until_m3 > 0.0);
   plan.unknown_workspace_m3 = exploring ? impl.UnknownWorkspaceVolume() : -1.0;
-  const bool explored = config_.explore_until_m3 <= 0.0 ||
-                        (exploring && input.previous_unknown_m3 >= 0.0 &&
-                         input.previous_unknown_m3 - plan.unknown_workspace_m3 < config_.explore_until_m3);
+  plan.revealable_m3 = 0.0;
+  for (const auto& c : plan.candidates)
+    if (c.status == CandidateStatus::kOk) plan.revealable_m3 = std::max(plan.revealable_m3, c.unknown_volume_m3);
+  if (!exploring) plan.revealable_m3 = -1.0;
+  const bool explored = config_.explore_until_m3 <= 0.0 || (exploring && plan.revealable_m3 < config_.explore_until_m3);
   if (belief.all_satisfied && plan.skipped_objects.empty() && explored) {
     plan.terminate = true;
     plan.reason = config_.explore_until_m3 > 0.0 ? "every object is satisfied and the workspace explored"

@@ -58,12 +58,17 @@ struct PlannerConfig {
   /// likely outcome (no randomness), more are seeded samples of (true component, detected).
   int outcome_samples{1};
 
+  /// Entropy reduced below the satisfaction threshold (estimation entropy_threshold) counts
+  /// as value, as in the paper's Eq. 12; false: a satisfied object has nothing left to gain
+  /// (with exploration, moves then go where unknown or unsatisfied things are).
+  bool value_below_threshold{true};
+
   // exploration (beyond the paper: its stated future work)
   /// Reward per m^3 of unknown space in a candidate's view (0: off, the paper's planner).
   double exploration_weight{0.0};
-  /// Do not terminate while the last view still revealed more unknown workspace than this
-  /// (m^3): the space where undiscovered objects may hide; 0: off (the paper's termination).
-  /// Needs the OctoMap.
+  /// Do not terminate while some candidate would still reveal more unknown workspace than
+  /// this (m^3): the space where undiscovered objects may hide; 0: off (the paper's
+  /// termination). Needs the OctoMap.
   double explore_until_m3{0.0};
   /// Grid spacing of the unknown-space samples over the workspace box.
   double exploration_grid_m{0.04};
@@ -167,9 +172,9 @@ struct PlanInput {
   int step{0};
   /// Optional occupied / unknown space.
   const OccupancyMap* occupancy{nullptr};
-  /// Plan::unknown_workspace_m3 of the previous plan (negative: none), for the exploration
-  /// termination (PlannerConfig::explore_until_m3).
-  double previous_unknown_m3{-1.0};
+  /// Poses the views so far were taken from (world, left optical frame). Unknown space one
+  /// of them had in sight and did not reveal counts as not revealable (exploration).
+  std::span<const Eigen::Isometry3d> measured_views;
   /// Optional: false for a candidate the robot cannot reach now (reported unreachable).
   /// Called from the worker threads concurrently: it must be safe for that.
   std::function<bool(const Candidate&)> reachable;
@@ -185,6 +190,9 @@ struct Plan {
   std::string reason;
   /// Unknown volume of the exploration box now; -1 without exploration or occupancy.
   double unknown_workspace_m3{0.0};
+  /// The most unknown volume one candidate would reveal (what explore_until_m3 is compared
+  /// with); -1 without exploration or occupancy.
+  double revealable_m3{0.0};
   /// Total Eq. 13 bound of the objects planned over, before moving.
   double current_entropy{0.0};
   /// Objects left out because they were invalid (e.g. "object 3 (instance 7): ...").
@@ -249,10 +257,12 @@ void PlannerConfig::Visit(V& v) {
   v("discount", discount, "lookahead: discount gamma of later moves (Eq. 10)", Range<double>{0.0, 1.0});
   v("outcome_samples", outcome_samples,
     "lookahead: outcomes followed per move; 1: the most likely one, more: seeded samples", Range<int>{1, 16});
+  v("value_below_threshold", value_below_threshold,
+    "entropy reduced below the satisfaction threshold counts as value (Eq. 12 as the paper)");
   v("exploration_weight", exploration_weight, "reward per m^3 of unknown space in view (0: off, as the paper)",
     Range<double>{0.0, 1e9});
   v("explore_until_m3", explore_until_m3,
-    "do not terminate while the last view revealed more unknown workspace than this (m^3; 0: off, as the paper)",
+    "do not terminate while a candidate would reveal more unknown workspace than this (m^3; 0: off, as the paper)",
     Range<double>{0.0, 100.0});
   v("exploration_grid_m", exploration_grid_m, "spacing of the unknown-space samples (m)", Range<double>{0.005, 1.0});
   v("exploration_reveal_depth_m", exploration_reveal_depth_m,

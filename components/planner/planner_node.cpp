@@ -1,5 +1,6 @@
 #include "components/planner/planner_node.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -208,9 +209,13 @@ void PlannerNode::PlanFor(const nextview_msgs::msg::SceneModel& msg) {
   input.current_viewpoint_id = have_pose_ ? 0 : commanded_viewpoint_;
   input.step = steps_;
   input.occupancy = occupancy_.get();
-  input.previous_unknown_m3 = previous_unknown_m3_;
+  // The view just measured was taken where the camera stands now.
+  if (have_pose_ && std::none_of(measured_views_.begin(), measured_views_.end(), [&](const Eigen::Isometry3d& X) {
+        return X.isApprox(X_world_camera_, 1e-9);
+      }))
+    measured_views_.push_back(X_world_camera_);
+  input.measured_views = measured_views_;
   const Plan plan = planner_->MakePlan(input);
-  previous_unknown_m3_ = plan.unknown_workspace_m3;
   plans_.fetch_add(1);
   for (const auto& skipped : plan.skipped_objects) status().Reject("skipped_object", skipped);
   for (const auto& c : plan.candidates) {
@@ -253,8 +258,13 @@ void PlannerNode::PlanFor(const nextview_msgs::msg::SceneModel& msg) {
   command_sent_at_ = std::chrono::steady_clock::now();
   commanded_viewpoint_ = plan.chosen_viewpoint_id;
   ++steps_;
-  log().info("planner: scene {} -> viewpoint {} ({:.1f} ms; unknown workspace {:.1f} l)", msg.sequence_number(),
-             plan.chosen_viewpoint_id, plan.planning_ms, 1000.0 * plan.unknown_workspace_m3);
+  const auto satisfied = std::count_if(msg.objects().begin(), msg.objects().end(),
+                                       [](const nextview_msgs::msg::ObjectHypothesis& o) { return o.satisfied(); });
+  log().info(
+      "planner: scene {} -> viewpoint {} ({:.1f} ms; {} of {} objects satisfied; unknown workspace {:.1f} l, a view "
+      "reveals up to {:.1f} l)",
+      msg.sequence_number(), plan.chosen_viewpoint_id, plan.planning_ms, satisfied, msg.objects().size(),
+      1000.0 * plan.unknown_workspace_m3, 1000.0 * plan.revealable_m3);
 }
 
 }  // namespace nextview::planner

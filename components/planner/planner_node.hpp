@@ -130,8 +130,8 @@ class PlannerNode final : public component::Component {
   std::optional<std::uint64_t> last_measurement_sequence_;
   std::uint64_t command_sequence_{0};
   int steps_{0};
-  /// The previous plan's unknown workspace volume (exploration termination); -1: none yet.
-  double previous_unknown_m3_{-1.0};
+  /// Poses the views measured so far were taken from (exploration).
+  std::vector<Eigen::Isometry3d> measured_views_;
 
   std::atomic<std::uint64_t>& plans_;
   std::atomic<std::uint64_t>& commands_;

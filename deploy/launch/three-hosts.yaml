@@ -25,9 +25,10 @@ config:                      # every component on every host; sections as in `ne
     pair_timeout_s: 5        # a stereo pair crosses the network (and is decrypted): allow for repairs
   planner:
     strategy: greedy
-    exploration_weight: 2000 # as `nextview demo`: explore occluded space until views stop revealing any
+    exploration_weight: 2000 # as `nextview demo`: explore occluded space until no view would reveal more
     explore_until_m3: 0.003
     exploration_reveal_depth_m: 0.04
+    value_below_threshold: false
 
 hosts:
   sensor:

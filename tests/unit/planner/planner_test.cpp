@@ -213,6 +213,56 @@ TEST(PlannerTest, ExplorationCountsOnlyTheRevealableFrontOfUnknownSpace) {
   }
 }
 
+// The exploration termination looks ahead: it holds out while some candidate would still
+// reveal unknown space, and unknown space that a view already taken had in sight and left
+// unknown (stereo found nothing there to carve up to) no longer counts, so neither a wasted
+// move nor space no view can reveal decides it.
+TEST(PlannerTest, ExplorationEndsWhenNoCandidateWouldRevealMore) {
+  estimation::Scene certain;  // one object known well: only exploration holds the search up
+  certain.objects.push_back(Hypothesis(1, Placed({0.0, 0.1, 0.14}, 0.0), {{Id("cereal_corn"), 1.0}}, 0.0005, 0.002));
+  const auto candidates = Candidates();
+  PointOccupancyMap map(
+      {}, [](const Eigen::Vector3d& p) { return p.y() < -0.2; }, 0.01);
+  PlannerConfig config;
+  config.exploration_weight = 1000.0;
+  config.explore_until_m3 = 0.001;
+  Planner planner = MakePlanner(config);
+  PlanInput input = Input(certain, candidates, 3);
+  input.occupancy = &map;
+
+  const Plan unexplored = planner.MakePlan(input);
+  EXPECT_FALSE(unexplored.terminate) << unexplored.reason;
+  EXPECT_GT(unexplored.unknown_workspace_m3, 0.0);
+  EXPECT_GT(unexplored.revealable_m3, config.explore_until_m3);
+  double most = 0.0;
+  for (const auto& c : unexplored.candidates) most = std::max(most, c.unknown_volume_m3);
+  EXPECT_EQ(unexplored.revealable_m3, most);
+
+  // One view taken that saw the strip and left it unknown: what it had in sight is out.
+  const std::uint32_t best = unexplored.chosen_viewpoint_id;
+  ASSERT_NE(best, 0u);
+  std::vector<Eigen::Isometry3d> taken{candidates.at(best - 1).X_world_camera};
+  input.measured_views = taken;
+  const Plan after_one = planner.MakePlan(input);
+  EXPECT_EQ(after_one.unknown_workspace_m3, unexplored.unknown_workspace_m3);  // the map is the same
+  EXPECT_EQ(Row(after_one, best).unknown_volume_m3, 0.0);
+  EXPECT_LT(after_one.revealable_m3, unexplored.revealable_m3);
+  EXPECT_NE(after_one.chosen_viewpoint_id, best);
+
+  // Every viewpoint taken: nothing left that a view could reveal, so it terminates.
+  std::vector<Eigen::Isometry3d> all;
+  for (const auto& c : candidates) all.push_back(c.X_world_camera);
+  input.measured_views = all;
+  const Plan done = planner.MakePlan(input);
+  EXPECT_TRUE(done.terminate);
+  EXPECT_EQ(done.reason, "every object is satisfied and the workspace explored");
+  EXPECT_EQ(done.revealable_m3, 0.0);
+
+  // Without exploration the map changes nothing.
+  Planner paper = MakePlanner();
+  EXPECT_EQ(paper.MakePlan(input).revealable_m3, -1.0);
+}
+
 // --- workers ---------------------------------------------------------------------------------
 
 TEST(PlannerTest, SamePlanWithOneAndTwoWorkers) {
