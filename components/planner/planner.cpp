@@ -162,8 +162,15 @@ struct Planner::Impl {
   std::map<std::pair<ClassId, ClassId>, std::vector<float>> discrimination;
   /// Unknown-space samples of the current plan.
   std::vector<Eigen::Vector3d> unknown_points;
-  /// The unknown samples no view taken so far had in sight (PrepareUnknown).
-  std::vector<Eigen::Vector3d> revealable_points;
+  /// Unknown samples that a view may still reveal, with the expected share (PrepareUnknown).
+  struct RevealableSample {
+    Eigen::Vector3d p_world;
+    double weight;
+    std::size_t grid_index;
+  };
+  std::vector<RevealableSample> revealable;
+  /// The views taken, with what each saw through (PrepareUnknown).
+  std::vector<TakenView> taken_views;
   double unknown_cell_m3{0.0};
 
   explicit Impl(Planner& p) : planner(p) {
@@ -319,32 +326,54 @@ struct Planner::Impl {
 
   // ---- unknown space ---------------------------------------------------------------------
 
-  void PrepareUnknown(const OccupancyMap* occupancy, std::span<const Eigen::Isometry3d> measured_views) {
+  /// The unknown samples of the exploration grid, each with the share it is expected to be
+  /// revealed with; returns the views taken (PlanInput::views_taken, and the view just taken).
+  std::vector<TakenView> PrepareUnknown(const OccupancyMap* occupancy, const PlanInput& input) {
     unknown_points.clear();
-    revealable_points.clear();
+    revealable.clear();
+    taken_views.clear();
     const auto& c = config();
-    if (!occupancy || (c.exploration_weight <= 0.0 && c.explore_until_m3 <= 0.0)) return;
+    if (!occupancy || (c.exploration_weight <= 0.0 && c.explore_until_m3 <= 0.0)) return taken_views;
     const double g = c.exploration_grid_m;
     unknown_cell_m3 = g * g * g;
+    std::vector<Eigen::Vector3d> samples;
     for (double x = -c.workspace_half_x_m + g / 2; x < c.workspace_half_x_m; x += g)
       for (double y = -c.workspace_half_y_m + g / 2; y < c.workspace_half_y_m; y += g)
-        for (double z = g / 2; z < c.workspace_height_m; z += g) {
-          const Eigen::Vector3d p(x, y, z);
-          if (occupancy->Unknown(p)) unknown_points.push_back(p);
-        }
-    // Unknown space that a view already taken had in sight and did not reveal is where stereo
-    // finds no surface to carve up to (texture-poor or in another object's shadow for the
-    // right camera): another view is not expected to reveal it either, so it earns no
-    // exploration reward and does not hold up the termination.
-    std::vector<std::pair<Eigen::Isometry3d, Eigen::Vector3d>> views;  // (X_camera_world, eye)
-    for (const auto& X : measured_views)
-      if (IsFinite(X)) views.emplace_back(X.inverse(), X.translation());
-    for (const auto& p : unknown_points) {
-      const bool seen_before = std::any_of(views.begin(), views.end(), [&](const auto& v) {
-        return InSight(v.first, v.second, p, occupancy);
-      });
-      if (!seen_before) revealable_points.push_back(p);
+        for (double z = g / 2; z < c.workspace_height_m; z += g) samples.emplace_back(x, y, z);
+    // Marks from a grid of another shape (the configuration changed) say nothing here.
+    for (const auto& view : input.views_taken)
+      if (view.saw_through.size() == samples.size() && IsFinite(view.X_world_camera)) taken_views.push_back(view);
+    // Unknown space that a view had on an open sight line and did not reveal is where stereo
+    // found no surface to carve up to (texture-poor, or in the right camera's shadow). The
+    // same view again would not reveal it, and each such view makes it less likely that
+    // another one does (exploration_unrevealed_factor): so space no view can reveal stops
+    // earning reward and holding up the termination. Remembered, because a surface found
+    // later can block the sight line afterwards.
+    TakenView* here = nullptr;
+    if (input.view_taken_here && IsFinite(input.X_world_camera)) {
+      for (auto& view : taken_views)
+        if (SamePose(view.X_world_camera, input.X_world_camera)) here = &view;
+      if (!here) {
+        taken_views.push_back({input.X_world_camera, std::vector<std::uint8_t>(samples.size(), 0)});
+        here = &taken_views.back();
+      }
     }
+    const Eigen::Isometry3d X_camera_world = input.X_world_camera.inverse();
+    const Eigen::Vector3d eye = input.X_world_camera.translation();
+    for (std::size_t k = 0; k < samples.size(); ++k) {
+      const Eigen::Vector3d& p = samples[k];
+      if (!occupancy->Unknown(p)) continue;
+      unknown_points.push_back(p);
+      // Every sample on an open sight line counts here, however deep behind unknown space:
+      // had stereo found a surface behind it, the ray to that surface would have carved it.
+      if (here && !here->saw_through[k] && InSight(X_camera_world, eye, p, occupancy, /*front_only=*/false))
+        here->saw_through[k] = 1;
+      int views = 0;
+      for (const auto& view : taken_views) views += view.saw_through[k];
+      const double weight = std::pow(c.exploration_unrevealed_factor, views);
+      if (weight > 0.0) revealable.push_back({p, weight, k});
+    }
+    return taken_views;
   }
 
   /// Distance along eye -> p at which the segment enters the workspace box (0 when the eye
@@ -368,9 +397,11 @@ struct Planner::Impl {
 
   /// Whether a view (X_camera_world, eye in world) has the unknown sample p in sight: in its
   /// frustum and range, and its sight line not blocked by occupied space (the inside of an
-  /// object, surrounded by its occupied surface, is in no view's sight).
+  /// object, surrounded by its occupied surface, is in no view's sight). With `front_only`,
+  /// not deeper than exploration_reveal_depth_m behind unknown space either (what a view is
+  /// expected to reveal: stereo sees surfaces).
   bool InSight(const Eigen::Isometry3d& X_camera_world, const Eigen::Vector3d& eye, const Eigen::Vector3d& p,
-               const OccupancyMap* occupancy) const {
+               const OccupancyMap* occupancy, bool front_only) const {
     const Eigen::Vector3d q = X_camera_world * p;
     if (q.z() <= 0.05 || q.norm() > config().max_range_m) return false;
     const Eigen::Vector2d uv = intrinsics.Project(q);
@@ -380,7 +411,7 @@ struct Planner::Impl {
     const double length = (p - eye).norm();
     if (!occupancy || length <= margin) return true;
     const Eigen::Vector3d short_of_p = eye + (p - eye) * ((length - margin) / length);
-    const double reveal_depth = config().exploration_reveal_depth_m;
+    const double reveal_depth = front_only ? config().exploration_reveal_depth_m : 0.0;
     if (reveal_depth <= 0.0) return !occupancy->SegmentOccupied(eye, short_of_p);
     // From where the sight line enters the workspace (space outside it, around the cameras,
     // is taken as free even where no view has covered it yet).
@@ -392,14 +423,20 @@ struct Planner::Impl {
     return (length - margin - enter) - sight.free_m <= reveal_depth;  // not deep behind unknown space
   }
 
-  /// Unknown workspace volume the candidate would reveal: the revealable unknown samples
-  /// (PrepareUnknown) in its sight.
+  /// Unknown workspace volume the candidate is expected to reveal: the revealable unknown
+  /// samples (PrepareUnknown) in its sight, each with its weight.
   double UnknownVolumeInView(const Eigen::Isometry3d& X_world_camera, const OccupancyMap* occupancy) const {
     const Eigen::Isometry3d X_camera_world = X_world_camera.inverse();
     const Eigen::Vector3d eye = X_world_camera.translation();
-    const auto seen = std::count_if(revealable_points.begin(), revealable_points.end(),
-                                    [&](const Eigen::Vector3d& p) { return InSight(X_camera_world, eye, p, occupancy); });
-    return static_cast<double>(seen) * unknown_cell_m3;
+    const TakenView* before = nullptr;  // this very view, taken already
+    for (const auto& view : taken_views)
+      if (SamePose(view.X_world_camera, X_world_camera)) before = &view;
+    double seen = 0.0;
+    for (const auto& s : revealable) {
+      if (before && before->saw_through[s.grid_index]) continue;
+      if (InSight(X_camera_world, eye, s.p_world, occupancy, /*front_only=*/true)) seen += s.weight;
+    }
+    return seen * unknown_cell_m3;
   }
 
   // ---- predicted observation ---------------------------------------------------------------
@@ -678,7 +715,7 @@ Plan Planner::MakePlan(const PlanInput& input) {
   const Impl::Belief belief = impl.MakeBelief(*input.belief, &plan.skipped_objects);
   plan.current_entropy = belief.entropy_now;
   impl.EnsureDiscrimination(belief);
-  impl.PrepareUnknown(input.occupancy, input.measured_views);
+  plan.views_taken = impl.PrepareUnknown(input.occupancy, input);
 
   // Where the camera stands: the given id, else the candidate at the camera's pose.
   std::uint32_t current_id = input.current_viewpoint_id;

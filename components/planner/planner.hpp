@@ -76,6 +76,10 @@ struct PlannerConfig {
   /// line (inside the workspace box): what lies further in stays hidden behind it (stereo
   /// sees surfaces). 0: every unknown sample not behind occupied space counts.
   double exploration_reveal_depth_m{0.0};
+  /// What unknown space is still expected to be revealed for, after each view taken that had
+  /// it on an open sight line and left it unknown (stereo found no surface behind it); by
+  /// that same view again: nothing.
+  double exploration_unrevealed_factor{0.5};
   double workspace_half_x_m{0.6};
   double workspace_half_y_m{0.4};
   double workspace_height_m{0.3};
@@ -161,6 +165,14 @@ struct CandidateEvaluation {
   std::vector<ObjectPrediction> objects;
 };
 
+/// A view taken, for exploration: the unknown space it saw through.
+struct TakenView {
+  Eigen::Isometry3d X_world_camera{Eigen::Isometry3d::Identity()};
+  /// Per sample of the exploration grid (x, then y, then z, outermost to innermost, over the
+  /// workspace box): 1 where this view had it on an open sight line and left it unknown.
+  std::vector<std::uint8_t> saw_through;
+};
+
 /// What one plan is made from. Everything is read only; it must stay alive during Plan().
 struct PlanInput {
   const estimation::Scene* belief{nullptr};
@@ -172,9 +184,12 @@ struct PlanInput {
   int step{0};
   /// Optional occupied / unknown space.
   const OccupancyMap* occupancy{nullptr};
-  /// Poses the views so far were taken from (world, left optical frame). Unknown space one
-  /// of them had in sight and did not reveal counts as not revealable (exploration).
-  std::span<const Eigen::Isometry3d> measured_views;
+  /// The camera has just taken a view from X_world_camera (the loop plans after each
+  /// measurement): unknown space it had in sight and left unknown is counted against being
+  /// revealed (exploration, PlannerConfig::exploration_unrevealed_factor).
+  bool view_taken_here{true};
+  /// Exploration: the previous plan's Plan::views_taken (empty: none yet).
+  std::span<const TakenView> views_taken;
   /// Optional: false for a candidate the robot cannot reach now (reported unreachable).
   /// Called from the worker threads concurrently: it must be safe for that.
   std::function<bool(const Candidate&)> reachable;
@@ -193,6 +208,9 @@ struct Plan {
   /// The most unknown volume one candidate would reveal (what explore_until_m3 is compared
   /// with); -1 without exploration or occupancy.
   double revealable_m3{0.0};
+  /// The views taken so far (exploration): pass them to the next plan
+  /// (PlanInput::views_taken). Empty without exploration or occupancy.
+  std::vector<TakenView> views_taken;
   /// Total Eq. 13 bound of the objects planned over, before moving.
   double current_entropy{0.0};
   /// Objects left out because they were invalid (e.g. "object 3 (instance 7): ...").
@@ -268,6 +286,9 @@ void PlannerConfig::Visit(V& v) {
   v("exploration_reveal_depth_m", exploration_reveal_depth_m,
     "a view reveals unknown space this deep behind a sight line's first unknown cell (m; 0: unlimited)",
     Range<double>{0.0, 10.0});
+  v("exploration_unrevealed_factor", exploration_unrevealed_factor,
+    "share of unknown space still expected to be revealed after each view that saw through it and left it unknown",
+    Range<double>{0.0, 1.0});
   v("workspace_half_x_m", workspace_half_x_m, "exploration box: half length along world x (m)",
     Range<double>{0.01, 10.0});
   v("workspace_half_y_m", workspace_half_y_m, "exploration box: half width along world y (m)",

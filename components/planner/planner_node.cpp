@@ -209,13 +209,11 @@ void PlannerNode::PlanFor(const nextview_msgs::msg::SceneModel& msg) {
   input.current_viewpoint_id = have_pose_ ? 0 : commanded_viewpoint_;
   input.step = steps_;
   input.occupancy = occupancy_.get();
-  // The view just measured was taken where the camera stands now.
-  if (have_pose_ && std::none_of(measured_views_.begin(), measured_views_.end(), [&](const Eigen::Isometry3d& X) {
-        return X.isApprox(X_world_camera_, 1e-9);
-      }))
-    measured_views_.push_back(X_world_camera_);
-  input.measured_views = measured_views_;
-  const Plan plan = planner_->MakePlan(input);
+  // The view just measured was taken where the camera stands now (when its pose is known).
+  input.view_taken_here = have_pose_;
+  input.views_taken = views_taken_;
+  Plan plan = planner_->MakePlan(input);
+  views_taken_ = std::move(plan.views_taken);
   plans_.fetch_add(1);
   for (const auto& skipped : plan.skipped_objects) status().Reject("skipped_object", skipped);
   for (const auto& c : plan.candidates) {

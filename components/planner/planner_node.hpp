@@ -130,8 +130,8 @@ class PlannerNode final : public component::Component {
   std::optional<std::uint64_t> last_measurement_sequence_;
   std::uint64_t command_sequence_{0};
   int steps_{0};
-  /// Poses the views measured so far were taken from (exploration).
-  std::vector<Eigen::Isometry3d> measured_views_;
+  /// The views taken, with the unknown space each saw through (exploration).
+  std::vector<TakenView> views_taken_;
 
   std::atomic<std::uint64_t>& plans_;
   std::atomic<std::uint64_t>& commands_;

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <set>
@@ -179,6 +180,7 @@ TEST(PlannerTest, ExplorationTermPrefersUnknownSpace) {
   Planner planner = MakePlanner(config);
   PlanInput input = Input(empty, candidates, 3);
   input.occupancy = &map;
+  input.view_taken_here = false;  // the prediction alone
   const Plan plan = planner.MakePlan(input);
   ASSERT_NE(plan.chosen_viewpoint_id, 0u);
   // Cameras on the +y side look across the table at the unknown -y strip; each sees some.
@@ -204,6 +206,7 @@ TEST(PlannerTest, ExplorationCountsOnlyTheRevealableFrontOfUnknownSpace) {
   front.exploration_reveal_depth_m = 0.04;
   PlanInput input = Input(empty, candidates, 3);
   input.occupancy = &map;
+  input.view_taken_here = false;  // the prediction alone
   Planner a = MakePlanner(unlimited), b = MakePlanner(front);
   const Plan all = a.MakePlan(input), revealable = b.MakePlan(input);
   for (const std::uint32_t id : {1u, 5u, 7u}) {
@@ -214,9 +217,10 @@ TEST(PlannerTest, ExplorationCountsOnlyTheRevealableFrontOfUnknownSpace) {
 }
 
 // The exploration termination looks ahead: it holds out while some candidate would still
-// reveal unknown space, and unknown space that a view already taken had in sight and left
-// unknown (stereo found nothing there to carve up to) no longer counts, so neither a wasted
-// move nor space no view can reveal decides it.
+// reveal unknown space. Unknown space a view taken saw through and left unknown (stereo found
+// nothing there to carve up to) is worth nothing to that view again and half to any other, so
+// neither a wasted move nor space no view can reveal decides it. Views are carried from plan
+// to plan.
 TEST(PlannerTest, ExplorationEndsWhenNoCandidateWouldRevealMore) {
   estimation::Scene certain;  // one object known well: only exploration holds the search up
   certain.objects.push_back(Hypothesis(1, Placed({0.0, 0.1, 0.14}, 0.0), {{Id("cereal_corn"), 1.0}}, 0.0005, 0.002));
@@ -229,6 +233,7 @@ TEST(PlannerTest, ExplorationEndsWhenNoCandidateWouldRevealMore) {
   Planner planner = MakePlanner(config);
   PlanInput input = Input(certain, candidates, 3);
   input.occupancy = &map;
+  input.view_taken_here = false;
 
   const Plan unexplored = planner.MakePlan(input);
   EXPECT_FALSE(unexplored.terminate) << unexplored.reason;
@@ -237,30 +242,61 @@ TEST(PlannerTest, ExplorationEndsWhenNoCandidateWouldRevealMore) {
   double most = 0.0;
   for (const auto& c : unexplored.candidates) most = std::max(most, c.unknown_volume_m3);
   EXPECT_EQ(unexplored.revealable_m3, most);
+  EXPECT_TRUE(unexplored.views_taken.empty());
 
-  // One view taken that saw the strip and left it unknown: what it had in sight is out.
+  // The view the plan chose is taken and leaves the strip unknown: it is remembered with what
+  // it saw through, also when the next plan is made from elsewhere without a view.
   const std::uint32_t best = unexplored.chosen_viewpoint_id;
   ASSERT_NE(best, 0u);
-  std::vector<Eigen::Isometry3d> taken{candidates.at(best - 1).X_world_camera};
-  input.measured_views = taken;
-  const Plan after_one = planner.MakePlan(input);
+  PlanInput there = Input(certain, candidates, best);
+  there.occupancy = &map;
+  const Plan after_one = planner.MakePlan(there);
   EXPECT_EQ(after_one.unknown_workspace_m3, unexplored.unknown_workspace_m3);  // the map is the same
-  EXPECT_EQ(Row(after_one, best).unknown_volume_m3, 0.0);
+  ASSERT_EQ(after_one.views_taken.size(), 1u);
+  const auto& saw = after_one.views_taken[0].saw_through;
+  EXPECT_GT(std::count(saw.begin(), saw.end(), 1), 0);
   EXPECT_LT(after_one.revealable_m3, unexplored.revealable_m3);
-  EXPECT_NE(after_one.chosen_viewpoint_id, best);
+  input.views_taken = after_one.views_taken;
+  const Plan remembered = planner.MakePlan(input);
+  ASSERT_EQ(remembered.views_taken.size(), 1u);
+  EXPECT_EQ(remembered.views_taken[0].saw_through, saw);
+  EXPECT_EQ(Row(remembered, best).unknown_volume_m3, 0.0);  // the same view again: nothing new
+  EXPECT_NE(remembered.chosen_viewpoint_id, best);
+  // Another view that sees part of the same strip: that part counts half now.
+  bool some_halved = false;
+  for (const auto& c : remembered.candidates) {
+    if (c.viewpoint_id == best || c.status != CandidateStatus::kOk) continue;
+    const double before = Row(unexplored, c.viewpoint_id).unknown_volume_m3;
+    EXPECT_LE(c.unknown_volume_m3, before + 1e-12) << c.viewpoint_id;
+    EXPECT_GE(c.unknown_volume_m3, 0.5 * before - 1e-12) << c.viewpoint_id;
+    some_halved = some_halved || c.unknown_volume_m3 < before - 1e-12;
+  }
+  EXPECT_TRUE(some_halved);
 
-  // Every viewpoint taken: nothing left that a view could reveal, so it terminates.
-  std::vector<Eigen::Isometry3d> all;
-  for (const auto& c : candidates) all.push_back(c.X_world_camera);
-  input.measured_views = all;
-  const Plan done = planner.MakePlan(input);
-  EXPECT_TRUE(done.terminate);
-  EXPECT_EQ(done.reason, "every object is satisfied and the workspace explored");
-  EXPECT_EQ(done.revealable_m3, 0.0);
+  // Every viewpoint taken in turn, and a view that leaves space unknown takes all its promise:
+  // nothing left that a view could reveal, so it terminates.
+  config.exploration_unrevealed_factor = 0.0;
+  Planner strict = MakePlanner(config);
+  std::vector<TakenView> views;
+  Plan last;
+  for (const auto& c : candidates) {
+    PlanInput at = Input(certain, candidates, c.viewpoint_id);
+    at.occupancy = &map;
+    at.views_taken = views;
+    last = strict.MakePlan(at);
+    views = last.views_taken;
+  }
+  EXPECT_EQ(views.size(), candidates.size());
+  EXPECT_TRUE(last.terminate);
+  EXPECT_EQ(last.reason, "every object is satisfied and the workspace explored");
+  EXPECT_EQ(last.revealable_m3, 0.0);
+  EXPECT_GT(last.unknown_workspace_m3, 0.0);  // still unknown, but no view reveals it
 
-  // Without exploration the map changes nothing.
+  // Without exploration there is nothing to remember.
   Planner paper = MakePlanner();
-  EXPECT_EQ(paper.MakePlan(input).revealable_m3, -1.0);
+  const Plan plain = paper.MakePlan(there);
+  EXPECT_EQ(plain.revealable_m3, -1.0);
+  EXPECT_TRUE(plain.views_taken.empty());
 }
 
 // --- workers ---------------------------------------------------------------------------------
