@@ -35,9 +35,12 @@ MeanInterval Mean95(std::span<const double> values) {
 
 WilcoxonResult WilcoxonSignedRank(std::span<const double> a, std::span<const double> b) {
   if (a.size() != b.size()) throw std::invalid_argument("WilcoxonSignedRank: samples of unequal length");
+  // Differences on a 1e-9 grid: two sums of the same moves in another order differ in the
+  // last bits, which is no difference (a zero, dropped) and no rank order (a tie).
   std::vector<double> d;
   for (std::size_t i = 0; i < a.size(); ++i) {
-    if (a[i] != b[i]) d.push_back(a[i] - b[i]);
+    const double difference = std::round((a[i] - b[i]) * 1e9) / 1e9;
+    if (difference != 0.0) d.push_back(difference);
   }
   WilcoxonResult r;
   r.n = static_cast<int>(d.size());

@@ -52,8 +52,11 @@ constexpr const char* kRunHeader =
     "strategy,scene_index,scene,objects,steps,movement_cost,terminated,satisfied,final_class_detection_rate,"
     "final_recognition_rate,wall_s,failure";
 
+// Numbers as the shortest text that reads back to the same double: a resumed evaluation
+// computes exactly what an uninterrupted one does (rounded costs once turned a pair of equal
+// paths into a tie and changed a Wilcoxon n).
 std::string StepLine(const RunRecord& r, const StepRow& s) {
-  return fmt::format("{},{},{},{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{}", r.strategy, r.index, r.scene, s.step,
+  return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}", r.strategy, r.index, r.scene, s.step,
                      s.viewpoint, s.movement_cost, s.cumulative_cost, s.class_detection_rate, s.recognition_rate,
                      s.total_entropy, s.mean_nees, s.hypotheses);
 }
@@ -64,7 +67,7 @@ std::string RunLine(const RunRecord& r) {
   std::string failure = r.failure;
   for (char& c : failure)
     if (c == ',' || c == '\n') c = ';';
-  return fmt::format("{},{},{},{},{},{:.6f},{},{},{:.6f},{:.6f},{:.3f},{}", r.strategy, r.index, r.scene, r.objects,
+  return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}", r.strategy, r.index, r.scene, r.objects,
                      r.steps, r.movement_cost, r.terminated ? 1 : 0, r.satisfied ? 1 : 0, cdr, rr, r.wall_s, failure);
 }
 
@@ -381,26 +384,38 @@ int RunEval(const EvalOptions& options) {
                          ws.p_two_sided, ws.exact ? " (exact)" : "", wc.w_plus, wc.n, wc.p_two_sided,
                          wc.exact ? " (exact)" : "");
   }
+  // Runs kept from an earlier invocation are not timed again: their episodes' own times say
+  // what the whole evaluation cost.
+  double episodes_s = 0.0;
+  for (const auto& [key, r] : runs) episodes_s += r.wall_s;
   std::ofstream report(out / "report.md", std::ios::trunc);
   report << "# nextview evaluation: strategies compared (paper VI.B, Figs. 6 and 7)\n\n"
          << fmt::format("{} random scenes (seed {}, 1 to {} objects from the 100-class database), strategies {}, start "
-                        "viewpoint 6, step limit {}; {} episodes at once; this run took {} (runs kept from earlier "
-                        "runs are not timed again).\n\n",
+                        "viewpoint 6, step limit {}; {} episodes at once; this invocation took {} ({} runs done in "
+                        "it); the {} episodes took {} together.\n\n",
                         options.scenes, options.seed, options.max_objects, fmt::join(options.strategies, ", "),
-                        options.max_steps, options.jobs, Duration(wall_s))
+                        options.max_steps, options.jobs, Duration(wall_s), todo.size(), runs.size(),
+                        Duration(episodes_s))
          << "## Summary\n\n" << table
          << (options.explore
                  ? "\nTermination: every object's Eq. 13 bound under the threshold and no viewpoint left that would "
                    "reveal more than planner.explore_until_m3 of unknown workspace (beyond the paper: exploration; "
-                   "space a view taken had in sight and left unknown counts as not revealable), within the step "
-                   "limit."
+                   "unknown space a view taken saw through and left unknown counts nothing for that view again "
+                   "and half for another), within the step limit."
                  : "\nTermination: every object's Eq. 13 bound under the threshold within the step limit (the paper's "
                    "planner, no exploration).")
          << " Recognition: class right and ADD-S under 10% of the object's diameter.\n\n"
          << "## Paired tests (Wilcoxon signed-rank, same scenes)\n\n" << tests
          << "\n## Beside the paper\n\nThe paper (Eidenberger & Scharinger 2010, Fig. 6) reports 1.68 average steps for "
             "its planner over 80 runs, fewer steps and lower movement cost than the random and incremental "
-            "strategies.\n\n"
+            "strategies."
+         << (options.explore
+                 ? " Its runs end when the objects found are known well enough; these also explore the occluded "
+                   "space (the paper's future work), which takes more views: the step counts compare strategies "
+                   "here, not this system with the paper's. Without exploration (`--no-explore`) every strategy "
+                   "stops after the first view, whose detections (millimetres, a degree) already meet the entropy "
+                   "threshold.\n\n"
+                 : "\n\n")
          << "![steps](fig6a_steps.png) ![cost](fig6b_cost.png)\n\n![termination](fig7a_termination.png) "
             "![rates](fig7b_rates.png)\n";
   std::cerr << fmt::format("nextview eval: {} runs ({} failed) in {}; report {}\n", runs.size(), failed, Duration(wall_s),

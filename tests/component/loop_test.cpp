@@ -188,10 +188,20 @@ TEST(Eval, ThreeScenesWriteEveryOutputAndResume) {
   for (const char* file : {"fig6a_steps.png", "fig6b_cost.png", "fig7a_termination.png", "fig7b_rates.png", "report.md"})
     EXPECT_TRUE(std::filesystem::exists(out + "/" + file)) << file;
   EXPECT_NE(ReadText(out + "/report.md").find("Wilcoxon"), std::string::npos);
-  // Resumable: a second run keeps all nine.
+  // Resumable: a second run keeps all nine, and computes from them exactly what the first did.
+  const auto tables = [&] {
+    const std::string report = ReadText(out + "/report.md");
+    return report.substr(report.find("## Summary"));  // after the timing
+  };
+  const std::string first_runs = ReadText(out + "/runs.csv"), first_steps = ReadText(out + "/steps.csv"),
+                    first_summary = ReadText(out + "/summary.csv"), first_tables = tables();
   Process again({kNextview, "eval", "--scenes", "3", "--max-objects", "3", "--out", out, "--set", Domain(179)});
   ASSERT_EQ(again.Wait(std::chrono::seconds(120)), 0) << again.Stderr();
   EXPECT_NE(again.Stderr().find("9 kept"), std::string::npos) << again.Stderr();
+  EXPECT_EQ(ReadText(out + "/runs.csv"), first_runs);
+  EXPECT_EQ(ReadText(out + "/steps.csv"), first_steps);
+  EXPECT_EQ(ReadText(out + "/summary.csv"), first_summary);
+  EXPECT_EQ(tables(), first_tables);
   std::filesystem::remove_all(out);
 }
 

@@ -195,6 +195,35 @@ TEST(PlannerNodeTest, PlanWaitsForTheMapOfTheViewJustMeasured) {
   EXPECT_EQ(rig.Count("plans.older_map"), 1u);
 }
 
+// With exploration the node carries the views taken from plan to plan: back at viewpoint 6's
+// neighbour, viewpoint 6 (taken first, on an empty map: it saw through all the unknown space
+// in its sight) promises nothing, while views not taken still promise some.
+TEST(PlannerNodeTest, ExplorationRemembersTheViewsTaken) {
+  YAML::Node root = NodeConfig();
+  root["planner"]["exploration_weight"] = 1000.0;
+  Rig rig(165, root);
+  ASSERT_TRUE(rig.octomap.WaitForMatched(1, 5s));
+  const auto unknown_m3 = [](const nextview_msgs::msg::ViewpointEvaluation& c) {
+    return (c.reward() + 2.0 * c.expected_entropy() + c.cost()) / 1000.0;  // Eq. 12 + exploration
+  };
+  rig.SendMap(10);
+  rig.SendPose(6, 10);
+  rig.SendScene(testing::KitchenBelief(Db()), 1, 1);
+  const auto first = rig.plans.WaitTakeOne(20s);
+  ASSERT_TRUE(first);
+  ASSERT_TRUE(rig.commands.WaitTakeOne(10s));
+  rig.SendPose(7, 20);
+  rig.SendMap(20);
+  rig.SendScene(testing::KitchenBelief(Db()), 2, 2);
+  const auto second = rig.plans.WaitTakeOne(20s);
+  ASSERT_TRUE(second);
+  const auto& six = second->candidates()[5];
+  ASSERT_EQ(six.status(), nextview_msgs::msg::ViewpointEvaluation_Constants::STATUS_OK);
+  EXPECT_NEAR(unknown_m3(six), 0.0, 1e-9);
+  EXPECT_GT(unknown_m3(first->candidates()[6]), 0.001);  // viewpoint 7 before it was taken
+  EXPECT_GT(unknown_m3(second->candidates()[2]), 0.001);  // viewpoint 3: not taken
+}
+
 // A command whose view never comes back as a measurement (its images lost) is sent again,
 // the same command; a measurement that answers it stops the repeats.
 TEST(PlannerNodeTest, UnansweredCommandIsSentAgain) {
