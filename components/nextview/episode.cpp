@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "common/component/status.hpp"
@@ -151,7 +153,8 @@ EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabas
 
   // The observer joins first, so that it sees everything the loop publishes.
   dds::Participant participant(dds_config, "nextview_observer");
-  dds::Reader<nextview_msgs::msg::GroundTruth> ground_truth(participant, "sim/ground_truth", dds::Qos::Latched());
+  auto ground_truth = std::make_unique<dds::Reader<nextview_msgs::msg::GroundTruth>>(participant, "sim/ground_truth",
+                                                                                      dds::Qos::Latched());
   dds::Reader<nextview_msgs::msg::Measurement> measurements(participant, "recognizer/measurement",
                                                             dds::Qos::Default().KeepLast(50));
   dds::Reader<nextview_msgs::msg::SceneModel> scene_models(participant, "scene_model/objects",
@@ -209,7 +212,17 @@ EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabas
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
-  if (auto truth = ground_truth.WaitTakeOne(std::chrono::seconds(120))) {
+  // The camera latches the ground truth at its start. Rarely (1 run in several hundred, with
+  // the components as threads of this process) a reader matched before that never receives
+  // it; a new reader gets the latched sample: make one every 15 s.
+  std::optional<nextview_msgs::msg::GroundTruth> truth;
+  for (const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+       !(truth = ground_truth->WaitTakeOne(std::chrono::seconds(15))) && std::chrono::steady_clock::now() < give_up;) {
+    ground_truth = std::make_unique<dds::Reader<nextview_msgs::msg::GroundTruth>>(participant, "sim/ground_truth",
+                                                                                  dds::Qos::Latched());
+    ++result.ground_truth_rejoins;
+  }
+  if (truth) {
     result.truth = TrueObjectsFromMsg(truth->objects());
   } else {
     result.failure = "no ground truth from the camera within 120 s";

@@ -78,6 +78,8 @@ struct EpisodeResult {
   double wall_s{0.0};
   /// How often the first view had to be commanded again (its images were lost).
   int first_view_repeats{0};
+  /// Times the ground truth was asked for again with a new reader (see RunEpisode).
+  int ground_truth_rejoins{0};
   [[nodiscard]] double TotalMovementCost() const;
 };
 
