@@ -631,8 +631,8 @@ struct Planner::Impl {
     if (keep_outcomes) out.outcomes.resize(belief.objects.size());
     for (std::size_t i = 0; i < belief.objects.size(); ++i)
       objects.push_back(PredictObject(belief, i, view, moves, occupancy, keep_outcomes ? &out.outcomes[i] : nullptr));
-    out.evaluation =
-        Row(belief, candidate, X_world_from, std::move(objects), UnknownVolumeInView(candidate.X_world_camera, occupancy));
+    out.evaluation = Row(belief, candidate, X_world_from, std::move(objects),
+                         UnknownVolumeInView(candidate.X_world_camera, occupancy));
     return out;
   }
 
@@ -802,12 +802,13 @@ Plan Planner::MakePlan(const PlanInput& input) {
   // see, not on what the last move saw, so a wasted move (back to a view already taken) does
   // not end the search. Without a map nothing is known about unknown space: exploration
   // cannot be finished.
-  const bool exploring = input.occupancy != nullptr && (config_.exploration_weight > 0.0 || config_.explore_until_m3 > 0.0);
+  const bool exploring =
+      input.occupancy != nullptr && (config_.exploration_weight > 0.0 || config_.explore_until_m3 > 0.0);
   plan.unknown_workspace_m3 = exploring ? impl.UnknownWorkspaceVolume() : -1.0;
-  plan.revealable_m3 = 0.0;
+  plan.revealable_m3 = exploring ? 0.0 : -1.0;
   for (const auto& c : plan.candidates)
-    if (c.status == CandidateStatus::kOk) plan.revealable_m3 = std::max(plan.revealable_m3, c.unknown_volume_m3);
-  if (!exploring) plan.revealable_m3 = -1.0;
+    if (exploring && c.status == CandidateStatus::kOk)
+      plan.revealable_m3 = std::max(plan.revealable_m3, c.unknown_volume_m3);
   const bool explored = config_.explore_until_m3 <= 0.0 || (exploring && plan.revealable_m3 < config_.explore_until_m3);
   if (belief.all_satisfied && plan.skipped_objects.empty() && explored) {
     plan.terminate = true;
