@@ -196,10 +196,10 @@ void Camera::PublishPose(const builtin_interfaces::msg::Time* capture_stamp) {
   }
   pose.pose() = convert::ToPoseMsg(X_world_camera_commanded_);
   pose_.Write(pose);
-  if (ground_truth_ && !ground_truth_published_) {
-    PublishGroundTruth(pose.header().stamp());
-    ground_truth_published_ = true;
-  }
+  // Again with every capture, not only at the start: a late joiner relies on the latched
+  // sample alone, and Fast DDS 2.9 rarely (about 1 episode in 500) never delivers it, not even
+  // to a reader created later (eProsima/Fast-DDS#3822 reports the same).
+  if (ground_truth_) PublishGroundTruth(pose.header().stamp());
 }
 
 void Camera::PublishGroundTruth(const builtin_interfaces::msg::Time& stamp) {

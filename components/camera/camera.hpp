@@ -85,7 +85,7 @@ class Camera final : public component::Component {
       v("motion_noise_yaw_sigma_rad", motion_noise_yaw_sigma_rad,
         "sim: motion noise, standard deviation about world z per move (rad; paper V.C: 0.019)",
         Range<double>{0.0, 3.2});
-      v("publish_ground_truth", publish_ground_truth, "sim: publish sim/ground_truth (latched)");
+      v("publish_ground_truth", publish_ground_truth, "sim: publish sim/ground_truth (latched; at the start and with every capture)");
       config::Prefixed<V> cam{v, "camera_"};
       camera.Visit(cam);
       config::Prefixed<V> ren{v, "renderer_"};
@@ -127,7 +127,6 @@ class Camera final : public component::Component {
   Eigen::Isometry3d X_world_camera_commanded_{Eigen::Isometry3d::Identity()};
   Eigen::Isometry3d X_world_camera_true_{Eigen::Isometry3d::Identity()};
   std::uint32_t viewpoint_id_{0};
-  bool ground_truth_published_{false};
 
   dds::Writer<sensor_msgs::msg::Image> left_image_;
   dds::Writer<sensor_msgs::msg::Image> right_image_;

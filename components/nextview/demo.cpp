@@ -266,8 +266,7 @@ int RunDemo(const DemoOptions& options) {
   if (result.first_view_repeats > 0)
     say(fmt::format("the first view was commanded {} more time(s): no measurement followed (images lost)\n",
                     result.first_view_repeats));
-  if (result.ground_truth_rejoins > 0)
-    say(fmt::format("the ground truth was asked for again {} time(s) with a new reader\n", result.ground_truth_rejoins));
+  if (result.ground_truth_late) say("the latched ground truth did not come: taken from the first capture's\n");
   say(fmt::format("report: {}/ (stepNN_left/right.png, stepNN_model.png as Fig. 5, plan_tables.md, steps.jsonl{})\n",
                   out.string(), options.record ? ", demo.mcap" : ""));
   std::ofstream(out / "demo.txt") << report.str();

@@ -114,7 +114,9 @@ void ApplyExplorationDefaults(YAML::Node& config_root) {
   static const std::pair<const char*, const char*> kDefaults[] = {{"exploration_weight", "2000"},
                                                                    {"explore_until_m3", "0.003"},
                                                                    {"exploration_reveal_depth_m", "0.04"},
-                                                                   {"value_below_threshold", "false"}};
+                                                                   {"value_below_threshold", "false"},
+                                                                   {"exploration_tour", "true"},
+                                                                   {"tour_deep_share", "0.5"}};
   for (const auto& [key, value] : kDefaults)
     if (!config_root["planner"] || !config_root["planner"][key])
       config::ApplyOverride(config_root, std::string("planner.") + key + "=" + value);
@@ -153,8 +155,7 @@ EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabas
 
   // The observer joins first, so that it sees everything the loop publishes.
   dds::Participant participant(dds_config, "nextview_observer");
-  auto ground_truth = std::make_unique<dds::Reader<nextview_msgs::msg::GroundTruth>>(participant, "sim/ground_truth",
-                                                                                      dds::Qos::Latched());
+  dds::Reader<nextview_msgs::msg::GroundTruth> ground_truth(participant, "sim/ground_truth", dds::Qos::Latched());
   dds::Reader<nextview_msgs::msg::Measurement> measurements(participant, "recognizer/measurement",
                                                             dds::Qos::Default().KeepLast(50));
   dds::Reader<nextview_msgs::msg::SceneModel> scene_models(participant, "scene_model/objects",
@@ -212,22 +213,17 @@ EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabas
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
-  // The camera latches the ground truth at its start. Rarely (1 run in several hundred, with
-  // the components as threads of this process) a reader matched before that never receives
-  // it; a new reader gets the latched sample: make one every 15 s.
-  std::optional<nextview_msgs::msg::GroundTruth> truth;
-  for (const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-       !(truth = ground_truth->WaitTakeOne(std::chrono::seconds(15))) && std::chrono::steady_clock::now() < give_up;) {
-    ground_truth = std::make_unique<dds::Reader<nextview_msgs::msg::GroundTruth>>(participant, "sim/ground_truth",
-                                                                                  dds::Qos::Latched());
-    ++result.ground_truth_rejoins;
-  }
-  if (truth) {
-    result.truth = TrueObjectsFromMsg(truth->objects());
-  } else {
-    result.failure = "no ground truth from the camera within 120 s";
-    return result;
-  }
+  // The camera latches the ground truth at its start and writes it again with every capture:
+  // rarely (about 1 episode in 500) the latched sample never arrives, and then the first
+  // capture's brings it.
+  std::optional<nextview_msgs::msg::GroundTruth> truth = ground_truth.WaitTakeOne(std::chrono::seconds(20));
+  if (!truth) result.ground_truth_late = true;
+  const auto take_truth = [&](std::chrono::milliseconds wait) {
+    if (!truth) truth = ground_truth.WaitTakeOne(wait);
+    if (truth && result.truth.empty()) result.truth = TrueObjectsFromMsg(truth->objects());
+    return truth.has_value();
+  };
+  take_truth(std::chrono::milliseconds(0));
 
   if (options.before_first_view) options.before_first_view();
   // The first view: the start viewpoint (the camera is already there; this takes the picture).
@@ -324,6 +320,10 @@ EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabas
       // Keep only the newest few: the next step's pair is newer.
       while (left_images.size() > 4) left_images.erase(left_images.begin());
       while (right_images.size() > 4) right_images.erase(right_images.begin());
+    }
+    if (!take_truth(std::chrono::seconds(5))) {
+      result.failure = "no ground truth from the camera (neither latched at its start nor with the first capture)";
+      break;
     }
     try {
       step.metrics = evaluator::Evaluate(convert::FromSceneModelMsg(model), result.truth, db);

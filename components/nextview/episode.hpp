@@ -78,8 +78,9 @@ struct EpisodeResult {
   double wall_s{0.0};
   /// How often the first view had to be commanded again (its images were lost).
   int first_view_repeats{0};
-  /// Times the ground truth was asked for again with a new reader (see RunEpisode).
-  int ground_truth_rejoins{0};
+  /// The camera's latched ground truth did not come before the first view: it was taken from
+  /// the first capture's (see RunEpisode).
+  bool ground_truth_late{false};
   [[nodiscard]] double TotalMovementCost() const;
 };
 
@@ -88,12 +89,13 @@ struct EpisodeResult {
 EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabase& db,
                          const std::function<void(const StepRecord&, const EpisodeResult&)>& on_step = {});
 
-/// Ground truth of the scene as the evaluator reads it.
 /// Beyond the paper: the planner also explores occluded space (until no view would reveal
-/// more than 3 l of it; satisfied objects have nothing left to gain). Sets only the keys
-/// the configuration leaves unset.
+/// more than 3 l of it; satisfied objects have nothing left to gain; once every object is
+/// satisfied, greedy goes by the cheapest tour over the views left to take). Sets only the
+/// keys the configuration leaves unset.
 void ApplyExplorationDefaults(YAML::Node& config_root);
 
+/// Ground truth of the scene as the evaluator reads it.
 std::vector<evaluator::TrueObject> TrueObjectsFromMsg(const std::vector<nextview_msgs::msg::GroundTruthObject>& objects);
 
 }  // namespace nextview::app

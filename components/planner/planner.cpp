@@ -1,6 +1,7 @@
 #include "components/planner/planner.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -64,6 +65,154 @@ double MovementCost(const PlannerConfig& config, const Eigen::Isometry3d& X_worl
   const Eigen::AngleAxisd turn(X_world_from.linear().transpose() * X_world_to.linear());
   const double distance_m = (X_world_to.translation() - X_world_from.translation()).norm();
   return config.cost_per_rad * std::abs(turn.angle()) + config.cost_per_m * distance_m;
+}
+
+namespace {
+
+/// Per subset of candidates (bit c), whether after taking them no candidate has until_m3 or
+/// more left to reveal (CheapestExplorationTour's model with one deep share).
+std::vector<char> FinishedSubsets(const std::vector<std::uint16_t>& front_of, const std::vector<std::uint16_t>& open_of,
+                                  const std::vector<std::size_t>& relevant, std::span<const double> sample_m3,
+                                  std::size_t n, const TourModel& model, double deep_share) {
+  double factor_pow[17];
+  factor_pow[0] = 1.0;
+  for (int k = 1; k <= 16; ++k) factor_pow[k] = factor_pow[k - 1] * model.unrevealed_factor;
+  const std::size_t subsets = std::size_t{1} << n;
+  std::vector<char> done(subsets, 0);
+  std::vector<double> left_m3(n);
+  for (std::size_t visited = 0; visited < subsets; ++visited) {
+    std::fill(left_m3.begin(), left_m3.end(), 0.0);
+    for (std::size_t s : relevant) {
+      if (front_of[s] & visited) continue;
+      const double m3 = sample_m3[s] * factor_pow[std::popcount(static_cast<unsigned>(open_of[s] & visited))];
+      for (unsigned others = open_of[s] & ~static_cast<unsigned>(visited); others; others &= others - 1) {
+        const int c = std::countr_zero(others);
+        left_m3[c] += (front_of[s] >> c & 1) ? m3 : deep_share * m3;
+      }
+    }
+    bool finished = true;
+    for (std::size_t c = 0; c < n; ++c)
+      if (!(visited >> c & 1) && left_m3[c] >= model.until_m3) finished = false;
+    done[visited] = finished;
+  }
+  return done;
+}
+
+/// Held-Karp: the cheapest path from the camera that starts with `first` and ends in a
+/// finished subset (ties: fewer views, then the first found). @pre !done[0].
+std::vector<std::size_t> CheapestTourFrom(std::size_t first, std::span<const double> cost_from_camera,
+                                          const std::vector<std::vector<double>>& cost_between,
+                                          const std::vector<char>& done, double* tour_cost) {
+  const std::size_t n = cost_from_camera.size();
+  const std::size_t subsets = std::size_t{1} << n;
+  constexpr double kNone = std::numeric_limits<double>::infinity();
+  std::vector<double> best(subsets * n, kNone);
+  std::vector<std::uint8_t> previous(subsets * n, 0xff);
+  best[(std::size_t{1} << first) * n + first] = cost_from_camera[first];
+  double best_cost = kNone;
+  int best_views = 0;
+  std::size_t best_set = 0, best_last = 0;
+  for (std::size_t visited = 1; visited < subsets; ++visited) {
+    if (!(visited >> first & 1)) continue;
+    const int views = std::popcount(visited);
+    for (std::size_t last = 0; last < n; ++last) {
+      const double here = best[visited * n + last];
+      if (here == kNone) continue;
+      if (done[visited]) {
+        if (here < best_cost - 1e-9 || (here < best_cost + 1e-9 && views < best_views)) {
+          best_cost = here;
+          best_views = views;
+          best_set = visited;
+          best_last = last;
+        }
+        continue;  // a finished tour goes no further
+      }
+      for (std::size_t next = 0; next < n; ++next) {
+        if (visited >> next & 1) continue;
+        const std::size_t to = visited | std::size_t{1} << next;
+        const double cost = here + cost_between[last][next];
+        if (cost < best[to * n + next]) {
+          best[to * n + next] = cost;
+          previous[to * n + next] = static_cast<std::uint8_t>(last);
+        }
+      }
+    }
+  }
+  std::vector<std::size_t> order;
+  for (std::size_t set = best_set, last = best_last; set != 0;) {
+    order.push_back(last);
+    const std::size_t before = previous[set * n + last];
+    set &= ~(std::size_t{1} << last);
+    last = before;
+  }
+  std::reverse(order.begin(), order.end());
+  *tour_cost = best_cost;
+  return order;
+}
+
+}  // namespace
+
+std::vector<std::size_t> CheapestExplorationTour(std::span<const double> cost_from_camera,
+                                                 const std::vector<std::vector<double>>& cost_between,
+                                                 const std::vector<TourSight>& sight, std::span<const double> sample_m3,
+                                                 const TourModel& model) {
+  const std::size_t n = cost_from_camera.size();
+  if (n == 0 || n > 16 || cost_between.size() != n || sight.size() != n || model.deep_shares.empty())
+    throw std::invalid_argument(
+        "CheapestExplorationTour: needs 1 to 16 candidates with costs and sight for each, and a deep share");
+  // Per sample, the candidates that have it in front / on an open sight line (bit c).
+  std::vector<std::uint16_t> front_of(sample_m3.size(), 0), open_of(sample_m3.size(), 0);
+  for (std::size_t c = 0; c < n; ++c) {
+    for (std::uint32_t s : sight[c].front) {
+      if (s >= sample_m3.size()) throw std::invalid_argument("CheapestExplorationTour: sample index out of range");
+      front_of[s] |= static_cast<std::uint16_t>(1u << c);
+      open_of[s] |= static_cast<std::uint16_t>(1u << c);
+    }
+    for (std::uint32_t s : sight[c].open) {
+      if (s >= sample_m3.size()) throw std::invalid_argument("CheapestExplorationTour: sample index out of range");
+      open_of[s] |= static_cast<std::uint16_t>(1u << c);
+    }
+  }
+  std::vector<std::size_t> relevant;  // samples some candidate could reveal
+  for (std::size_t s = 0; s < sample_m3.size(); ++s)
+    if (open_of[s]) relevant.push_back(s);
+  // After the candidates in `visited` are taken, a sample one of them had in front is
+  // revealed; one on their open sight lines only keeps unrevealed_factor per such view. What
+  // a candidate outside `visited` would then still reveal: its front samples, and deep_share
+  // of the ones deeper on its open sight lines (they come to the front as the space before
+  // them is revealed). The tour may end where that is under until_m3 for every candidate.
+  std::vector<std::vector<char>> done;
+  bool anything_left = false;
+  for (double share : model.deep_shares) {
+    done.push_back(FinishedSubsets(front_of, open_of, relevant, sample_m3, n, model, share));
+    anything_left = anything_left || !done.back()[0];
+  }
+  if (!anything_left) return {};
+  // The first move whose cheapest tours cost least summed over the deep shares (a share by
+  // which nothing is left costs just that move).
+  const std::size_t shown = model.deep_shares.size() / 2;
+  std::vector<std::size_t> best_order;
+  double best_total = std::numeric_limits<double>::infinity();
+  std::size_t best_views = 0;
+  for (std::size_t first = 0; first < n; ++first) {
+    double total = 0.0;
+    std::size_t views = 0;
+    std::vector<std::size_t> order_shown;
+    for (std::size_t k = 0; k < done.size(); ++k) {
+      double cost = cost_from_camera[first];
+      std::vector<std::size_t> order{first};
+      if (!done[k][0]) order = CheapestTourFrom(first, cost_from_camera, cost_between, done[k], &cost);
+      total += cost;
+      views += order.size();
+      if (k == shown) order_shown = std::move(order);
+    }
+    if (total < best_total - 1e-9 || (total < best_total + 1e-9 && views < best_views)) {
+      best_total = total;
+      best_views = views;
+      best_order = std::move(order_shown);
+    }
+  }
+  return best_order;
 }
 
 namespace {
@@ -402,41 +551,98 @@ struct Planner::Impl {
   /// expected to reveal: stereo sees surfaces).
   bool InSight(const Eigen::Isometry3d& X_camera_world, const Eigen::Vector3d& eye, const Eigen::Vector3d& p,
                const OccupancyMap* occupancy, bool front_only) const {
+    const Sight sight = SightOf(X_camera_world, eye, p, occupancy, front_only);
+    return front_only ? sight.front : sight.open;
+  }
+
+  /// open: in the frustum and range, on a sight line not blocked by occupied space; front:
+  /// open and at most exploration_reveal_depth_m behind unknown space (what a view is
+  /// expected to reveal). Without `with_front`, front is left false (one test fewer).
+  struct Sight {
+    bool open{false};
+    bool front{false};
+  };
+  Sight SightOf(const Eigen::Isometry3d& X_camera_world, const Eigen::Vector3d& eye, const Eigen::Vector3d& p,
+                const OccupancyMap* occupancy, bool with_front) const {
     const Eigen::Vector3d q = X_camera_world * p;
-    if (q.z() <= 0.05 || q.norm() > config().max_range_m) return false;
+    if (q.z() <= 0.05 || q.norm() > config().max_range_m) return {};
     const Eigen::Vector2d uv = intrinsics.Project(q);
-    if (uv.x() < 0 || uv.y() < 0 || uv.x() > intrinsics.width - 1 || uv.y() > intrinsics.height - 1) return false;
+    if (uv.x() < 0 || uv.y() < 0 || uv.x() > intrinsics.width - 1 || uv.y() > intrinsics.height - 1) return {};
     // Stop one grid cell short, so that the sample's own cell does not block its view.
     const double margin = config().exploration_grid_m;
     const double length = (p - eye).norm();
-    if (!occupancy || length <= margin) return true;
+    if (!occupancy || length <= margin) return {true, true};
     const Eigen::Vector3d short_of_p = eye + (p - eye) * ((length - margin) / length);
-    const double reveal_depth = front_only ? config().exploration_reveal_depth_m : 0.0;
-    if (reveal_depth <= 0.0) return !occupancy->SegmentOccupied(eye, short_of_p);
+    const double reveal_depth = config().exploration_reveal_depth_m;
+    if (!with_front || reveal_depth <= 0.0) {
+      const bool open = !occupancy->SegmentOccupied(eye, short_of_p);
+      return {open, open && with_front};
+    }
     // From where the sight line enters the workspace (space outside it, around the cameras,
     // is taken as free even where no view has covered it yet).
     const double enter = EnterWorkspace(eye, p);
-    if (enter >= length - margin) return true;
+    if (enter >= length - margin) return {true, true};
     const Eigen::Vector3d from = eye + (p - eye) * (enter / length);
-    const auto sight = occupancy->FirstNonFree(from, short_of_p);
-    if (sight.occupied) return false;
-    return (length - margin - enter) - sight.free_m <= reveal_depth;  // not deep behind unknown space
+    const auto line = occupancy->FirstNonFree(from, short_of_p);
+    if (line.occupied) return {};
+    return {true, (length - margin - enter) - line.free_m <= reveal_depth};  // not deep behind unknown space
   }
 
   /// Unknown workspace volume the candidate is expected to reveal: the revealable unknown
   /// samples (PrepareUnknown) in its sight, each with its weight.
-  double UnknownVolumeInView(const Eigen::Isometry3d& X_world_camera, const OccupancyMap* occupancy) const {
+  /// `sight`, when given, receives the revealable samples (indices into `revealable`) in the
+  /// view's front (counted) and on its open sight lines (for the exploration tour).
+  double UnknownVolumeInView(const Eigen::Isometry3d& X_world_camera, const OccupancyMap* occupancy,
+                             TourSight* sight = nullptr) const {
     const Eigen::Isometry3d X_camera_world = X_world_camera.inverse();
     const Eigen::Vector3d eye = X_world_camera.translation();
     const TakenView* before = nullptr;  // this very view, taken already
     for (const auto& view : taken_views)
       if (SamePose(view.X_world_camera, X_world_camera)) before = &view;
     double seen = 0.0;
-    for (const auto& s : revealable) {
+    for (std::size_t k = 0; k < revealable.size(); ++k) {
+      const auto& s = revealable[k];
       if (before && before->saw_through[s.grid_index]) continue;
-      if (InSight(X_camera_world, eye, s.p_world, occupancy, /*front_only=*/true)) seen += s.weight;
+      const Sight in = SightOf(X_camera_world, eye, s.p_world, occupancy, /*with_front=*/true);
+      if (in.front) seen += s.weight;
+      if (sight && in.front) sight->front.push_back(static_cast<std::uint32_t>(k));
+      if (sight && in.open) sight->open.push_back(static_cast<std::uint32_t>(k));
     }
     return seen * unknown_cell_m3;
+  }
+
+  /// PlannerConfig::exploration_tour: the tour over the evaluated candidates `ok` (at most
+  /// tour_max_candidates of them, the most revealing), as indices into the candidates.
+  std::vector<std::size_t> Tour(const PlanInput& input, const Eigen::Isometry3d& X_world_from,
+                                const std::vector<std::size_t>& ok, const std::vector<double>& unknown_m3,
+                                const std::vector<TourSight>& in_sight) const {
+    std::vector<std::size_t> chosen = ok;
+    // The most revealing first (ties: candidate order), then cut to the limit.
+    std::stable_sort(chosen.begin(), chosen.end(),
+                     [&](std::size_t a, std::size_t b) { return unknown_m3[a] > unknown_m3[b]; });
+    chosen.resize(std::min(chosen.size(), static_cast<std::size_t>(config().tour_max_candidates)));
+    std::sort(chosen.begin(), chosen.end());
+    std::vector<double> from(chosen.size());
+    std::vector<std::vector<double>> between(chosen.size(), std::vector<double>(chosen.size(), 0.0));
+    std::vector<TourSight> sight(chosen.size());
+    for (std::size_t a = 0; a < chosen.size(); ++a) {
+      const auto& X_a = input.candidates[chosen[a]].X_world_camera;
+      from[a] = MovementCost(config(), X_world_from, X_a);
+      for (std::size_t b = 0; b < chosen.size(); ++b)
+        between[a][b] = MovementCost(config(), X_a, input.candidates[chosen[b]].X_world_camera);
+      sight[a] = in_sight[chosen[a]];
+    }
+    std::vector<double> sample_m3(revealable.size());
+    for (std::size_t k = 0; k < revealable.size(); ++k) sample_m3[k] = revealable[k].weight * unknown_cell_m3;
+    TourModel model;
+    model.until_m3 = config().explore_until_m3;
+    model.unrevealed_factor = config().exploration_unrevealed_factor;
+    const double share = config().tour_deep_share;
+    model.deep_shares = config().tour_hedge ? std::vector<double>{0.0, share, std::min(1.0, 2.0 * share)}
+                                            : std::vector<double>{share};
+    std::vector<std::size_t> order = CheapestExplorationTour(from, between, sight, sample_m3, model);
+    for (auto& i : order) i = chosen[i];
+    return order;
   }
 
   // ---- predicted observation ---------------------------------------------------------------
@@ -743,6 +949,8 @@ Plan Planner::MakePlan(const PlanInput& input) {
     plan.candidates[i].status = CandidateStatus::kFailed;
     plan.candidates[i].reason = reason;
   };
+  std::vector<double> unknown_m3;                       // per candidate (not lookahead)
+  std::vector<TourSight> in_sight;                   // per candidate, with exploration_tour
   if (strategy_ == Strategy::kLookahead) {
     // A look-ahead tree per candidate: work enough to share by candidates.
     pool_->ParallelFor(n, [&](std::size_t i) {
@@ -763,7 +971,8 @@ Plan Planner::MakePlan(const PlanInput& input) {
     // plan is the same for any worker count.
     const std::size_t m = belief.objects.size() + 1;
     std::vector<ObjectPrediction> predictions(n * m);
-    std::vector<double> unknown_m3(n, 0.0);
+    unknown_m3.assign(n, 0.0);
+    in_sight.assign(n, {});
     std::vector<std::string> errors(n * m);
     pool_->ParallelFor(n * m, [&](std::size_t item) {
       const std::size_t i = item / m, j = item % m;
@@ -771,7 +980,8 @@ Plan Planner::MakePlan(const PlanInput& input) {
       const Candidate& candidate = input.candidates[i];
       try {
         if (j + 1 == m) {
-          unknown_m3[i] = impl.UnknownVolumeInView(candidate.X_world_camera, input.occupancy);
+          unknown_m3[i] = impl.UnknownVolumeInView(candidate.X_world_camera, input.occupancy,
+                                                   config_.exploration_tour ? &in_sight[i] : nullptr);
         } else {
           const bool moves = !SamePose(X_world_from, candidate.X_world_camera);
           predictions[item] = impl.PredictObject(belief, j, impl.ViewFrom(candidate), moves, input.occupancy, nullptr);
@@ -824,8 +1034,18 @@ Plan Planner::MakePlan(const PlanInput& input) {
     if (plan.candidates[i].status == CandidateStatus::kOk) ok.push_back(i);
   if (!plan.terminate) {
     std::optional<std::size_t> chosen;
+    if (!ok.empty() && strategy_ == Strategy::kGreedy && config_.exploration_tour && exploring &&
+        belief.all_satisfied && plan.skipped_objects.empty() && config_.explore_until_m3 > 0.0) {
+      // Only unknown space is left: covering it is a tour, and one-step choices jump across
+      // the table to the most revealing view, then back for what lies between.
+      const auto order = impl.Tour(input, X_world_from, ok, unknown_m3, in_sight);
+      if (!order.empty()) chosen = order.front();
+      for (std::size_t i : order) plan.tour.push_back(plan.candidates[i].viewpoint_id);
+    }
     if (ok.empty()) {
       plan.reason = "no candidate could be evaluated";
+    } else if (chosen) {
+      // the exploration tour's first view
     } else if (strategy_ == Strategy::kGreedy || strategy_ == Strategy::kLookahead) {
       // First best in candidate order, so ties do not depend on timing.
       chosen = ok.front();

@@ -80,6 +80,22 @@ struct PlannerConfig {
   /// it on an open sight line and left it unknown (stereo found no surface behind it); by
   /// that same view again: nothing.
   double exploration_unrevealed_factor{0.5};
+  /// greedy, once every object is satisfied and only unknown space holds up the termination:
+  /// go to the first view of the cheapest tour (movement cost) after which, by the views'
+  /// predicted reveals, no candidate would reveal more than explore_until_m3. Off: the view
+  /// of the best one-step reward (which jumps across the table to the most revealing view).
+  bool exploration_tour{false};
+  /// The tour is planned over at most this many candidates (those with the most to reveal;
+  /// exact search over their subsets, 2^n).
+  int tour_max_candidates{12};
+  /// Share of the unknown space deeper than exploration_reveal_depth_m on a candidate's open
+  /// sight lines that the tour expects it to reveal later (it comes to the front as the
+  /// space before it is revealed); 0: only its front now.
+  double tour_deep_share{0.0};
+  /// Choose the first move by the summed cost of its cheapest tours for deep shares 0,
+  /// tour_deep_share and twice that (at most 1): what will come to the front is uncertain.
+  /// The tour shown is tour_deep_share's.
+  bool tour_hedge{false};
   double workspace_half_x_m{0.6};
   double workspace_half_y_m{0.4};
   double workspace_height_m{0.3};
@@ -208,6 +224,9 @@ struct Plan {
   /// The most unknown volume one candidate would reveal (what explore_until_m3 is compared
   /// with); -1 without exploration or occupancy.
   double revealable_m3{0.0};
+  /// greedy with exploration_tour: the tour planned (viewpoint ids, the chosen one first);
+  /// empty when the one-step reward chose.
+  std::vector<std::uint32_t> tour;
   /// The views taken so far (exploration): pass them to the next plan
   /// (PlanInput::views_taken). Empty without exploration or occupancy.
   std::vector<TakenView> views_taken;
@@ -250,6 +269,33 @@ class Planner {
   std::unique_ptr<Impl> impl_;
 };
 
+/// What a candidate has in sight for the exploration tour: indices of unknown samples in its
+/// front (what it is expected to reveal now) and on its open sight lines (front included or
+/// not: both count as open).
+struct TourSight {
+  std::vector<std::uint32_t> front;
+  std::vector<std::uint32_t> open;
+};
+/// How the tour imagines views taken (PlannerConfig exploration_*).
+struct TourModel {
+  double until_m3{0.0};
+  double unrevealed_factor{0.5};
+  /// One or more: the first move is chosen by its cheapest tours' summed cost over them.
+  std::vector<double> deep_shares{0.0};
+};
+
+/// The cheapest tour for exploration (PlannerConfig::exploration_tour): an order of some of
+/// n candidates, starting from the camera, after which no candidate has `until_m3` or more
+/// left to reveal. A candidate taken reveals the samples in its front (each sample's expected
+/// volume in `sample_m3`) and leaves unrevealed_factor of those deeper on its open sight lines;
+/// a candidate not taken would reveal its front and deep_share of its deeper samples. Exact
+/// over subsets (n <= 16): the cheapest such tour, then the one with fewer views, then the
+/// first found. Returns candidate indices in visiting order; empty when nothing is left.
+std::vector<std::size_t> CheapestExplorationTour(std::span<const double> cost_from_camera,
+                                                 const std::vector<std::vector<double>>& cost_between,
+                                                 const std::vector<TourSight>& sight, std::span<const double> sample_m3,
+                                                 const TourModel& model);
+
 /// Movement cost between two camera poses (PlannerConfig::cost_per_rad / cost_per_m).
 double MovementCost(const PlannerConfig& config, const Eigen::Isometry3d& X_world_from,
                     const Eigen::Isometry3d& X_world_to);
@@ -289,6 +335,15 @@ void PlannerConfig::Visit(V& v) {
   v("exploration_unrevealed_factor", exploration_unrevealed_factor,
     "share of unknown space still expected to be revealed after each view that saw through it and left it unknown",
     Range<double>{0.0, 1.0});
+  v("exploration_tour", exploration_tour,
+    "greedy: once every object is satisfied, go to the first view of the cheapest tour that leaves nothing to reveal");
+  v("tour_max_candidates", tour_max_candidates, "exploration tour: candidates planned over (exact, 2^n subsets)",
+    Range<int>{1, 16});
+  v("tour_deep_share", tour_deep_share,
+    "exploration tour: share of the unknown space deeper on a candidate's sight lines expected to be revealed later",
+    Range<double>{0.0, 1.0});
+  v("tour_hedge", tour_hedge,
+    "exploration tour: choose the first move by its tours' summed cost for deep shares 0, tour_deep_share and twice it");
   v("workspace_half_x_m", workspace_half_x_m, "exploration box: half length along world x (m)",
     Range<double>{0.01, 10.0});
   v("workspace_half_y_m", workspace_half_y_m, "exploration box: half width along world y (m)",

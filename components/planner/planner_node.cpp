@@ -258,11 +258,13 @@ void PlannerNode::PlanFor(const nextview_msgs::msg::SceneModel& msg) {
   ++steps_;
   const auto satisfied = std::count_if(msg.objects().begin(), msg.objects().end(),
                                        [](const nextview_msgs::msg::ObjectHypothesis& o) { return o.satisfied(); });
+  std::string tour;
+  for (std::uint32_t id : plan.tour) tour += fmt::format("{}{}", tour.empty() ? "; exploration tour " : " -> ", id);
   log().info(
       "planner: scene {} -> viewpoint {} ({:.1f} ms; {} of {} objects satisfied; unknown workspace {:.1f} l, a view "
-      "reveals up to {:.1f} l)",
+      "reveals up to {:.1f} l{})",
       msg.sequence_number(), plan.chosen_viewpoint_id, plan.planning_ms, satisfied, msg.objects().size(),
-      1000.0 * plan.unknown_workspace_m3, 1000.0 * plan.revealable_m3);
+      1000.0 * plan.unknown_workspace_m3, 1000.0 * plan.revealable_m3, tour);
 }
 
 }  // namespace nextview::planner

@@ -24,6 +24,8 @@ config:
     explore_until_m3: 0.003
     exploration_reveal_depth_m: 0.04
     value_below_threshold: false
+    exploration_tour: true
+    tour_deep_share: 0.5
 
 hosts:
   sensor:

@@ -29,6 +29,8 @@ config:                      # every component on every host; sections as in `ne
     explore_until_m3: 0.003
     exploration_reveal_depth_m: 0.04
     value_below_threshold: false
+    exploration_tour: true
+    tour_deep_share: 0.5
 
 hosts:
   sensor:

@@ -263,7 +263,8 @@ TEST(CameraComponent, CapturesAtTheCommandedViewpointWithOneStamp) {
   EXPECT_DOUBLE_EQ(ri.p()[3], -525.0 * 0.12);
   EXPECT_EQ(ri.header().frame_id(), "camera_right_optical");
 
-  // Ground truth, latched: a reader that joins late still gets it.
+  // Ground truth, latched and written again with every capture: a reader that joins late gets
+  // the latest capture's.
   dds::Reader<GroundTruth> truth(rig.participant, "sim/ground_truth", dds::Qos::Latched());
   const auto gt = truth.WaitTakeOne(10s);
   ASSERT_TRUE(gt);
@@ -271,7 +272,7 @@ TEST(CameraComponent, CapturesAtTheCommandedViewpointWithOneStamp) {
   ASSERT_EQ(gt->objects().size(), 11u);
   EXPECT_EQ(gt->objects()[0].instance_id(), 1u);
   EXPECT_EQ(gt->header().frame_id(), "world");
-  EXPECT_TRUE(SameStamp(gt->header().stamp(), start->pose.header().stamp()));
+  EXPECT_TRUE(SameStamp(gt->header().stamp(), capture->pose.header().stamp()));
 }
 
 TEST(CameraComponent, RejectsUnknownViewpointsAndBadTargetsAndCarriesOn) {

@@ -5,6 +5,7 @@
 //   build/bench_planner [--reps N] [--quick] [--case STRATEGY CANDIDATES WORKERS]
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -169,6 +170,50 @@ int main(int argc, char** argv) {
     std::printf("| %zu |", objects);
     for (int n : candidate_counts) std::printf(" %.2f |", TimePlan(one, belief, Candidates(RingConfig(n)), reps));
     std::printf("\n");
+  }
+
+  // The exploration tour's search (exact over subsets, so it grows as 2^n): synthetic sight
+  // sets like the table's (candidates on a ring, each seeing the samples within 60 degrees
+  // of its azimuth, the nearer half of them in front), 4200 samples (the 4 cm grid over the
+  // box), one deep share and the hedged three.
+  std::printf("\n## exploration tour (CheapestExplorationTour), 4200 samples\n\n");
+  std::printf("| candidates | 1 deep share (ms) | hedged, 3 shares (ms) | ratio |\n|---|---|---|---|\n");
+  for (int n : quick ? std::vector<int>{7} : std::vector<int>{7, 10, 12}) {
+    const std::size_t samples = 4200;
+    std::vector<double> sample_m3(samples, 0.000064);
+    std::vector<planner::TourSight> sight(static_cast<std::size_t>(n));
+    std::vector<double> from(static_cast<std::size_t>(n));
+    std::vector<std::vector<double>> between(static_cast<std::size_t>(n), std::vector<double>(static_cast<std::size_t>(n)));
+    const auto azimuth_of = [](std::size_t k) { return std::fmod(static_cast<double>(k) * 2.399963, 2.0 * M_PI); };
+    for (int c = 0; c < n; ++c) {
+      const double a = 2.0 * M_PI * c / n;
+      from[static_cast<std::size_t>(c)] = 1.4 * std::min(c + 1, n - c);
+      for (int d = 0; d < n; ++d)
+        between[static_cast<std::size_t>(c)][static_cast<std::size_t>(d)] = 1.4 * std::min(std::abs(c - d), n - std::abs(c - d));
+      for (std::size_t k = 0; k < samples; ++k) {
+        const double off = std::abs(std::remainder(azimuth_of(k) - a, 2.0 * M_PI));
+        if (off > M_PI / 3) continue;
+        (k % 2 ? sight[static_cast<std::size_t>(c)].open : sight[static_cast<std::size_t>(c)].front)
+            .push_back(static_cast<std::uint32_t>(k));
+      }
+    }
+    planner::TourModel model;
+    model.until_m3 = 0.003;
+    const auto time_tour = [&](const planner::TourModel& m) {
+      std::vector<double> ms;
+      for (int r = 0; r < std::max(3, reps / 3); ++r) {
+        const auto start = std::chrono::steady_clock::now();
+        const auto order = planner::CheapestExplorationTour(from, between, sight, sample_m3, m);
+        ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+        if (order.empty()) std::printf("(empty tour!) ");
+      }
+      return Median(ms);
+    };
+    model.deep_shares = {0.5};
+    const double single = time_tour(model);
+    model.deep_shares = {0.0, 0.5, 1.0};
+    const double hedged = time_tour(model);
+    std::printf("| %d | %.2f | %.2f | %.2fx |\n", n, single, hedged, hedged / single);
   }
   return 0;
 }

@@ -299,6 +299,112 @@ TEST(PlannerTest, ExplorationEndsWhenNoCandidateWouldRevealMore) {
   EXPECT_TRUE(plain.views_taken.empty());
 }
 
+// --- exploration tour --------------------------------------------------------------------------
+
+// Candidates 0..3 on a line, one metre apart, the camera one metre before candidate 0: the
+// cost of a move is the distance.
+struct LineOfCandidates {
+  std::vector<double> from{1.0, 2.0, 3.0, 4.0};
+  std::vector<std::vector<double>> between{{0, 1, 2, 3}, {1, 0, 1, 2}, {2, 1, 0, 1}, {3, 2, 1, 0}};
+  std::vector<TourSight> sight = std::vector<TourSight>(4);
+};
+
+TEST(ExplorationTourTest, IsTheCheapestOrderAfterWhichNoCandidateHasMuchLeft) {
+  LineOfCandidates line;
+  const std::vector<double> m3{0.002, 0.002, 0.002};
+  TourModel model;
+  model.until_m3 = 0.001;
+  // Sample 0 in front of candidate 0 only, sample 1 of candidate 3 only: both must be taken,
+  // near first (1 + 3 beats 4 + 3).
+  line.sight[0].front = {0};
+  line.sight[3].front = {1};
+  EXPECT_EQ(CheapestExplorationTour(line.from, line.between, line.sight, m3, model), (std::vector<std::size_t>{0, 3}));
+  // Sample 1 in front of candidate 1 too: the nearer one covers it (1 + 1 beats 1 + 3).
+  line.sight[1].front = {1};
+  EXPECT_EQ(CheapestExplorationTour(line.from, line.between, line.sight, m3, model), (std::vector<std::size_t>{0, 1}));
+  // One view more rather than a dearer pair: sample 2 in front of candidate 2, and candidate 1
+  // no longer sees sample 1 but candidate 2 does (0, 2: 1 + 2 beats nothing cheaper).
+  line.sight[1].front.clear();
+  line.sight[2].front = {1, 2};
+  EXPECT_EQ(CheapestExplorationTour(line.from, line.between, line.sight, m3, model), (std::vector<std::size_t>{0, 2}));
+  // Under the threshold everywhere: nothing to tour.
+  model.until_m3 = 0.0045;
+  EXPECT_TRUE(CheapestExplorationTour(line.from, line.between, line.sight, m3, model).empty());
+}
+
+TEST(ExplorationTourTest, ViewsThatSeeThroughLeaveAShareAndDeepSpaceCountsItsShare) {
+  LineOfCandidates line;
+  const std::vector<double> m3{0.002};
+  TourModel model;
+  model.until_m3 = 0.0015;
+  // Sample 0 in front of candidate 3, deep on candidate 0's open sight line.
+  line.sight[3].front = {0};
+  line.sight[0].open = {0};
+  // Candidate 0 leaves half of it (0.001 < 0.0015): the cheap view is enough.
+  model.unrevealed_factor = 0.5;
+  EXPECT_EQ(CheapestExplorationTour(line.from, line.between, line.sight, m3, model), (std::vector<std::size_t>{0}));
+  // Leaving all of it, only candidate 3 reveals it (going there directly is cheapest).
+  model.unrevealed_factor = 1.0;
+  EXPECT_EQ(CheapestExplorationTour(line.from, line.between, line.sight, m3, model), (std::vector<std::size_t>{3}));
+  // A sample deep on candidate 1's sight line only: nothing left, unless deep space counts.
+  line.sight[3].front.clear();
+  line.sight[0].open.clear();
+  line.sight[1].open = {0};
+  EXPECT_TRUE(CheapestExplorationTour(line.from, line.between, line.sight, m3, model).empty());
+  model.deep_shares = {1.0};
+  EXPECT_EQ(CheapestExplorationTour(line.from, line.between, line.sight, m3, model), (std::vector<std::size_t>{1}));
+}
+
+TEST(ExplorationTourTest, BadInputIsRejected) {
+  LineOfCandidates line;
+  const std::vector<double> m3{0.002};
+  line.sight[2].front = {5};  // no such sample
+  EXPECT_THROW(CheapestExplorationTour(line.from, line.between, line.sight, m3, TourModel{}), std::invalid_argument);
+  EXPECT_THROW(CheapestExplorationTour({}, {}, {}, m3, TourModel{}), std::invalid_argument);
+  line.sight.pop_back();  // sight for three of four
+  EXPECT_THROW(CheapestExplorationTour(line.from, line.between, line.sight, m3, TourModel{}), std::invalid_argument);
+}
+
+TEST(PlannerTest, WithTheExplorationTourGreedyGoesToTheTourFirstView) {
+  estimation::Scene certain;  // satisfied: only unknown space is left
+  certain.objects.push_back(Hypothesis(1, Placed({0.0, 0.1, 0.14}, 0.0), {{Id("cereal_corn"), 1.0}}, 0.0005, 0.002));
+  const auto candidates = Candidates();
+  PointOccupancyMap map(
+      {}, [](const Eigen::Vector3d& p) { return p.y() < -0.2 || p.x() > 0.4; }, 0.01);
+  PlannerConfig config;
+  config.exploration_weight = 1000.0;
+  config.explore_until_m3 = 0.001;
+  config.value_below_threshold = false;
+  Planner one_step = MakePlanner(config);
+  config.exploration_tour = true;
+  Planner touring = MakePlanner(config);
+  config.workers = 2;
+  Planner touring_two = MakePlanner(config);
+  PlanInput input = Input(certain, candidates, 6);
+  input.occupancy = &map;
+
+  const Plan plain = one_step.MakePlan(input);
+  EXPECT_TRUE(plain.tour.empty());
+  const Plan toured = touring.MakePlan(input);
+  ASSERT_FALSE(toured.terminate) << toured.reason;
+  ASSERT_FALSE(toured.tour.empty());
+  EXPECT_EQ(toured.tour.front(), toured.chosen_viewpoint_id);
+  EXPECT_EQ(std::set<std::uint32_t>(toured.tour.begin(), toured.tour.end()).size(), toured.tour.size());
+  for (std::uint32_t id : toured.tour) EXPECT_NE(id, 6u);  // not the view it stands at
+  // The rows are the one-step planner's; only the choice differs.
+  for (std::size_t i = 0; i < plain.candidates.size(); ++i)
+    ExpectSameEvaluation(plain.candidates[i], toured.candidates[i]);
+  const Plan two = touring_two.MakePlan(input);
+  EXPECT_EQ(two.tour, toured.tour);  // the same for any worker count
+  EXPECT_EQ(two.chosen_viewpoint_id, toured.chosen_viewpoint_id);
+  // With an unsatisfied object, the one-step reward chooses (the tour is for unknown space).
+  estimation::Scene vague;
+  vague.objects.push_back(Hypothesis(1, Placed({0.0, 0.1, 0.14}, 0.0), {{Id("cereal_corn"), 1.0}}, 0.05, 0.3));
+  PlanInput vague_input = Input(vague, candidates, 6);
+  vague_input.occupancy = &map;
+  EXPECT_TRUE(touring.MakePlan(vague_input).tour.empty());
+}
+
 // --- workers ---------------------------------------------------------------------------------
 
 TEST(PlannerTest, SamePlanWithOneAndTwoWorkers) {
