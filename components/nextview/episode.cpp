@@ -214,16 +214,21 @@ EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabas
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   // The camera latches the ground truth at its start and writes it again with every capture:
-  // rarely (about 1 episode in 500) the latched sample never arrives, and then the first
-  // capture's brings it.
+  // rarely (about 1 episode in 500) the latched sample never arrives, and then a capture's
+  // brings it. Up to 120 s in all (a secured reader across hosts can take long to match).
+  const auto truth_give_up = std::chrono::steady_clock::now() + std::chrono::seconds(120);
   std::optional<nextview_msgs::msg::GroundTruth> truth = ground_truth.WaitTakeOne(std::chrono::seconds(20));
   if (!truth) result.ground_truth_late = true;
-  const auto take_truth = [&](std::chrono::milliseconds wait) {
-    if (!truth) truth = ground_truth.WaitTakeOne(wait);
+  const auto take_truth = [&](bool wait) {
+    const auto left = truth_give_up - std::chrono::steady_clock::now();
+    if (!truth)
+      truth = ground_truth.WaitTakeOne(wait ? std::max(std::chrono::duration_cast<std::chrono::milliseconds>(left),
+                                                       std::chrono::milliseconds(0))
+                                            : std::chrono::milliseconds(0));
     if (truth && result.truth.empty()) result.truth = TrueObjectsFromMsg(truth->objects());
     return truth.has_value();
   };
-  take_truth(std::chrono::milliseconds(0));
+  take_truth(false);
 
   if (options.before_first_view) options.before_first_view();
   // The first view: the start viewpoint (the camera is already there; this takes the picture).
@@ -321,8 +326,8 @@ EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabas
       while (left_images.size() > 4) left_images.erase(left_images.begin());
       while (right_images.size() > 4) right_images.erase(right_images.begin());
     }
-    if (!take_truth(std::chrono::seconds(5))) {
-      result.failure = "no ground truth from the camera (neither latched at its start nor with the first capture)";
+    if (!take_truth(true)) {
+      result.failure = "no ground truth from the camera within 120 s (neither latched at its start nor with a capture)";
       break;
     }
     try {
