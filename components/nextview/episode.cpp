@@ -220,9 +220,9 @@ EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabas
   std::optional<nextview_msgs::msg::GroundTruth> truth = ground_truth.WaitTakeOne(std::chrono::seconds(20));
   if (!truth) result.ground_truth_late = true;
   const auto take_truth = [&](bool wait) {
-    const auto left = truth_give_up - std::chrono::steady_clock::now();
+    const auto time_left = truth_give_up - std::chrono::steady_clock::now();
     if (!truth)
-      truth = ground_truth.WaitTakeOne(wait ? std::max(std::chrono::duration_cast<std::chrono::milliseconds>(left),
+      truth = ground_truth.WaitTakeOne(wait ? std::max(std::chrono::duration_cast<std::chrono::milliseconds>(time_left),
                                                        std::chrono::milliseconds(0))
                                             : std::chrono::milliseconds(0));
     if (truth && result.truth.empty()) result.truth = TrueObjectsFromMsg(truth->objects());
