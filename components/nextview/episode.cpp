@@ -215,7 +215,7 @@ EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabas
   }
   // The camera latches the ground truth at its start and writes it again with every capture:
   // rarely (about 1 episode in 500) the latched sample never arrives, and then a capture's
-  // brings it. Up to 120 s in all (a secured reader across hosts can take long to match).
+  // brings it. Up to 120 s in all, as before the captures wrote it.
   const auto truth_give_up = std::chrono::steady_clock::now() + std::chrono::seconds(120);
   std::optional<nextview_msgs::msg::GroundTruth> truth = ground_truth.WaitTakeOne(std::chrono::seconds(20));
   if (!truth) result.ground_truth_late = true;
