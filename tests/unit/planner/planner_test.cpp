@@ -355,6 +355,29 @@ TEST(ExplorationTourTest, ViewsThatSeeThroughLeaveAShareAndDeepSpaceCountsItsSha
   EXPECT_EQ(CheapestExplorationTour(line.from, line.between, line.sight, m3, model), (std::vector<std::size_t>{1}));
 }
 
+TEST(ExplorationTourTest, HedgingOverDeepSharesPicksTheFirstMoveGoodForAll) {
+  LineOfCandidates line;
+  const std::vector<double> m3{0.002, 0.002};
+  TourModel model;
+  model.until_m3 = 0.001;
+  line.sight[2].front = {0};  // sample 0: only candidate 2 reveals it
+  line.sight[0].open = {1};   // sample 1: deep on candidate 0's sight lines only
+  // Nothing deep comes to the front: candidate 2 alone (3), no dearer than 0 then 2, and fewer.
+  model.deep_shares = {0.0};
+  EXPECT_EQ(CheapestExplorationTour(line.from, line.between, line.sight, m3, model), (std::vector<std::size_t>{2}));
+  // All of it does: 0 then 2 (3) beats 2 then back to 0 (5).
+  model.deep_shares = {1.0};
+  EXPECT_EQ(CheapestExplorationTour(line.from, line.between, line.sight, m3, model),
+            (std::vector<std::size_t>{0, 2}));
+  // Both possible: starting at 0 costs 3 + 3, at 2 costs 3 + 5. The tour shown is the middle
+  // share's (index 1 of 2: the pessimistic one here).
+  model.deep_shares = {0.0, 1.0};
+  EXPECT_EQ(CheapestExplorationTour(line.from, line.between, line.sight, m3, model),
+            (std::vector<std::size_t>{0, 2}));
+  model.deep_shares.clear();
+  EXPECT_THROW(CheapestExplorationTour(line.from, line.between, line.sight, m3, model), std::invalid_argument);
+}
+
 TEST(ExplorationTourTest, BadInputIsRejected) {
   LineOfCandidates line;
   const std::vector<double> m3{0.002};
