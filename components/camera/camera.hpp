@@ -85,7 +85,8 @@ class Camera final : public component::Component {
       v("motion_noise_yaw_sigma_rad", motion_noise_yaw_sigma_rad,
         "sim: motion noise, standard deviation about world z per move (rad; paper V.C: 0.019)",
         Range<double>{0.0, 3.2});
-      v("publish_ground_truth", publish_ground_truth, "sim: publish sim/ground_truth (latched; at the start and with every capture)");
+      v("publish_ground_truth", publish_ground_truth,
+        "sim: publish sim/ground_truth (latched; at the start and with every capture)");
       config::Prefixed<V> cam{v, "camera_"};
       camera.Visit(cam);
       config::Prefixed<V> ren{v, "renderer_"};

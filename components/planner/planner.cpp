@@ -638,8 +638,8 @@ struct Planner::Impl {
     model.until_m3 = config().explore_until_m3;
     model.unrevealed_factor = config().exploration_unrevealed_factor;
     const double share = config().tour_deep_share;
-    model.deep_shares = config().tour_hedge ? std::vector<double>{0.0, share, std::min(1.0, 2.0 * share)}
-                                            : std::vector<double>{share};
+    model.deep_shares =
+        config().tour_hedge ? std::vector<double>{0.0, share, std::min(1.0, 2.0 * share)} : std::vector<double>{share};
     std::vector<std::size_t> order = CheapestExplorationTour(from, between, sight, sample_m3, model);
     for (auto& i : order) i = chosen[i];
     return order;
@@ -949,8 +949,8 @@ Plan Planner::MakePlan(const PlanInput& input) {
     plan.candidates[i].status = CandidateStatus::kFailed;
     plan.candidates[i].reason = reason;
   };
-  std::vector<double> unknown_m3;                       // per candidate (not lookahead)
-  std::vector<TourSight> in_sight;                   // per candidate, with exploration_tour
+  std::vector<double> unknown_m3;   // per candidate (not lookahead)
+  std::vector<TourSight> in_sight;  // per candidate, with exploration_tour
   if (strategy_ == Strategy::kLookahead) {
     // A look-ahead tree per candidate: work enough to share by candidates.
     pool_->ParallelFor(n, [&](std::size_t i) {

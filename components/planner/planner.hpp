@@ -343,7 +343,8 @@ void PlannerConfig::Visit(V& v) {
     "exploration tour: share of the unknown space deeper on a candidate's sight lines expected to be revealed later",
     Range<double>{0.0, 1.0});
   v("tour_hedge", tour_hedge,
-    "exploration tour: choose the first move by its tours' summed cost for deep shares 0, tour_deep_share and twice it");
+    "exploration tour: choose the first move by its tours' summed cost for deep shares 0, tour_deep_share and twice "
+    "it");
   v("workspace_half_x_m", workspace_half_x_m, "exploration box: half length along world x (m)",
     Range<double>{0.01, 10.0});
   v("workspace_half_y_m", workspace_half_y_m, "exploration box: half width along world y (m)",

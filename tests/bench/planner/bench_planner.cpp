@@ -183,13 +183,15 @@ int main(int argc, char** argv) {
     std::vector<double> sample_m3(samples, 0.000064);
     std::vector<planner::TourSight> sight(static_cast<std::size_t>(n));
     std::vector<double> from(static_cast<std::size_t>(n));
-    std::vector<std::vector<double>> between(static_cast<std::size_t>(n), std::vector<double>(static_cast<std::size_t>(n)));
+    std::vector<std::vector<double>> between(static_cast<std::size_t>(n),
+                                             std::vector<double>(static_cast<std::size_t>(n)));
     const auto azimuth_of = [](std::size_t k) { return std::fmod(static_cast<double>(k) * 2.399963, 2.0 * M_PI); };
     for (int c = 0; c < n; ++c) {
       const double a = 2.0 * M_PI * c / n;
       from[static_cast<std::size_t>(c)] = 1.4 * std::min(c + 1, n - c);
       for (int d = 0; d < n; ++d)
-        between[static_cast<std::size_t>(c)][static_cast<std::size_t>(d)] = 1.4 * std::min(std::abs(c - d), n - std::abs(c - d));
+        between[static_cast<std::size_t>(c)][static_cast<std::size_t>(d)] =
+            1.4 * std::min(std::abs(c - d), n - std::abs(c - d));
       for (std::size_t k = 0; k < samples; ++k) {
         const double off = std::abs(std::remainder(azimuth_of(k) - a, 2.0 * M_PI));
         if (off > M_PI / 3) continue;

@@ -367,13 +367,11 @@ TEST(ExplorationTourTest, HedgingOverDeepSharesPicksTheFirstMoveGoodForAll) {
   EXPECT_EQ(CheapestExplorationTour(line.from, line.between, line.sight, m3, model), (std::vector<std::size_t>{2}));
   // All of it does: 0 then 2 (3) beats 2 then back to 0 (5).
   model.deep_shares = {1.0};
-  EXPECT_EQ(CheapestExplorationTour(line.from, line.between, line.sight, m3, model),
-            (std::vector<std::size_t>{0, 2}));
+  EXPECT_EQ(CheapestExplorationTour(line.from, line.between, line.sight, m3, model), (std::vector<std::size_t>{0, 2}));
   // Both possible: starting at 0 costs 3 + 3, at 2 costs 3 + 5. The tour shown is the middle
   // share's (index 1 of 2: the pessimistic one here).
   model.deep_shares = {0.0, 1.0};
-  EXPECT_EQ(CheapestExplorationTour(line.from, line.between, line.sight, m3, model),
-            (std::vector<std::size_t>{0, 2}));
+  EXPECT_EQ(CheapestExplorationTour(line.from, line.between, line.sight, m3, model), (std::vector<std::size_t>{0, 2}));
   model.deep_shares.clear();
   EXPECT_THROW(CheapestExplorationTour(line.from, line.between, line.sight, m3, model), std::invalid_argument);
 }
