@@ -62,11 +62,20 @@ void Ping::Run() {
     const auto sent_at = Clock::now();
     pings_.Write(ping);
     ++sent_;
+    // A reader the writer has matched may not have matched the writer yet, and drops what
+    // comes before; the resend it then asks for finds the first pings gone from the keep-last-2
+    // history (a recorder missed pings 0-3 so). The first ping waits until every reader has it
+    // (its time, which includes that wait, is not counted in the latency figures).
+    const bool first = sent_ == 1;
+    if (first) pings_.WaitForAcknowledgments(std::chrono::milliseconds(config_.wait_for_echo_ms));
     bool answered = false;
     while (!answered && !stop_ && Clock::now() - sent_at < std::chrono::milliseconds(config_.timeout_ms)) {
       if (pongs_.WaitTakeOne(pong, std::chrono::milliseconds(50))) {
         if (pong.header().frame_id() != ping.header().frame_id()) continue;  // a late echo of a lost ping
-        one_way_ms_.push_back(std::chrono::duration<double, std::milli>(Clock::now() - sent_at).count() / 2);
+        if (first)
+          first_answered_ = true;
+        else
+          one_way_ms_.push_back(std::chrono::duration<double, std::milli>(Clock::now() - sent_at).count() / 2);
         answered = true;
       }
     }

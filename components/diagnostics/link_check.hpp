@@ -73,14 +73,19 @@ class Ping final : public component::Component {
   void Run() override;
   void Stop() override { stop_ = true; }
   /// Figures of the pings so far (after Run() returns: of the whole run).
-  LatencySummary summary() const { return Summarize(one_way_ms_, sent_); }
+  LatencySummary summary() const {
+    LatencySummary s = Summarize(one_way_ms_, sent_);
+    s.received += first_answered_ ? 1 : 0;
+    return s;
+  }
 
  private:
   Config config_;
   dds::Writer<sensor_msgs::msg::Image> pings_;
   dds::Reader<sensor_msgs::msg::Image> pongs_;
   std::atomic<bool> stop_{false};
-  std::vector<double> one_way_ms_;
+  std::vector<double> one_way_ms_;  ///< of the answered pings but the first
+  bool first_answered_ = false;
   std::size_t sent_ = 0;
 };
 
