@@ -290,7 +290,10 @@ struct TourModel {
 /// volume in `sample_m3`) and leaves unrevealed_factor of those deeper on its open sight lines;
 /// a candidate not taken would reveal its front and deep_share of its deeper samples. Exact
 /// over subsets (n <= 16): the cheapest such tour, then the one with fewer views, then the
-/// first found. Returns candidate indices in visiting order; empty when nothing is left.
+/// first found. With several deep shares: the first move whose cheapest tours cost least
+/// summed over them, and its tour for the middle share. Returns candidate indices in
+/// visiting order; empty when nothing is left. @throws std::invalid_argument for sizes that
+/// do not match, n outside 1..16, a sample index out of range or no deep share.
 std::vector<std::size_t> CheapestExplorationTour(std::span<const double> cost_from_camera,
                                                  const std::vector<std::vector<double>>& cost_between,
                                                  const std::vector<TourSight>& sight, std::span<const double> sample_m3,
