@@ -214,18 +214,16 @@ EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabas
   // rarely (about 1 episode in 500) the latched sample never arrives, and then a capture's
   // brings it. Up to 120 s in all, as before the captures wrote it.
   const auto truth_give_up = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  std::optional<nextview_msgs::msg::GroundTruth> truth = ground_truth.WaitTakeOne(std::chrono::seconds(20));
-  if (!truth) result.ground_truth_late = true;
-  const auto take_truth = [&](bool wait) {
-    const auto time_left = truth_give_up - std::chrono::steady_clock::now();
-    if (!truth)
-      truth = ground_truth.WaitTakeOne(wait ? std::max(std::chrono::duration_cast<std::chrono::milliseconds>(time_left),
-                                                       std::chrono::milliseconds(0))
-                                            : std::chrono::milliseconds(0));
-    if (truth && result.truth.empty()) result.truth = TrueObjectsFromMsg(truth->objects());
+  std::optional<nextview_msgs::msg::GroundTruth> truth;
+  const auto take_truth = [&](std::chrono::steady_clock::time_point until) {
+    if (!truth) {
+      const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(until - std::chrono::steady_clock::now());
+      truth = ground_truth.WaitTakeOne(std::max(wait, std::chrono::milliseconds(0)));
+      if (truth) result.truth = TrueObjectsFromMsg(truth->objects());
+    }
     return truth.has_value();
   };
-  take_truth(false);
+  if (!take_truth(std::chrono::steady_clock::now() + std::chrono::seconds(20))) result.ground_truth_late = true;
 
   if (options.before_first_view) options.before_first_view();
   // The first view: the start viewpoint (the camera is already there; this takes the picture).
@@ -323,7 +321,7 @@ EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabas
       while (left_images.size() > 4) left_images.erase(left_images.begin());
       while (right_images.size() > 4) right_images.erase(right_images.begin());
     }
-    if (!take_truth(true)) {
+    if (!take_truth(truth_give_up)) {
       result.failure = "no ground truth from the camera within 120 s (neither latched at its start nor with a capture)";
       break;
     }
