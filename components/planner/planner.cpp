@@ -69,22 +69,31 @@ double MovementCost(const PlannerConfig& config, const Eigen::Isometry3d& X_worl
 
 namespace {
 
-/// Per subset of candidates (bit c), whether after taking them no candidate has until_m3 or
-/// more left to reveal (CheapestExplorationTour's model with one deep share).
-std::vector<char> FinishedSubsets(const std::vector<std::uint16_t>& front_of, const std::vector<std::uint16_t>& open_of,
+/// Per subset of candidates (bit c): whether after taking them no candidate has until_m3 or
+/// more left to reveal, and the unknown volume still worth revealing then (m^3: samples in
+/// no taken view's front, each at unrevealed_factor per taken view that saw through it).
+/// CheapestExplorationTour's model with one deep share.
+struct SubsetsAfterViews {
+  std::vector<char> finished;
+  std::vector<double> left_m3;
+};
+
+SubsetsAfterViews FinishedSubsets(const std::vector<std::uint16_t>& front_of, const std::vector<std::uint16_t>& open_of,
                                   const std::vector<std::size_t>& relevant, std::span<const double> sample_m3,
                                   std::size_t n, const TourModel& model, double deep_share) {
   double factor_pow[17];
   factor_pow[0] = 1.0;
   for (int k = 1; k <= 16; ++k) factor_pow[k] = factor_pow[k - 1] * model.unrevealed_factor;
   const std::size_t subsets = std::size_t{1} << n;
-  std::vector<char> done(subsets, 0);
+  SubsetsAfterViews out{std::vector<char>(subsets, 0), std::vector<double>(subsets, 0.0)};
   std::vector<double> left_m3(n);
   for (std::size_t visited = 0; visited < subsets; ++visited) {
     std::fill(left_m3.begin(), left_m3.end(), 0.0);
+    double left_total_m3 = 0.0;
     for (std::size_t s : relevant) {
       if (front_of[s] & visited) continue;
       const double m3 = sample_m3[s] * factor_pow[std::popcount(static_cast<unsigned>(open_of[s] & visited))];
+      left_total_m3 += m3;
       for (unsigned others = open_of[s] & ~static_cast<unsigned>(visited); others; others &= others - 1) {
         const int c = std::countr_zero(others);
         left_m3[c] += (front_of[s] >> c & 1) ? m3 : deep_share * m3;
@@ -93,22 +102,28 @@ std::vector<char> FinishedSubsets(const std::vector<std::uint16_t>& front_of, co
     bool finished = true;
     for (std::size_t c = 0; c < n; ++c)
       if (!(visited >> c & 1) && left_m3[c] >= model.until_m3) finished = false;
-    done[visited] = finished;
+    out.finished[visited] = finished;
+    out.left_m3[visited] = left_total_m3;
   }
-  return done;
+  return out;
 }
 
 /// Held-Karp: the cheapest path from the camera that starts with `first` and ends in a
-/// finished subset (ties: fewer views, then the first found). @pre !done[0].
+/// finished subset (ties: fewer views, then the first found); its cost is the movement plus
+/// left_cost_per_m3 times the volume left after each view (it depends on the subset only, so
+/// the search stays exact). @pre !after.finished[0].
 std::vector<std::size_t> CheapestTourFrom(std::size_t first, std::span<const double> cost_from_camera,
                                           const std::vector<std::vector<double>>& cost_between,
-                                          const std::vector<char>& done, double* tour_cost) {
+                                          const SubsetsAfterViews& after, double left_cost_per_m3,
+                                          double* tour_cost) {
+  const std::vector<char>& done = after.finished;
   const std::size_t n = cost_from_camera.size();
   const std::size_t subsets = std::size_t{1} << n;
   constexpr double kNone = std::numeric_limits<double>::infinity();
   std::vector<double> best(subsets * n, kNone);
   std::vector<std::uint8_t> previous(subsets * n, 0xff);
-  best[(std::size_t{1} << first) * n + first] = cost_from_camera[first];
+  best[(std::size_t{1} << first) * n + first] =
+      cost_from_camera[first] + left_cost_per_m3 * after.left_m3[std::size_t{1} << first];
   double best_cost = kNone;
   int best_views = 0;
   std::size_t best_set = 0, best_last = 0;
@@ -130,7 +145,7 @@ std::vector<std::size_t> CheapestTourFrom(std::size_t first, std::span<const dou
       for (std::size_t next = 0; next < n; ++next) {
         if (visited >> next & 1) continue;
         const std::size_t to = visited | std::size_t{1} << next;
-        const double cost = here + cost_between[last][next];
+        const double cost = here + cost_between[last][next] + left_cost_per_m3 * after.left_m3[to];
         if (cost < best[to * n + next]) {
           best[to * n + next] = cost;
           previous[to * n + next] = static_cast<std::uint8_t>(last);
@@ -160,6 +175,8 @@ std::vector<std::size_t> CheapestExplorationTour(std::span<const double> cost_fr
   if (n == 0 || n > 16 || cost_between.size() != n || sight.size() != n || model.deep_shares.empty())
     throw std::invalid_argument(
         "CheapestExplorationTour: needs 1 to 16 candidates with costs and sight for each, and a deep share");
+  if (!(model.left_cost_per_m3 >= 0.0 && std::isfinite(model.left_cost_per_m3)))
+    throw std::invalid_argument("CheapestExplorationTour: left_cost_per_m3 must be finite and not negative");
   // Per sample, the candidates that have it in front / on an open sight line (bit c).
   std::vector<std::uint16_t> front_of(sample_m3.size(), 0), open_of(sample_m3.size(), 0);
   for (std::size_t c = 0; c < n; ++c) {
@@ -181,11 +198,11 @@ std::vector<std::size_t> CheapestExplorationTour(std::span<const double> cost_fr
   // a candidate outside `visited` would then still reveal: its front samples, and deep_share
   // of the ones deeper on its open sight lines (they come to the front as the space before
   // them is revealed). The tour may end where that is under until_m3 for every candidate.
-  std::vector<std::vector<char>> done;
+  std::vector<SubsetsAfterViews> done;
   bool anything_left = false;
   for (double share : model.deep_shares) {
     done.push_back(FinishedSubsets(front_of, open_of, relevant, sample_m3, n, model, share));
-    anything_left = anything_left || !done.back()[0];
+    anything_left = anything_left || !done.back().finished[0];
   }
   if (!anything_left) return {};
   // The first move whose cheapest tours cost least summed over the deep shares (a share by
@@ -201,7 +218,8 @@ std::vector<std::size_t> CheapestExplorationTour(std::span<const double> cost_fr
     for (std::size_t k = 0; k < done.size(); ++k) {
       double cost = cost_from_camera[first];
       std::vector<std::size_t> order{first};
-      if (!done[k][0]) order = CheapestTourFrom(first, cost_from_camera, cost_between, done[k], &cost);
+      if (!done[k].finished[0])
+        order = CheapestTourFrom(first, cost_from_camera, cost_between, done[k], model.left_cost_per_m3, &cost);
       total += cost;
       views += order.size();
       if (k == shown) order_shown = std::move(order);
@@ -637,6 +655,7 @@ struct Planner::Impl {
     TourModel model;
     model.until_m3 = config().explore_until_m3;
     model.unrevealed_factor = config().exploration_unrevealed_factor;
+    model.left_cost_per_m3 = config().tour_left_cost_per_m3;
     const double share = config().tour_deep_share;
     model.deep_shares =
         config().tour_hedge ? std::vector<double>{0.0, share, std::min(1.0, 2.0 * share)} : std::vector<double>{share};

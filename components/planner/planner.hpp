@@ -96,6 +96,11 @@ struct PlannerConfig {
   /// tour_deep_share and twice that (at most 1): what will come to the front is uncertain.
   /// The tour shown is tour_deep_share's.
   bool tour_hedge{false};
+  /// The tour's cost also charges this per m^3 of unknown space still worth revealing after
+  /// each of its views (by its predicted reveals): 0 is the cheapest tour, which goes to the
+  /// neighbour first; above 0 it reveals early, where undiscovered objects may be found, at
+  /// some movement cost (a fewer-views tour that jumps).
+  double tour_left_cost_per_m3{0.0};
   double workspace_half_x_m{0.6};
   double workspace_half_y_m{0.4};
   double workspace_height_m{0.3};
@@ -282,6 +287,8 @@ struct TourModel {
   double unrevealed_factor{0.5};
   /// One or more: the first move is chosen by its cheapest tours' summed cost over them.
   std::vector<double> deep_shares{0.0};
+  /// Charged per m^3 left worth revealing after each view (PlannerConfig::tour_left_cost_per_m3).
+  double left_cost_per_m3{0.0};
 };
 
 /// The cheapest tour for exploration (PlannerConfig::exploration_tour): an order of some of
@@ -290,10 +297,12 @@ struct TourModel {
 /// volume in `sample_m3`) and leaves unrevealed_factor of those deeper on its open sight lines;
 /// a candidate not taken would reveal its front and deep_share of its deeper samples. Exact
 /// over subsets (n <= 16): the cheapest such tour, then the one with fewer views, then the
-/// first found. With several deep shares: the first move whose cheapest tours cost least
+/// first found; its cost is the movement plus left_cost_per_m3 times the volume left worth
+/// revealing after each of its views (0: movement only). With several deep shares: the first move whose cheapest tours cost least
 /// summed over them, and its tour for the middle share. Returns candidate indices in
 /// visiting order; empty when nothing is left. @throws std::invalid_argument for sizes that
-/// do not match, n outside 1..16, a sample index out of range or no deep share.
+/// do not match, n outside 1..16, a sample index out of range, no deep share or a negative
+/// left_cost_per_m3.
 std::vector<std::size_t> CheapestExplorationTour(std::span<const double> cost_from_camera,
                                                  const std::vector<std::vector<double>>& cost_between,
                                                  const std::vector<TourSight>& sight, std::span<const double> sample_m3,
@@ -348,6 +357,9 @@ void PlannerConfig::Visit(V& v) {
   v("tour_hedge", tour_hedge,
     "exploration tour: choose the first move by its tours' summed cost for deep shares 0, tour_deep_share and twice "
     "it");
+  v("tour_left_cost_per_m3", tour_left_cost_per_m3,
+    "exploration tour: cost charged per m^3 of unknown space left after each of its views (0: the cheapest tour)",
+    Range<double>{0.0, 1e6});
   v("workspace_half_x_m", workspace_half_x_m, "exploration box: half length along world x (m)",
     Range<double>{0.01, 10.0});
   v("workspace_half_y_m", workspace_half_y_m, "exploration box: half width along world y (m)",

@@ -376,12 +376,38 @@ TEST(ExplorationTourTest, HedgingOverDeepSharesPicksTheFirstMoveGoodForAll) {
   EXPECT_THROW(CheapestExplorationTour(line.from, line.between, line.sight, m3, model), std::invalid_argument);
 }
 
+TEST(ExplorationTourTest, ChargingWhatIsLeftAfterEachViewRevealsTheMostFirst) {
+  LineOfCandidates line;
+  const std::vector<double> m3{0.002, 0.010};
+  TourModel model;
+  model.until_m3 = 0.001;
+  line.sight[0].front = {0};  // near, little
+  line.sight[3].front = {1};  // far, much
+  // 0 then 3: 4 + w * 0.010 left after the first view; 3 then 0: 7 + w * 0.002. Cheapest
+  // first below w = 375 per m^3, the far one first above it.
+  EXPECT_EQ(CheapestExplorationTour(line.from, line.between, line.sight, m3, model), (std::vector<std::size_t>{0, 3}));
+  model.left_cost_per_m3 = 300.0;
+  EXPECT_EQ(CheapestExplorationTour(line.from, line.between, line.sight, m3, model), (std::vector<std::size_t>{0, 3}));
+  model.left_cost_per_m3 = 450.0;
+  EXPECT_EQ(CheapestExplorationTour(line.from, line.between, line.sight, m3, model), (std::vector<std::size_t>{3, 0}));
+  // What a view sees through and leaves unknown counts at unrevealed_factor: sample 1 also
+  // on candidate 0's open sight lines, so after 0 only half of it is left (4 + w * 0.005
+  // against 7 + w * 0.002: the far one first above w = 1000).
+  line.sight[0].open = {1};
+  EXPECT_EQ(CheapestExplorationTour(line.from, line.between, line.sight, m3, model), (std::vector<std::size_t>{0, 3}));
+  model.left_cost_per_m3 = 1100.0;
+  EXPECT_EQ(CheapestExplorationTour(line.from, line.between, line.sight, m3, model), (std::vector<std::size_t>{3, 0}));
+}
+
 TEST(ExplorationTourTest, BadInputIsRejected) {
   LineOfCandidates line;
   const std::vector<double> m3{0.002};
   line.sight[2].front = {5};  // no such sample
   EXPECT_THROW(CheapestExplorationTour(line.from, line.between, line.sight, m3, TourModel{}), std::invalid_argument);
   EXPECT_THROW(CheapestExplorationTour({}, {}, {}, m3, TourModel{}), std::invalid_argument);
+  TourModel negative;
+  negative.left_cost_per_m3 = -1.0;
+  EXPECT_THROW(CheapestExplorationTour(line.from, line.between, line.sight, m3, negative), std::invalid_argument);
   line.sight.pop_back();  // sight for three of four
   EXPECT_THROW(CheapestExplorationTour(line.from, line.between, line.sight, m3, TourModel{}), std::invalid_argument);
 }
