@@ -29,6 +29,7 @@ void EstimationConfig::Validate() const {
   RequireInRange("merge_cost_threshold", merge_cost_threshold, 0.0, 1.0);
   RequireInRange("unseen_class_prior", unseen_class_prior, 0.0, 1.0);
   RequireInRange("class_confusion_probability", class_confusion_probability, 0.0, 1.0);
+  RequireInRange("pose_outlier_probability", pose_outlier_probability, 0.0, 0.5);
   // Lower end written as a tiny positive number: the range is open at 0.
   RequireInRange("workspace_volume_m3", workspace_volume_m3, 1e-9, 1000.0);
   RequireInRange("gate_probability", gate_probability, 0.5, 0.999999);

@@ -23,6 +23,9 @@ struct EstimationConfig {
   /// Probability that a detection omits the object's true class from its list (its pose
   /// then tells nothing): keeps such classes alive at a low weight instead of zero. [0, 1]
   double class_confusion_probability{0.01};
+  /// Probability that a same-class pose (the detection's, or the hypothesis' so far) is
+  /// wrong: a flipped or misregistered fit (update.hpp). 0: Eq. 7 alone. [0, 0.5]
+  double pose_outlier_probability{0.01};
   /// Volume of the translational workspace, for the uniform pose density
   /// 1 / (V * 4/3 pi^4) (the rotation-vector ball of radius pi). (0, 1000]
   double workspace_volume_m3{1.0};

@@ -61,19 +61,38 @@ GaussianMixture BayesUpdate(const GaussianMixture& prior, const GaussianMixture&
   const double log_uniform = std::log(config.UniformPoseDensity());
   std::vector<double> log_weights;
   posterior.components.reserve(prior.components.size() * likelihood.components.size() + likelihood.components.size());
+  const bool robust = config.pose_outlier_probability > 0.0;
+  const double log_outlier = robust ? std::log(config.pose_outlier_probability) + log_uniform : 0.0;
   for (const MixtureComponent& p : prior.components) {
     if (!(p.weight > 0.0)) continue;
     if (HasClass(likelihood, p.class_id)) {
       const Symmetry symmetry = SymmetryOf(shapes, p.class_id);
+      double same_class_weight = 0.0;
       for (const MixtureComponent& m : likelihood.components) {
         if (m.class_id != p.class_id || !(m.weight > 0.0)) continue;
         const GaussianProduct product = Multiply(p.gaussian, m.gaussian, symmetry);
         log_weights.push_back(std::log(p.weight) + std::log(m.weight) + product.log_normalizer);
         posterior.components.push_back({0.0, product.posterior, p.class_id});
+        same_class_weight += m.weight;
+      }
+      if (robust) {  // the detection's pose was wrong: the prior component unchanged
+        log_weights.push_back(std::log(p.weight) + std::log(same_class_weight) + log_outlier);
+        posterior.components.push_back({0.0, KeepNearWorkingPoint(p.gaussian), p.class_id});
       }
     } else if (config.class_confusion_probability > 0.0) {
       log_weights.push_back(std::log(p.weight) + std::log(config.class_confusion_probability) + log_uniform);
       posterior.components.push_back({0.0, KeepNearWorkingPoint(p.gaussian), p.class_id});
+    }
+  }
+  if (robust) {  // the hypothesis' pose was wrong: the detection component alone
+    for (const MixtureComponent& m : likelihood.components) {
+      if (!(m.weight > 0.0)) continue;
+      double same_class_weight = 0.0;
+      for (const MixtureComponent& p : prior.components)
+        if (p.class_id == m.class_id && p.weight > 0.0) same_class_weight += p.weight;
+      if (!(same_class_weight > 0.0)) continue;
+      log_weights.push_back(std::log(same_class_weight) + std::log(m.weight) + log_outlier);
+      posterior.components.push_back({0.0, KeepNearWorkingPoint(m.gaussian), m.class_id});
     }
   }
   if (config.unseen_class_prior > 0.0) {

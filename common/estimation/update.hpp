@@ -14,6 +14,16 @@
 /// pose densities are ~1e7), so for same-class updates they are pruned away at once.
 /// With an empty prior the result is the detection itself: fusion with a uniform prior.
 ///
+/// Beyond Eq. 7 (pose_outlier_probability eps > 0): either pose of a same-class pair may be
+/// wrong (a flipped or misregistered fit), p(z|x) = (1 - eps) N + eps U and the prior
+/// likewise, so each class in both also keeps
+///  - pi_i (sum_j v_j) eps U x prior component unchanged    (the detection's pose was wrong)
+///  - (sum_i pi_i) v_j eps U x detection component          (the hypothesis' pose was wrong)
+/// (eps^2 terms dropped). Next to a consistent product they are pruned at once; when the two
+/// poses contradict each other, the product's normaliser vanishes and these two remain as
+/// modes for the next view to decide, where Eq. 7 alone would average them into a pose that
+/// is wrong in both.
+///
 /// Every detection component is aligned to the prior component's working point (symmetric
 /// equivalent, then dual flip) before the product; results stay in the prior's chart
 /// unless |rotation| exceeds kMaxStateRotationAngle (gaussian.hpp).

@@ -91,6 +91,9 @@ struct ServerConfig {
       Range<double>{0.0, 1.0});
     v("estimation_class_confusion_probability", e.class_confusion_probability,
       "probability that a detection omits the true class", Range<double>{0.0, 1.0});
+    v("estimation_pose_outlier_probability", e.pose_outlier_probability,
+      "probability that a detection's or a hypothesis' pose is wrong (keeps both when they contradict; 0: Eq. 7)",
+      Range<double>{0.0, 0.5});
     v("estimation_workspace_volume_m3", e.workspace_volume_m3, "volume of the uniform pose prior (m^3)",
       Range<double>{1e-9, 1000.0});
     v("estimation_gate_probability", e.gate_probability, "association gate (chi^2, 6 dof)",

@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "common/estimation/errors.hpp"
 #include "common/estimation/pose.hpp"
@@ -97,7 +99,8 @@ TEST(UpdateTest, MixturePosteriorMomentsMatchImportanceSampling) {
 
 TEST(UpdateTest, MeasurementWrittenWithTheDualRotationGivesTheSamePosterior) {
   std::mt19937_64 rng(33);
-  const EstimationConfig config;
+  EstimationConfig config;
+  config.pose_outlier_probability = 0.0;  // Eq. 7's product alone (no outlier modes to compare)
   for (double angle : {0.5, 2.0, 3.0, kPi - 1e-3}) {
     for (int i = 0; i < 20; ++i) {
       Gaussian6 prior_g = RandomGaussian(rng, 0.02, 0.1);
@@ -120,6 +123,69 @@ TEST(UpdateTest, MeasurementWrittenWithTheDualRotationGivesTheSamePosterior) {
       EXPECT_LT((a.covariance - b_aligned.covariance).norm(), 1e-8 * a.covariance.norm());
     }
   }
+}
+
+/// A tight pose with yaw `yaw_rad` at (x, 0, 0.05): what a good fit of a non-symmetric object gives.
+Gaussian6 TightPose(double x_m, double yaw_rad) {
+  Gaussian6 g;
+  g.mean << x_m, 0.0, 0.05, 0.0, 0.0, yaw_rad;
+  g.covariance = Matrix6d::Zero();
+  g.covariance.diagonal() << 1e-6, 1e-6, 1e-6, 1e-4, 1e-4, 1e-4;  // 1 mm, 0.01 rad
+  return g;
+}
+
+TEST(UpdateTest, AConsistentMeasurementIsFusedAsByEquation7Alone) {
+  EstimationConfig paper;
+  paper.pose_outlier_probability = 0.0;
+  const EstimationConfig robust;  // the default keeps outlier modes
+  ASSERT_GT(robust.pose_outlier_probability, 0.0);
+  ObjectHypothesis prior;
+  prior.instance_id = 1;
+  prior.belief = SingleComponent(TightPose(0.0, 0.3), 2);
+  Detection detection;
+  detection.likelihood = SingleComponent(TightPose(0.002, 0.31), 2);
+  const ObjectHypothesis a = UpdateHypothesis(prior, detection, paper);
+  const ObjectHypothesis b = UpdateHypothesis(prior, detection, robust);
+  ASSERT_EQ(a.belief.components.size(), 1u);
+  ASSERT_EQ(b.belief.components.size(), 1u);  // the outlier modes weigh ~1e-10: pruned
+  EXPECT_LT((a.belief.components[0].gaussian.mean - b.belief.components[0].gaussian.mean).norm(), 1e-12);
+}
+
+TEST(UpdateTest, ContradictingPosesStayTwoModesForTheNextViewToDecide) {
+  EstimationConfig paper;
+  paper.pose_outlier_probability = 0.0;
+  const EstimationConfig robust;
+  ObjectHypothesis prior;  // a flipped fit: 3 rad off in yaw, overconfident
+  prior.instance_id = 1;
+  prior.belief = SingleComponent(TightPose(0.0, 0.2 + 3.0), 2);
+  Detection right;
+  right.likelihood = SingleComponent(TightPose(0.001, 0.2), 2);
+  // Eq. 7 alone averages them: one pose, wrong for both (about 1.5 rad from each).
+  const ObjectHypothesis averaged = UpdateHypothesis(prior, right, paper);
+  ASSERT_EQ(averaged.belief.components.size(), 1u);
+  const double averaged_yaw = averaged.belief.components[0].gaussian.mean(5);
+  EXPECT_GT(std::abs(averaged_yaw - 0.2), 0.5);
+  EXPECT_GT(std::abs(averaged_yaw - 3.2), 0.5);
+  // Robust: both poses survive unchanged, about equally likely.
+  const ObjectHypothesis two = UpdateHypothesis(prior, right, robust);
+  ASSERT_EQ(two.belief.components.size(), 2u);
+  std::vector<double> yaws;
+  for (const auto& c : two.belief.components) {
+    EXPECT_NEAR(c.weight, 0.5, 1e-6);
+    EXPECT_EQ(c.class_id, 2u);
+    yaws.push_back(c.gaussian.mean(5));
+  }
+  std::sort(yaws.begin(), yaws.end());
+  EXPECT_NEAR(yaws[0], 0.2, 1e-9);
+  EXPECT_NEAR(yaws[1], 3.2, 1e-9);
+  // The next view agrees with one of them: that mode takes (nearly) all the weight.
+  Detection again = right;
+  again.likelihood.components[0].gaussian.mean(0) = 0.0015;
+  const ObjectHypothesis decided = UpdateHypothesis(two, again, robust);
+  double weight_near_right = 0.0;
+  for (const auto& c : decided.belief.components)
+    if (std::abs(c.gaussian.mean(5) - 0.2) < 0.05) weight_near_right += c.weight;
+  EXPECT_GT(weight_near_right, 0.999);
 }
 
 TEST(UpdateTest, FusionAcrossThePiBoundaryLandsBetweenTheTwoOrientations) {
