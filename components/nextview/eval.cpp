@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <filesystem>
@@ -305,6 +306,8 @@ int RunEval(const EvalOptions& options) {
   std::string table = "| strategy | runs | mean steps (95% interval) | mean movement cost | termination rate |"
                       " recognition rate at steps 1 / 2 / 3 / 4 |\n|---|---|---|---|---|---|\n";
   std::map<std::string, std::vector<double>> steps_of, cost_of;
+  // Per strategy and step 1..4: each run's recognition rate, in scene order.
+  std::map<std::string, std::array<std::vector<double>, 4>> recognition_of;
   for (const auto& strategy : options.strategies) {
     const auto& list = by_strategy[strategy];
     std::vector<double> steps, costs;
@@ -327,6 +330,7 @@ int RunEval(const EvalOptions& options) {
       for (const auto* r : list) {
         cdr += AtStep(*r, k, &StepRow::class_detection_rate);
         rr += AtStep(*r, k, &StepRow::recognition_rate);
+        recognition_of[strategy][k - 1].push_back(AtStep(*r, k, &StepRow::recognition_rate));
       }
       const double n = std::max<double>(1.0, static_cast<double>(list.size()));
       summary << fmt::format(",{:.4f},{:.4f}", cdr / n, rr / n);
@@ -384,6 +388,26 @@ int RunEval(const EvalOptions& options) {
                          ws.p_two_sided, ws.exact ? " (exact)" : "", wc.w_plus, wc.n, wc.p_two_sided,
                          wc.exact ? " (exact)" : "");
   }
+  // The recognition target (greedy at least each baseline at steps 2 to 4): how large the
+  // paired differences are, and whether they are more than chance.
+  std::string recognition_tests;
+  for (const auto& [a, b] : pairs) {
+    if (a != "greedy" || !recognition_of.count(b) || steps_of[a].size() != steps_of[b].size()) continue;
+    if (recognition_tests.empty())
+      recognition_tests =
+          "| pair | recognition at step 2: mean difference (W+, n, p) | step 3 | step 4 |\n|---|---|---|---|\n";
+    recognition_tests += fmt::format("| {} vs {} |", a, b);
+    for (int k = 2; k <= 4; ++k) {
+      const auto& x = recognition_of[a][k - 1];
+      const auto& y = recognition_of[b][k - 1];
+      double difference = 0.0;
+      for (std::size_t i = 0; i < x.size(); ++i) difference += (x[i] - y[i]) / static_cast<double>(x.size());
+      const auto w = evaluator::WilcoxonSignedRank(x, y);
+      recognition_tests += fmt::format(" {:+.3f} ({:.1f}, {}, {:.3g}{}) |", difference, w.w_plus, w.n, w.p_two_sided,
+                                       w.exact ? ", exact" : "");
+    }
+    recognition_tests += "\n";
+  }
   // Runs kept from an earlier invocation are not timed again: their episodes' own times say
   // what the whole evaluation cost.
   double episodes_s = 0.0;
@@ -406,6 +430,7 @@ int RunEval(const EvalOptions& options) {
                    "planner, no exploration).")
          << " Recognition: class right and ADD-S under 10% of the object's diameter.\n\n"
          << "## Paired tests (Wilcoxon signed-rank, same scenes)\n\n" << tests
+         << (recognition_tests.empty() ? "" : "\n") << recognition_tests
          << "\n## Beside the paper\n\nThe paper (Eidenberger & Scharinger 2010, Fig. 6) reports 1.68 average steps for "
             "its planner over 80 runs, fewer steps and lower movement cost than the random and incremental "
             "strategies."

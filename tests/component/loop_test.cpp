@@ -188,6 +188,13 @@ TEST(Eval, ThreeScenesWriteEveryOutputAndResume) {
   for (const char* file : {"fig6a_steps.png", "fig6b_cost.png", "fig7a_termination.png", "fig7b_rates.png", "report.md"})
     EXPECT_TRUE(std::filesystem::exists(out + "/" + file)) << file;
   EXPECT_NE(ReadText(out + "/report.md").find("Wilcoxon"), std::string::npos);
+  {  // The recognition target's paired differences: greedy against each baseline, a row each.
+    const std::string report = ReadText(out + "/report.md");
+    const auto table = report.find("| pair | recognition at step 2: mean difference (W+, n, p) |");
+    ASSERT_NE(table, std::string::npos) << report;
+    EXPECT_NE(report.find("| greedy vs random |", table), std::string::npos) << report;
+    EXPECT_NE(report.find("| greedy vs incremental |", table), std::string::npos) << report;
+  }
   // Resumable: a second run keeps all nine, and computes from them exactly what the first did.
   const auto tables = [&] {
     const std::string report = ReadText(out + "/report.md");
