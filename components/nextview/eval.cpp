@@ -414,13 +414,14 @@ int RunEval(const EvalOptions& options) {
   for (const auto& [key, r] : runs) episodes_s += r.wall_s;
   std::ofstream report(out / "report.md", std::ios::trunc);
   report << "# nextview evaluation: strategies compared (paper VI.B, Figs. 6 and 7)\n\n"
-         << fmt::format("{} random scenes (seed {}, 1 to {} objects from the 100-class database), strategies {}, start "
-                        "viewpoint 6, step limit {}; {} episodes at once; this invocation took {} ({} runs done in "
-                        "it); the {} episodes took {} together.\n\n",
-                        options.scenes, options.seed, options.max_objects, fmt::join(options.strategies, ", "),
-                        options.max_steps, options.jobs, Duration(wall_s), todo.size(), runs.size(),
-                        Duration(episodes_s))
-         << "## Summary\n\n" << table
+         << fmt::format(
+                "{} random scenes (seed {}, 1 to {} objects from the 100-class database), strategies {}, start "
+                "viewpoint 6, step limit {}; {} episodes at once; this invocation took {} ({} runs done in "
+                "it); the {} episodes took {} together.\n\n",
+                options.scenes, options.seed, options.max_objects, fmt::join(options.strategies, ", "),
+                options.max_steps, options.jobs, Duration(wall_s), todo.size(), runs.size(), Duration(episodes_s))
+         << "## Summary\n\n"
+         << table
          << (options.explore
                  ? "\nTermination: every object's Eq. 13 bound under the threshold and no viewpoint left that would "
                    "reveal more than planner.explore_until_m3 of unknown workspace (beyond the paper: exploration; "
@@ -429,8 +430,8 @@ int RunEval(const EvalOptions& options) {
                  : "\nTermination: every object's Eq. 13 bound under the threshold within the step limit (the paper's "
                    "planner, no exploration).")
          << " Recognition: class right and ADD-S under 10% of the object's diameter.\n\n"
-         << "## Paired tests (Wilcoxon signed-rank, same scenes)\n\n" << tests
-         << (recognition_tests.empty() ? "" : "\n") << recognition_tests
+         << "## Paired tests (Wilcoxon signed-rank, same scenes)\n\n"
+         << tests << (recognition_tests.empty() ? "" : "\n") << recognition_tests
          << "\n## Beside the paper\n\nThe paper (Eidenberger & Scharinger 2010, Fig. 6) reports 1.68 average steps for "
             "its planner over 80 runs, fewer steps and lower movement cost than the random and incremental "
             "strategies."

@@ -114,8 +114,7 @@ SubsetsAfterViews FinishedSubsets(const std::vector<std::uint16_t>& front_of, co
 /// the search stays exact). @pre !after.finished[0].
 std::vector<std::size_t> CheapestTourFrom(std::size_t first, std::span<const double> cost_from_camera,
                                           const std::vector<std::vector<double>>& cost_between,
-                                          const SubsetsAfterViews& after, double left_cost_per_m3,
-                                          double* tour_cost) {
+                                          const SubsetsAfterViews& after, double left_cost_per_m3, double* tour_cost) {
   const std::vector<char>& done = after.finished;
   const std::size_t n = cost_from_camera.size();
   const std::size_t subsets = std::size_t{1} << n;
