@@ -339,6 +339,10 @@ Renderer::Renderer(const ObjectDatabase& db, const RendererConfig& config) : imp
   // The first candidate that gives a working context wins (a GPU whose driver cannot do
   // ES 3 falls back to llvmpipe under platform: auto).
   std::string errors;
+  // Held from eglInitialize until this renderer counts as a user of its display: otherwise the
+  // last other renderer's destructor can terminate the display in between (another episode's
+  // camera, in one process: "no EGL config (EGL_NOT_INITIALIZED)").
+  std::unique_lock display_lock(g_display_mutex);
   for (const Candidate& candidate : CandidateDisplays(config.platform)) {
     try {
       r.context = CreateContext(candidate.display);
@@ -350,10 +354,8 @@ Renderer::Renderer(const ObjectDatabase& db, const RendererConfig& config) : imp
     }
   }
   if (r.context == EGL_NO_CONTEXT) throw RendererError(errors.empty() ? std::string("no EGL display: ") + kDriverHint : errors);
-  {
-    const std::lock_guard lock(g_display_mutex);
-    ++g_display_users[r.display];
-  }
+  ++g_display_users[r.display];
+  display_lock.unlock();
 
   const GLuint vs = Compile(GL_VERTEX_SHADER, kVertexShader), fs = Compile(GL_FRAGMENT_SHADER, kFragmentShader);
   r.program = glCreateProgram();

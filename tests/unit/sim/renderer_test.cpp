@@ -2,8 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cstdlib>
 #include <set>
+#include <string>
+#include <thread>
+#include <vector>
 
 #include "tests/unit/sim/test_database.hpp"
 
@@ -246,6 +250,36 @@ TEST(Renderer, SameSeedGivesTheSameImagesAndNoiseHasTheConfiguredSigma) {
   std::set<std::uint32_t> visible(clean.instance_id.data.begin(), clean.instance_id.data.end());
   EXPECT_TRUE(visible.count(kTableInstance));
   EXPECT_GE(visible.size(), 9u) << "objects of kitchen-fig4 visible from viewpoint 6";
+}
+
+TEST(Renderer, RenderersMadeAndDroppedInTwoThreadsAtOnceAllWork) {
+  // Episodes run side by side in one process (nextview eval): one camera's renderer going
+  // away must not terminate the EGL display another is being made on (it did, once in 240
+  // episodes: "no EGL config for OpenGL ES 3 (EGL_NOT_INITIALIZED)").
+  const ObjectDatabase& db = testing::TestDatabase();
+  const Scene scene = OneObject(db.classes().front().name, {0.0, 0.0, 0.05}, 0.3);
+  StereoCameraConfig camera = NoiseFreeCamera();
+  camera.width = 64;
+  camera.height = 48;
+  std::atomic<int> failures{0}, renders{0};
+  std::vector<std::string> errors(2);
+  const auto work = [&](int thread) {
+    for (int i = 0; i < 20; ++i) {
+      try {
+        Renderer renderer(db);
+        const auto view = renderer.Render(scene, LookAt({0.6, 0.0, 0.4}, {0.0, 0.0, 0.05}), camera, 1, false);
+        if (view.rgb.width == 64) ++renders;
+      } catch (const std::exception& e) {
+        ++failures;
+        errors[static_cast<std::size_t>(thread)] = e.what();
+      }
+    }
+  };
+  std::thread a(work, 0), b(work, 1);
+  a.join();
+  b.join();
+  EXPECT_EQ(failures.load(), 0) << errors[0] << " | " << errors[1];
+  EXPECT_EQ(renders.load(), 40);
 }
 
 TEST(RendererDeathTest, MissingEglDriverNamesThePackageToInstall) {
