@@ -205,7 +205,7 @@ std::vector<std::size_t> CheapestExplorationTour(std::span<const double> cost_fr
   }
   if (!anything_left) return {};
   // The first move whose cheapest tours cost least summed over the deep shares (a share by
-  // which nothing is left costs just that move).
+  // which nothing is left costs just that move, and what is left after it).
   const std::size_t shown = model.deep_shares.size() / 2;
   std::vector<std::size_t> best_order;
   double best_total = std::numeric_limits<double>::infinity();
@@ -215,7 +215,7 @@ std::vector<std::size_t> CheapestExplorationTour(std::span<const double> cost_fr
     std::size_t views = 0;
     std::vector<std::size_t> order_shown;
     for (std::size_t k = 0; k < done.size(); ++k) {
-      double cost = cost_from_camera[first];
+      double cost = cost_from_camera[first] + model.left_cost_per_m3 * done[k].left_m3[std::size_t{1} << first];
       std::vector<std::size_t> order{first};
       if (!done[k].finished[0])
         order = CheapestTourFrom(first, cost_from_camera, cost_between, done[k], model.left_cost_per_m3, &cost);

@@ -298,10 +298,11 @@ struct TourModel {
 /// a candidate not taken would reveal its front and deep_share of its deeper samples. Exact
 /// over subsets (n <= 16): the cheapest such tour, then the one with fewer views, then the
 /// first found; its cost is the movement plus left_cost_per_m3 times the volume left worth
-/// revealing after each of its views (0: movement only). With several deep shares: the first move whose cheapest tours
-/// cost least summed over them, and its tour for the middle share. Returns candidate indices in visiting order; empty
-/// when nothing is left. @throws std::invalid_argument for sizes that do not match, n outside 1..16, a sample index out
-/// of range, no deep share or a negative left_cost_per_m3.
+/// revealing after each of its views (0: movement only). With several deep shares: the first
+/// move whose cheapest tours cost least summed over them, and its tour for the middle share.
+/// Returns candidate indices in visiting order; empty when nothing is left.
+/// @throws std::invalid_argument for sizes that do not match, n outside 1..16, a sample
+///   index out of range, no deep share or a negative left_cost_per_m3.
 std::vector<std::size_t> CheapestExplorationTour(std::span<const double> cost_from_camera,
                                                  const std::vector<std::vector<double>>& cost_between,
                                                  const std::vector<TourSight>& sight, std::span<const double> sample_m3,
