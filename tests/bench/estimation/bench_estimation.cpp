@@ -87,9 +87,11 @@ Setup MakeSetup(int objects, int components, std::uint64_t seed) {
 void BM_SceneUpdate(benchmark::State& state) {
   const int objects = static_cast<int>(state.range(0));
   const int components = static_cast<int>(state.range(1));
+  const bool outlier_modes = state.range(2) != 0;
   const std::vector<ObjectShape> shapes = Shapes();
   const ShapeLookup lookup = [&shapes](ClassId id) { return id < shapes.size() ? &shapes[id] : nullptr; };
-  const EstimationConfig config;  // defaults: K = 5, geometric check with 32 samples
+  EstimationConfig config;  // defaults: K = 5, geometric check with 32 samples, outlier modes on
+  if (!outlier_modes) config.pose_outlier_probability = 0.0;  // Eq. 7 alone: the baseline
   const Setup setup = MakeSetup(objects, components, 7);
   std::mt19937_64 rng(11);
   std::size_t new_instances = 0;
@@ -108,13 +110,16 @@ void BM_SceneUpdate(benchmark::State& state) {
   }
   state.counters["objects"] = objects;
   state.counters["components"] = components;
+  state.counters["outlier_modes"] = outlier_modes;
   state.counters["new_instances"] = static_cast<double>(new_instances);
 }
 
-// The headline case first, then the growth grid.
+// The headline case first, with and without the outlier modes (what they cost), then the
+// growth grid.
 BENCHMARK(BM_SceneUpdate)
-    ->Args({10, 5})
-    ->ArgsProduct({{10, 20, 50, 100}, {1, 2, 4, 5, 8}})
+    ->Args({10, 5, 1})
+    ->Args({10, 5, 0})
+    ->ArgsProduct({{10, 20, 50, 100}, {1, 2, 4, 5, 8}, {1}})
     ->Unit(benchmark::kMillisecond)
     ->Repetitions(7)
     ->ReportAggregatesOnly(true);
@@ -130,6 +135,10 @@ class TableReporter : public benchmark::ConsoleReporter {
       if (run.aggregate_name != "median") continue;
       const int objects = static_cast<int>(run.counters.at("objects").value);
       const int components = static_cast<int>(run.counters.at("components").value);
+      if (run.counters.at("outlier_modes").value == 0.0) {
+        eq7_only_ms_ = run.GetAdjustedRealTime();
+        continue;
+      }
       median_ms_[{objects, components}] = run.GetAdjustedRealTime();  // in the run's unit (ms)
     }
   }
@@ -152,10 +161,15 @@ class TableReporter : public benchmark::ConsoleReporter {
       }
       std::printf("\n");
     }
+    const auto headline = median_ms_.find({10, 5});
+    if (eq7_only_ms_ > 0.0 && headline != median_ms_.end())
+      std::printf("\n10 objects x 5 components: %.3f ms with the outlier modes, %.3f ms with Eq. 7 alone (%.2fx)\n",
+                  headline->second, eq7_only_ms_, headline->second / eq7_only_ms_);
   }
 
  private:
   std::map<std::pair<int, int>, double> median_ms_;
+  double eq7_only_ms_{0.0};
 };
 
 }  // namespace
