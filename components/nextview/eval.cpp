@@ -329,8 +329,8 @@ int RunEval(const EvalOptions& options) {
       double cdr = 0.0, rr = 0.0;
       for (const auto* r : list) {
         cdr += AtStep(*r, k, &StepRow::class_detection_rate);
-        rr += AtStep(*r, k, &StepRow::recognition_rate);
         recognition_of[strategy][k - 1].push_back(AtStep(*r, k, &StepRow::recognition_rate));
+        rr += recognition_of[strategy][k - 1].back();
       }
       const double n = std::max<double>(1.0, static_cast<double>(list.size()));
       summary << fmt::format(",{:.4f},{:.4f}", cdr / n, rr / n);
@@ -392,7 +392,9 @@ int RunEval(const EvalOptions& options) {
   // paired differences are, and whether they are more than chance.
   std::string recognition_tests;
   for (const auto& [a, b] : pairs) {
-    if (a != "greedy" || !recognition_of.count(b) || steps_of[a].size() != steps_of[b].size()) continue;
+    if (a != "greedy" || !recognition_of.count(a) || !recognition_of.count(b) ||
+        recognition_of[a][0].size() != recognition_of[b][0].size())
+      continue;
     if (recognition_tests.empty())
       recognition_tests =
           "| pair | recognition at step 2: mean difference (W+, n, p) | step 3 | step 4 |\n|---|---|---|---|\n";
