@@ -25,12 +25,22 @@
 namespace nextview::app {
 namespace {
 
+/// One true object at one step (the metrics' ObjectResult, as written to objects.csv).
+struct ObjectRow {
+  std::uint32_t true_instance{0};
+  std::string class_name;
+  bool detected{false}, class_right{false}, pose_accurate{false};
+  double position_error_m{0}, angle_error_rad{0}, add_s_m{0}, diameter_m{0}, nees{0}, map_class_probability{0};
+  int components{0};
+};
+
 struct StepRow {
   int step{0};
   std::uint32_t viewpoint{0};
   double movement_cost{0}, cumulative_cost{0};
   double class_detection_rate{0}, recognition_rate{0}, total_entropy{0}, mean_nees{0};
   int hypotheses{0};
+  std::vector<ObjectRow> objects;  ///< empty for a run kept from before objects.csv
 };
 
 struct RunRecord {
@@ -49,6 +59,9 @@ struct RunRecord {
 constexpr const char* kStepHeader =
     "strategy,scene_index,scene,step,viewpoint,movement_cost,cumulative_cost,class_detection_rate,recognition_rate,"
     "total_entropy,mean_nees,hypotheses";
+constexpr const char* kObjectHeader =
+    "strategy,scene_index,step,true_instance,class,detected,class_right,pose_accurate,position_error_m,"
+    "angle_error_rad,add_s_m,diameter_m,nees,components,map_class_probability";
 constexpr const char* kRunHeader =
     "strategy,scene_index,scene,objects,steps,movement_cost,terminated,satisfied,final_class_detection_rate,"
     "final_recognition_rate,wall_s,failure";
@@ -60,6 +73,13 @@ std::string StepLine(const RunRecord& r, const StepRow& s) {
   return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}", r.strategy, r.index, r.scene, s.step,
                      s.viewpoint, s.movement_cost, s.cumulative_cost, s.class_detection_rate, s.recognition_rate,
                      s.total_entropy, s.mean_nees, s.hypotheses);
+}
+
+std::string ObjectLine(const RunRecord& r, const StepRow& s, const ObjectRow& o) {
+  return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}", r.strategy, r.index, s.step, o.true_instance,
+                     o.class_name, o.detected ? 1 : 0, o.class_right ? 1 : 0, o.pose_accurate ? 1 : 0,
+                     o.position_error_m, o.angle_error_rad, o.add_s_m, o.diameter_m, o.nees, o.components,
+                     o.map_class_probability);
 }
 
 std::string RunLine(const RunRecord& r) {
@@ -85,17 +105,62 @@ std::filesystem::path RunFile(const std::filesystem::path& out, const std::strin
   return out / "runs" / fmt::format("{}-{:03d}.csv", strategy, index);
 }
 
-/// One file per finished run: the run line, then its step lines. Written atomically, so a
-/// file that exists is complete (the evaluation resumes from these).
-void SaveRun(const std::filesystem::path& path, const RunRecord& r) {
+/// The run's per-object lines, beside its run file (written first: a run file that exists has
+/// its objects file too, unless it was written before there were any).
+std::filesystem::path ObjectsFile(const std::filesystem::path& run_file) {
+  auto path = run_file;
+  return path.replace_extension(".objects.csv");
+}
+
+void WriteAtomically(const std::filesystem::path& path, const std::string& text) {
   const auto tmp = path.string() + ".tmp";
   {
     std::ofstream file(tmp, std::ios::trunc);
-    file << RunLine(r) << "\n";
-    for (const auto& s : r.rows) file << StepLine(r, s) << "\n";
+    file << text;
     if (!file.flush()) throw std::runtime_error(tmp + ": cannot write");
   }
   std::filesystem::rename(tmp, path);
+}
+
+/// One file per finished run: the run line, then its step lines. Written atomically, so a
+/// file that exists is complete (the evaluation resumes from these).
+void SaveRun(const std::filesystem::path& path, const RunRecord& r) {
+  std::string objects, run = RunLine(r) + "\n";
+  for (const auto& s : r.rows) {
+    run += StepLine(r, s) + "\n";
+    for (const auto& o : s.objects) objects += ObjectLine(r, s, o) + "\n";
+  }
+  WriteAtomically(ObjectsFile(path), objects);
+  WriteAtomically(path, run);
+}
+
+/// Reads the objects file into the run's steps; false when it is damaged (a missing one is a
+/// run from before: no object rows).
+bool LoadObjects(const std::filesystem::path& path, RunRecord& r) {
+  std::ifstream file(path);
+  if (!file) return true;
+  std::string line;
+  while (std::getline(file, line)) {
+    const auto f = SplitCsv(line);
+    if (f.size() < 15) return false;
+    const int step = std::stoi(f[2]);
+    if (step < 1 || step > static_cast<int>(r.rows.size())) return false;
+    ObjectRow o;
+    o.true_instance = static_cast<std::uint32_t>(std::stoul(f[3]));
+    o.class_name = f[4];
+    o.detected = f[5] == "1";
+    o.class_right = f[6] == "1";
+    o.pose_accurate = f[7] == "1";
+    o.position_error_m = std::stod(f[8]);
+    o.angle_error_rad = std::stod(f[9]);
+    o.add_s_m = std::stod(f[10]);
+    o.diameter_m = std::stod(f[11]);
+    o.nees = std::stod(f[12]);
+    o.components = std::stoi(f[13]);
+    o.map_class_probability = std::stod(f[14]);
+    r.rows[static_cast<std::size_t>(step - 1)].objects.push_back(o);
+  }
+  return true;
 }
 
 std::optional<RunRecord> LoadRun(const std::filesystem::path& path) {
@@ -131,6 +196,7 @@ std::optional<RunRecord> LoadRun(const std::filesystem::path& path) {
       row.hypotheses = std::stoi(s[11]);
       r.rows.push_back(row);
     }
+    if (!LoadObjects(ObjectsFile(path), r)) return std::nullopt;
   } catch (const std::exception&) {
     return std::nullopt;  // a damaged file: the run is done again
   }
@@ -265,6 +331,11 @@ int RunEval(const EvalOptions& options) {
             }
             row.mean_nees = n ? nees / n : 0.0;
             row.hypotheses = static_cast<int>(s.scene_model.objects().size());
+            for (const auto& o : s.metrics.objects) {
+              row.objects.push_back({o.true_instance_id, o.class_name, o.detected, o.class_right, o.pose_accurate,
+                                     o.position_error_m, o.angle_error_rad, o.add_s_m, o.diameter_m, o.nees,
+                                     o.map_class_probability, o.components});
+            }
             r.rows.push_back(row);
           }
         } catch (const std::exception& e) {
@@ -284,13 +355,18 @@ int RunEval(const EvalOptions& options) {
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 
   // --- Outputs: every run and step, the summary, plots, the paired tests, the report ---
-  std::ofstream runs_csv(out / "runs.csv", std::ios::trunc), steps_csv(out / "steps.csv", std::ios::trunc);
+  std::ofstream runs_csv(out / "runs.csv", std::ios::trunc), steps_csv(out / "steps.csv", std::ios::trunc),
+      objects_csv(out / "objects.csv", std::ios::trunc);
   runs_csv << kRunHeader << "\n";
   steps_csv << kStepHeader << "\n";
+  objects_csv << kObjectHeader << "\n";
   std::map<std::string, std::vector<const RunRecord*>> by_strategy;
   for (const auto& [key, r] : runs) {
     runs_csv << RunLine(r) << "\n";
-    for (const auto& s : r.rows) steps_csv << StepLine(r, s) << "\n";
+    for (const auto& s : r.rows) {
+      steps_csv << StepLine(r, s) << "\n";
+      for (const auto& o : s.objects) objects_csv << ObjectLine(r, s, o) << "\n";
+    }
     by_strategy[r.strategy].push_back(&r);
   }
   int max_iterations = 1;

@@ -184,7 +184,36 @@ TEST(Eval, ThreeScenesWriteEveryOutputAndResume) {
   EXPECT_EQ(summary[1].rfind("greedy,3,0,", 0), 0u) << summary[1];
   const auto runs = Lines(ReadText(out + "/runs.csv"));
   EXPECT_EQ(runs.size(), 10u);
-  EXPECT_EQ(Lines(ReadText(out + "/steps.csv"))[0].rfind("strategy,scene_index,scene,step,viewpoint,movement_cost", 0), 0u);
+  const auto steps = Lines(ReadText(out + "/steps.csv"));
+  EXPECT_EQ(steps[0].rfind("strategy,scene_index,scene,step,viewpoint,movement_cost", 0), 0u);
+  {  // Every true object at every step: as many lines as the steps' objects, and they agree
+     // with the steps' rates (a scene of n objects, k recognised: k of its n lines say so).
+    const auto objects = Lines(ReadText(out + "/objects.csv"));
+    ASSERT_GE(objects.size(), 2u);
+    EXPECT_EQ(objects[0],
+              "strategy,scene_index,step,true_instance,class,detected,class_right,pose_accurate,position_error_m,"
+              "angle_error_rad,add_s_m,diameter_m,nees,components,map_class_probability");
+    std::map<std::string, std::pair<int, int>> of_step;  // "strategy,scene,step" -> (objects, recognised)
+    for (std::size_t i = 1; i < objects.size(); ++i) {
+      std::vector<std::string> f;
+      std::stringstream line(objects[i]);
+      for (std::string field; std::getline(line, field, ',');) f.push_back(field);
+      ASSERT_EQ(f.size(), 15u) << objects[i];
+      auto& [n, recognised] = of_step[f[0] + "," + f[1] + "," + f[2]];
+      ++n;
+      recognised += f[7] == "1";
+    }
+    EXPECT_EQ(of_step.size(), steps.size() - 1) << "every step has its objects";
+    for (std::size_t i = 1; i < steps.size(); ++i) {
+      std::vector<std::string> f;
+      std::stringstream line(steps[i]);
+      for (std::string field; std::getline(line, field, ',');) f.push_back(field);
+      ASSERT_GE(f.size(), 9u);
+      const auto it = of_step.find(f[0] + "," + f[1] + "," + f[3]);
+      ASSERT_NE(it, of_step.end()) << steps[i];
+      EXPECT_NEAR(std::stod(f[8]), double(it->second.second) / it->second.first, 1e-9) << steps[i];
+    }
+  }
   for (const char* file : {"fig6a_steps.png", "fig6b_cost.png", "fig7a_termination.png", "fig7b_rates.png", "report.md"})
     EXPECT_TRUE(std::filesystem::exists(out + "/" + file)) << file;
   EXPECT_NE(ReadText(out + "/report.md").find("Wilcoxon"), std::string::npos);
@@ -201,12 +230,14 @@ TEST(Eval, ThreeScenesWriteEveryOutputAndResume) {
     return report.substr(report.find("## Summary"));  // after the timing
   };
   const std::string first_runs = ReadText(out + "/runs.csv"), first_steps = ReadText(out + "/steps.csv"),
-                    first_summary = ReadText(out + "/summary.csv"), first_tables = tables();
+                    first_objects = ReadText(out + "/objects.csv"), first_summary = ReadText(out + "/summary.csv"),
+                    first_tables = tables();
   Process again({kNextview, "eval", "--scenes", "3", "--max-objects", "3", "--out", out, "--set", Domain(179)});
   ASSERT_EQ(again.Wait(std::chrono::seconds(120)), 0) << again.Stderr();
   EXPECT_NE(again.Stderr().find("9 kept"), std::string::npos) << again.Stderr();
   EXPECT_EQ(ReadText(out + "/runs.csv"), first_runs);
   EXPECT_EQ(ReadText(out + "/steps.csv"), first_steps);
+  EXPECT_EQ(ReadText(out + "/objects.csv"), first_objects);
   EXPECT_EQ(ReadText(out + "/summary.csv"), first_summary);
   EXPECT_EQ(tables(), first_tables);
   std::filesystem::remove_all(out);
