@@ -7,6 +7,7 @@
 
 #include "common/estimation/assignment.hpp"
 #include "common/estimation/gaussian.hpp"
+#include "common/estimation/pose.hpp"
 
 namespace nextview::evaluator {
 namespace {
@@ -58,12 +59,19 @@ MapEstimate MostProbable(const estimation::GaussianMixture& belief) {
 double AddS(const sim::ObjectClass& object_class, const Eigen::Isometry3d& X_estimated, const Eigen::Isometry3d& X_true,
             int model_points) {
   const auto points = ModelPoints(object_class, model_points);
+  // The estimate turned to its symmetric equivalent nearest the truth first: the points are a
+  // sparse sample of the surface, so a jar turned about its axis (which no view can tell)
+  // would find its points' nearest neighbours up to half their spacing away (a bowl 1.6 mm
+  // and 0 degrees off scored 17.8 mm, over its 10% tolerance).
+  Eigen::Isometry3d X_equivalent = X_estimated;
+  X_equivalent.linear() =
+      estimation::NearestSymmetricEquivalent(X_true.linear(), X_estimated.linear(), object_class.shape.symmetry);
   std::vector<Eigen::Vector3d> truth;
   truth.reserve(points.size());
   for (const auto& p : points) truth.push_back(X_true * p);
   double sum = 0.0;
   for (const auto& p : points) {
-    const Eigen::Vector3d q = X_estimated * p;
+    const Eigen::Vector3d q = X_equivalent * p;
     double nearest = std::numeric_limits<double>::infinity();
     for (const auto& t : truth) nearest = std::min(nearest, (q - t).squaredNorm());
     sum += std::sqrt(nearest);

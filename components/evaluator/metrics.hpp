@@ -80,7 +80,8 @@ SceneResult Evaluate(const estimation::Scene& scene, const std::vector<TrueObjec
                      const sim::ObjectDatabase& db, const MetricsConfig& config = {});
 
 /// ADD-S (mean distance from each model point at the estimated pose to the nearest model
-/// point at the true pose) for `object_class`.
+/// point at the true pose) for `object_class`, the estimate first turned to the equivalent
+/// under the class's symmetry nearest the truth.
 double AddS(const sim::ObjectClass& object_class, const Eigen::Isometry3d& X_estimated, const Eigen::Isometry3d& X_true,
             int model_points);
 

@@ -1,6 +1,7 @@
 // components/evaluator: matching and scoring on synthetic scene models whose answers are known.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -93,6 +94,20 @@ TEST(Metrics, SymmetricObjectsAreScoredModuloTheirSymmetry) {
   const SceneResult r = Evaluate(scene, truth, db);
   EXPECT_NEAR(r.objects[0].angle_error_rad, 0.0, 1e-9);
   EXPECT_TRUE(r.objects[0].pose_accurate);
+  // Every turn about the axis scores ADD-S 0: the model points are a sparse sample, and
+  // without the symmetric equivalent some turns put them up to half their spacing (up to
+  // 18 mm on a bowl) from their nearest neighbours.
+  double worst_m = 0.0;
+  for (int k = 0; k < 63; ++k) {
+    scene.objects[0] = Hypothesis(1, tin, At(0.0, 0.0, 0.1 * k));
+    worst_m = std::max(worst_m, Evaluate(scene, truth, db).objects[0].add_s_m);
+  }
+  EXPECT_LT(worst_m, 1e-9);
+  // A tilt is no symmetry: it still counts.
+  Eigen::Isometry3d tilted = At(0.0, 0.0, 0.0);
+  tilted.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  scene.objects[0] = Hypothesis(1, tin, tilted);
+  EXPECT_GT(Evaluate(scene, truth, db).objects[0].add_s_m, 0.003);
 }
 
 TEST(Metrics, CovariancePlotIsWritten) {
