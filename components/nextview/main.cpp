@@ -14,6 +14,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <cstdlib>
 #include <iostream>
 #include <thread>
 
@@ -40,6 +41,20 @@ std::string ComponentList() {
   for (const auto& info : nextview::app::AllComponents().all())
     text += fmt::format("  {:<12} {}\n", info.name, info.summary);
   return text;
+}
+
+/// main() blocks SIGINT/SIGTERM for every thread (the components' runner takes them with
+/// sigtimedwait); commands that never wait for them would ignore Ctrl-C. This ends the
+/// process at the first one, for commands where nothing is lost by that (eval writes each
+/// run's files whole, the demo's components are threads of this process).
+void ExitOnShutdownSignal(std::string message) {
+  std::thread([message = std::move(message)] {
+    int signal = 0;
+    while ((signal = nextview::component::WaitForShutdownSignal(std::chrono::seconds(1))) == 0) {
+    }
+    std::cerr << "\n" << message << "\n" << std::flush;
+    std::_Exit(128 + signal);
+  }).detach();
 }
 
 }  // namespace
@@ -265,10 +280,15 @@ int main(int argc, char** argv) {
     }
     if (*eval) {
       eval_options.config_root = root;
+      ExitOnShutdownSignal(fmt::format(
+          "nextview eval: interrupted; the finished runs are kept in {}/runs, the same command resumes from them",
+          eval_options.out_dir));
       return nextview::app::RunEval(eval_options);
     }
     if (*demo) {
       demo_options.config_root = root;
+      // Not with --processes: its children, in their own process groups, would outlive this exit.
+      if (!demo_options.processes) ExitOnShutdownSignal("nextview demo: interrupted");
       return nextview::app::RunDemo(demo_options);
     }
   } catch (const ConfigError& e) {
