@@ -675,10 +675,21 @@ std::vector<RecognizedObject> Recognizer::Recognize(const sim::ImageU8& left_gre
     }
     return inl;
   };
-  auto refine = [&](Eigen::Isometry3d X, const std::vector<ModelPoint>& feats, const std::vector<Correspondence>& inl) {
+  // With `turn_about`, the rotation is only about that camera-frame axis (4 dof: a fit resting
+  // on a face keeps its axis vertical); without, 6 dof.
+  auto refine = [&](Eigen::Isometry3d X, const std::vector<ModelPoint>& feats, const std::vector<Correspondence>& inl,
+                    const Eigen::Vector3d* turn_about = nullptr) {
     // Gauss-Newton on (u, v, d) residuals: stereo depth is far noisier than the image
     // position, which a 3D least-squares fit would weigh equally.
     const double sd = 1.4;  // disparity = difference of two positions
+    Eigen::Matrix<double, 6, 6> basis = Eigen::Matrix<double, 6, 6>::Identity();
+    int dof = 6;
+    if (turn_about) {
+      basis.setZero();
+      basis.topLeftCorner<3, 3>().setIdentity();
+      basis.block<3, 1>(3, 3) = *turn_about;
+      dof = 4;
+    }
     for (int iteration = 0; iteration < 6; ++iteration) {
       Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
       Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
@@ -701,10 +712,14 @@ std::vector<RecognizedObject> Recognizer::Recognize(const sim::ImageU8& left_gre
           J.row(2).setZero();
           r(2) = 0;
         }
+        J = J * basis;
         H += J.transpose() * J;
         g += J.transpose() * r;
       }
-      const Eigen::Matrix<double, 6, 1> delta = -(H + 1e-9 * Eigen::Matrix<double, 6, 6>::Identity()).ldlt().solve(g);
+      Eigen::Matrix<double, 6, 1> delta = Eigen::Matrix<double, 6, 1>::Zero();
+      delta.head(dof) =
+          -(H.topLeftCorner(dof, dof) + 1e-9 * Eigen::MatrixXd::Identity(dof, dof)).ldlt().solve(g.head(dof));
+      delta = basis * delta;
       if (!delta.allFinite()) break;
       Eigen::Isometry3d D = Eigen::Isometry3d::Identity();
       D.linear() = estimation::RotationMatrixFromRotationVector(delta.tail<3>());
@@ -713,6 +728,38 @@ std::vector<RecognizedObject> Recognizer::Recognize(const sim::ImageU8& left_gre
       if (delta.norm() < 1e-9) break;
     }
     return X;
+  };
+
+  // Objects rest on a face (on the table or on another object), so one object axis is
+  // vertical. A fit from few features can tilt (a jar's stripes, a bowl's rim: 0.3-0.8 rad,
+  // 15-30 mm off, with a covariance that believes it); refitted with the axis nearest to the
+  // vertical made vertical, it keeps the fit when it explains most of the same features.
+  const Eigen::Vector3d up_camera = X_world_camera.linear().transpose() * Eigen::Vector3d::UnitZ();
+  auto rest_on_a_face = [&](Eigen::Isometry3d& X, std::vector<Correspondence>& inl,
+                            const std::vector<ModelPoint>& feats, const std::vector<Correspondence>& corr) {
+    Eigen::Vector3d axis = X.linear().col(0);
+    for (int k = 1; k < 3; ++k)
+      if (std::abs(X.linear().col(k).dot(up_camera)) > std::abs(axis.dot(up_camera))) axis = X.linear().col(k);
+    if (axis.dot(up_camera) < 0) axis = -axis;
+    if (std::acos(std::min(1.0, axis.dot(up_camera))) > config_.resting_max_tilt_rad) return;
+    // Turned about the seen features' centre, so the surface that was fitted stays in place.
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (const auto& c : inl) centre += X * feats[static_cast<std::size_t>(c.feature)].p_object_m.cast<double>();
+    centre /= static_cast<double>(inl.size());
+    const Eigen::Quaterniond turn = Eigen::Quaterniond::FromTwoVectors(axis, up_camera);
+    Eigen::Isometry3d rested = Eigen::Isometry3d::Identity();
+    rested.linear() = turn.toRotationMatrix() * X.linear();
+    rested.translation() = turn * (X.translation() - centre) + centre;
+    std::vector<Correspondence> rested_inl = collect_inliers(rested, feats, corr);
+    for (int round = 0; round < 3 && rested_inl.size() >= 3; ++round) {
+      rested = refine(rested, feats, rested_inl, &up_camera);
+      rested_inl = collect_inliers(rested, feats, corr);
+    }
+    if (static_cast<int>(rested_inl.size()) < config_.min_inliers ||
+        static_cast<double>(rested_inl.size()) < config_.resting_min_inlier_share * static_cast<double>(inl.size()))
+      return;
+    X = rested;
+    inl = std::move(rested_inl);
   };
 
   std::vector<Candidate> candidates;
@@ -804,6 +851,7 @@ std::vector<RecognizedObject> Recognizer::Recognize(const sim::ImageU8& left_gre
         inl = collect_inliers(X, feats, corr);
       }
       if (static_cast<int>(inl.size()) < config_.min_inliers) break;
+      if (config_.resting_max_tilt_rad > 0) rest_on_a_face(X, inl, feats, corr);
       std::set<int> taken;
       for (const auto& c : inl) taken.insert(c.point);
       candidates.push_back({static_cast<int>(ci), X, inl});

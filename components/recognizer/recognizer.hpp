@@ -55,6 +55,11 @@ struct RecognizerConfig {
   int min_inliers{6};
   int max_instances_per_class{4};
   double overlap_shrink_m{0.01};        ///< fits whose shapes overlap by more are one object
+  /// Objects rest on a face: a fit whose nearest object axis is within this of the world's
+  /// vertical is refitted with that axis vertical (position and yaw free); 0 turns it off.
+  double resting_max_tilt_rad{0.8};
+  /// The resting refit replaces the free fit when it keeps at least this share of its inliers.
+  double resting_min_inlier_share{0.6};
   double colour_sigma{0.03};            ///< chromaticity noise of one feature's colour
   int colour_max_points{6};             ///< effective number of independent colour samples
   double min_class_probability{0.02};   ///< look-alike members below are dropped
@@ -96,6 +101,11 @@ struct RecognizerConfig {
     v("overlap_shrink_m", overlap_shrink_m,
       "a weaker fit whose shape, shrunk by this on every side, overlaps a stronger one's is dropped (m)",
       Range<double>{0.0, 0.2});
+    v("resting_max_tilt_rad", resting_max_tilt_rad,
+      "fits whose nearest object axis is this close to vertical are refitted resting on a face (rad; 0: off)",
+      Range<double>{0.0, 1.5708});
+    v("resting_min_inlier_share", resting_min_inlier_share,
+      "the resting refit is kept when it keeps this share of the free fit's inliers", Range<double>{0.0, 1.0});
     v("colour_sigma", colour_sigma, "chromaticity noise per feature", Range<double>{1e-4, 1.0});
     v("colour_max_points", colour_max_points, "colour samples counted as independent", Range<int>{1, 1000});
     v("min_class_probability", min_class_probability, "look-alike classes below are dropped",

@@ -152,6 +152,56 @@ TEST(Recognizer, GreenAndBlueSoupBoxesAreToldApartByColour) {
   EXPECT_GE(checked, 2);
 }
 
+// Found in the evaluation (scene 20, the start view): a glass jar half behind a box, its
+// stripes fitted tilted by 0.3 rad and 20 mm off, NEES 320, as sure as a good fit. Objects rest
+// on a face, so the fit is redone with the jar's axis vertical.
+TEST(Recognizer, ATiltedFitOfAJarIsRefittedRestingOnItsBase) {
+  const auto& db = Db();
+  sim::SceneGeneratorConfig generator;
+  generator.object_count = 5;
+  const sim::Scene scene = sim::GenerateScene(db, generator, 634463983);
+  const auto X = sim::MakeViewpoints({})[5].X_world_camera;
+  std::size_t jar = scene.objects.size();
+  for (std::size_t i = 0; i < scene.objects.size(); ++i)
+    if (scene.objects[i].class_name == "glass_jar") jar = i;
+  ASSERT_LT(jar, scene.objects.size());
+  YAML::Node free_root;
+  config::ApplyOverride(free_root, "recognizer.resting_max_tilt_rad=0");
+  Recognizer free_fit(db, Model(), config::Load<RecognizerConfig>(free_root, "recognizer"));
+  ASSERT_GT(TheRecognizer().config().resting_max_tilt_rad, 0.0) << "on by default";
+  const auto& truth = scene.objects[jar];
+  const double tolerance_m = 0.1 * db.Find(truth.class_id)->shape.BoundingRadius() * 2;
+  int tilted_free = 0, found = 0;
+  for (std::uint64_t noise_seed : {1, 2, 3}) {
+    const auto rested = RecogniseView(scene, X, noise_seed);
+    const auto free = free_fit.Recognize(ToGrey(rested.frame.left.rgb), ToGrey(rested.frame.right.rgb),
+                                         &rested.frame.left.rgb, Calibration(), X);
+    const int m_free = MatchDetection(db, free, scene.objects, jar);
+    const int m_rested = MatchDetection(db, rested.objects, scene.objects, jar);
+    if (m_rested < 0) {
+      std::printf("  noise %d: free fit %s; resting fit missed\n", static_cast<int>(noise_seed),
+                  m_free < 0 ? "missed" : "found");
+      continue;
+    }
+    ++found;
+    const auto& o = rested.objects[static_cast<std::size_t>(m_rested)];
+    const double axis_tilt = std::acos(std::min(1.0, o.X_world_object.linear().col(2).z()));
+    char free_text[64] = "missed";
+    if (m_free >= 0)
+      std::snprintf(free_text, sizeof free_text, "%.1f mm, %.2f deg",
+                    1000 * TranslationError(free[static_cast<std::size_t>(m_free)], truth),
+                    RotationError(db, free[static_cast<std::size_t>(m_free)], truth) * 180 / estimation::kPi);
+    std::printf("  noise %d: free fit %s; resting fit %.1f mm, %.2f deg, axis tilt %.2g deg\n",
+                static_cast<int>(noise_seed), free_text, 1000 * TranslationError(o, truth),
+                RotationError(db, o, truth) * 180 / estimation::kPi, axis_tilt * 180 / estimation::kPi);
+    EXPECT_LT(axis_tilt, 1e-6) << "noise seed " << noise_seed;
+    EXPECT_LT(TranslationError(o, truth), tolerance_m) << "noise seed " << noise_seed;
+    if (m_free >= 0 && RotationError(db, free[static_cast<std::size_t>(m_free)], truth) > 0.1) ++tilted_free;
+  }
+  EXPECT_GE(found, 2);
+  EXPECT_GE(tilted_free, 1) << "the case this test is about: the free fit tilts";
+}
+
 TEST(Recognizer, RejectsImagesThatDisagreeWithTheCalibration) {
   sim::ImageU8 small(320, 240, 1), right(640, 480, 1);
   EXPECT_THROW(TheRecognizer().Recognize(small, right, nullptr, Calibration(), Eigen::Isometry3d::Identity()),
