@@ -45,8 +45,8 @@ std::string ComponentList() {
 
 /// main() blocks SIGINT/SIGTERM for every thread (the components' runner takes them with
 /// sigtimedwait); commands that never wait for them would ignore Ctrl-C. This ends the
-/// process at the first one, for commands where nothing is lost by that (eval writes each
-/// run's files whole, the demo's components are threads of this process).
+/// process at the first one, for commands that lose no more than the work in progress by
+/// that (eval writes each run's files whole; the demo's components are threads of it).
 void ExitOnShutdownSignal(std::string message) {
   std::thread([message = std::move(message)] {
     int signal = 0;
@@ -288,7 +288,10 @@ int main(int argc, char** argv) {
     if (*demo) {
       demo_options.config_root = root;
       // Not with --processes: its children, in their own process groups, would outlive this exit.
-      if (!demo_options.processes) ExitOnShutdownSignal("nextview demo: interrupted");
+      if (!demo_options.processes)
+        ExitOnShutdownSignal(
+            "nextview demo: interrupted; the report folder holds what was written so far (a recording "
+            "cut short lacks its MCAP footer)");
       return nextview::app::RunDemo(demo_options);
     }
   } catch (const ConfigError& e) {
