@@ -1,6 +1,7 @@
 // The recognizer's core on rendered views of the default 100-class database (cached in
-// sim::DefaultDatabaseDir()): the kitchen-fig4 view, bad input, determinism, the FLANN
-// cache, the stereo cloud, and the quality bar on 100 seeded random views.
+// sim::DefaultDatabaseDir()): the kitchen-fig4 view, the resting refit, bad input,
+// determinism, the FLANN cache, the stereo cloud, and the quality bar on 100 seeded
+// random views.
 #include "components/recognizer/recognizer.hpp"
 
 #include <gtest/gtest.h>
