@@ -6,8 +6,6 @@
 
 #include <gtest/gtest.h>
 
-#include <filesystem>
-
 namespace nextview::test {
 namespace {
 
@@ -117,33 +115,6 @@ TEST_P(CleanShutdown, WithinOneSecondOfTheSignal) {
 
 INSTANTIATE_TEST_SUITE_P(Signals, CleanShutdown, ::testing::Values(SIGINT, SIGTERM),
                          [](const auto& param_info) { return param_info.param == SIGINT ? "SIGINT" : "SIGTERM"; });
-
-// The evaluation is resumable, so it must stop when asked: main() blocks the signals for the
-// components' runner, and before the fix eval ran on through SIGINT and SIGTERM.
-TEST(Cli, EvalStopsAtASignalKeepingTheRunsItFinished) {
-  const std::string dir = ::testing::TempDir() + "/nextview_eval_signal_" + std::to_string(getpid());
-  std::filesystem::remove_all(dir);
-  Process p({kNextview, "eval", "--scenes", "3", "--strategies", "greedy", "--jobs", "1", "--max-steps", "2", "--out",
-             dir, "--set", Domain(218)});
-  const auto first_run = dir + "/runs/greedy-000.csv";
-  // Minutes only on a machine whose recognizer caches are not built yet.
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(10);
-  while (!std::filesystem::exists(first_run) && std::chrono::steady_clock::now() < deadline &&
-         !p.Wait(std::chrono::milliseconds(200)).has_value()) {
-  }
-  ASSERT_TRUE(std::filesystem::exists(first_run)) << p.Stderr();
-  const auto sent = std::chrono::steady_clock::now();
-  p.Signal(SIGINT);
-  const auto code = p.Wait(std::chrono::seconds(5));
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
-  ASSERT_TRUE(code.has_value()) << "still running 5 s after SIGINT";
-  EXPECT_EQ(*code, 128 + SIGINT);
-  EXPECT_LT(seconds, 2.0);
-  EXPECT_NE(p.Stderr().find("interrupted; the finished runs are kept"), std::string::npos) << p.Stderr();
-  EXPECT_TRUE(std::filesystem::exists(first_run));
-  EXPECT_FALSE(std::filesystem::exists(dir + "/report.md")) << "stopped before the end";
-  std::filesystem::remove_all(dir);
-}
 
 TEST(Cli, ComposedComponentsExchangeMessagesAndFinish) {
   Process p({kNextview, "run", "ping", "echo", "--set", Domain(213), "--set", "ping.count=50", "--set",

@@ -172,6 +172,34 @@ TEST_F(Loop, ReplayIntoAFreshSceneModelServerGivesTheLiveModel) {
   EXPECT_EQ(server.Wait(std::chrono::seconds(10)), 0);
 }
 
+// The evaluation is resumable, so it must stop when asked: main() blocks the signals for the
+// components' runner, and before the fix eval ran on through SIGINT and SIGTERM. Here, not
+// in the cli tests: its first run needs the recognizer's caches (minutes on a new machine).
+TEST(Eval, StopsAtASignalKeepingTheRunsItFinished) {
+  const std::string dir = ::testing::TempDir() + "/nextview_eval_signal_" + std::to_string(getpid());
+  std::filesystem::remove_all(dir);
+  Process p({kNextview, "eval", "--scenes", "3", "--strategies", "greedy", "--jobs", "1", "--max-steps", "2", "--out",
+             dir, "--set", Domain(179)});
+  const auto first_run = dir + "/runs/greedy-000.csv";
+  // Minutes only on a machine whose recognizer caches are not built yet.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(10);
+  while (!std::filesystem::exists(first_run) && std::chrono::steady_clock::now() < deadline &&
+         !p.Wait(std::chrono::milliseconds(200)).has_value()) {
+  }
+  ASSERT_TRUE(std::filesystem::exists(first_run)) << p.Stderr();
+  const auto sent = std::chrono::steady_clock::now();
+  p.Signal(SIGINT);
+  const auto code = p.Wait(std::chrono::seconds(5));
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+  ASSERT_TRUE(code.has_value()) << "still running 5 s after SIGINT";
+  EXPECT_EQ(*code, 128 + SIGINT);
+  EXPECT_LT(seconds, 2.0);
+  EXPECT_NE(p.Stderr().find("interrupted; the finished runs are kept"), std::string::npos) << p.Stderr();
+  EXPECT_TRUE(std::filesystem::exists(first_run));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/report.md")) << "stopped before the end";
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Eval, ThreeScenesWriteEveryOutputAndResume) {
   const std::string out = ::testing::TempDir() + "/eval_" + std::to_string(getpid());
   Process eval({kNextview, "eval", "--scenes", "3", "--max-objects", "3", "--jobs", "2", "--out", out, "--set",
