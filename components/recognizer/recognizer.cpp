@@ -712,7 +712,7 @@ std::vector<RecognizedObject> Recognizer::Recognize(const sim::ImageU8& left_gre
           J.row(2).setZero();
           r(2) = 0;
         }
-        J = J * basis;
+        if (turn_about) J = J * basis;  // the free fit's basis is the identity
         H += J.transpose() * J;
         g += J.transpose() * r;
       }
