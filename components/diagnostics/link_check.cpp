@@ -80,6 +80,10 @@ void Ping::Run() {
       }
     }
     if (!answered && !stop_) lost.fetch_add(1);
+    // Every reader (a recorder, too) has this ping before the next one may push it out of the
+    // keep-last-2 history: a reader slower than the echo, on a loaded machine, lost pings so
+    // (a recorder had 89 of 100). After the echo, so the latency figures do not include it.
+    if (!first && !stop_) pings_.WaitForAcknowledgments(std::chrono::milliseconds(config_.timeout_ms));
     if (Clock::now() - last_report > std::chrono::seconds(1)) {
       const auto s = summary();
       log().info("{} pings of {} bytes: one-way median {:.3f} ms, p90 {:.3f} ms, {} lost", s.sent,

@@ -82,7 +82,9 @@ class Loop : public ::testing::Test {
   static void SetUpTestSuite() {
     out_ = ::testing::TempDir() + "/loop_" + std::to_string(getpid());
     Process demo({kNextview, "demo", "--processes", "--out", out_, "--set", Domain(177)});
-    exit_code_ = demo.Wait(std::chrono::seconds(300)).value_or(-1);
+    // The first run also builds the recognizer's feature cache (minutes on a loaded 2-core
+    // machine: a fresh Debian 12 root took over 300 s so).
+    exit_code_ = demo.Wait(std::chrono::seconds(600)).value_or(-1);
     output_ = demo.Stdout() + demo.Stderr();
   }
   static void TearDownTestSuite() { std::filesystem::remove_all(out_); }
