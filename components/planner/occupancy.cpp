@@ -36,6 +36,26 @@ OccupancyMap::SightLine PointOccupancyMap::FirstNonFree(const Eigen::Vector3d& f
   return {length, false};
 }
 
+std::vector<Eigen::Vector3d> PointOccupancyMap::OccupiedCells(const Eigen::Vector3d& min_world,
+                                                              const Eigen::Vector3d& max_world) const {
+  std::vector<Eigen::Vector3d> cells;
+  if (!occupied_) return cells;
+  const Eigen::Vector3d extent = max_world - min_world;
+  if ((extent.array() < 0.0).any()) return cells;
+  const Eigen::Vector3i n = (extent / step_m_).array().floor().cast<int>() + 1;
+  for (int i = 0; i < n.x(); ++i)
+    for (int j = 0; j < n.y(); ++j)
+      for (int k = 0; k < n.z(); ++k) {
+        const Eigen::Vector3d p = min_world + step_m_ * Eigen::Vector3d(i, j, k);
+        if (occupied_(p)) cells.push_back(p);
+      }
+  return cells;
+}
+
 bool PointOccupancyMap::Unknown(const Eigen::Vector3d& p_world) const { return unknown_ && unknown_(p_world); }
+
+bool PointOccupancyMap::Free(const Eigen::Vector3d& p_world) const {
+  return !Unknown(p_world) && !(occupied_ && occupied_(p_world));
+}
 
 }  // namespace nextview::planner

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <vector>
 
 namespace nextview::planner {
 
@@ -20,6 +21,8 @@ class OccupancyMap {
                                              const Eigen::Vector3d& to_world) const = 0;
   /// True when the cell holding the point was never observed.
   [[nodiscard]] virtual bool Unknown(const Eigen::Vector3d& p_world) const = 0;
+  /// True when the cell holding the point was observed free.
+  [[nodiscard]] virtual bool Free(const Eigen::Vector3d& p_world) const = 0;
 
   /// Along from -> to: how far (m) the segment runs through observed free space before its
   /// first occupied or unknown cell (the whole length when there is none), and which it was.
@@ -29,6 +32,9 @@ class OccupancyMap {
   };
   [[nodiscard]] virtual SightLine FirstNonFree(const Eigen::Vector3d& from_world,
                                                const Eigen::Vector3d& to_world) const = 0;
+  /// Centres of the occupied cells in the box [min_world, max_world]: the surfaces seen.
+  [[nodiscard]] virtual std::vector<Eigen::Vector3d> OccupiedCells(const Eigen::Vector3d& min_world,
+                                                                   const Eigen::Vector3d& max_world) const = 0;
 };
 
 /// An OccupancyMap from two point predicates (tests; simple maps): segments are marched at
@@ -40,7 +46,11 @@ class PointOccupancyMap final : public OccupancyMap {
   PointOccupancyMap(Predicate occupied, Predicate unknown, double step_m);
   [[nodiscard]] bool SegmentOccupied(const Eigen::Vector3d& from_world, const Eigen::Vector3d& to_world) const override;
   [[nodiscard]] bool Unknown(const Eigen::Vector3d& p_world) const override;
+  [[nodiscard]] bool Free(const Eigen::Vector3d& p_world) const override;
   [[nodiscard]] SightLine FirstNonFree(const Eigen::Vector3d& from_world, const Eigen::Vector3d& to_world) const override;
+  /// The points of a step_m grid from min_world where `occupied` holds.
+  [[nodiscard]] std::vector<Eigen::Vector3d> OccupiedCells(const Eigen::Vector3d& min_world,
+                                                           const Eigen::Vector3d& max_world) const override;
 
  private:
   Predicate occupied_;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 #include "components/planner/planner_node.hpp"
 
@@ -32,6 +33,11 @@ class OctomapOccupancy final : public OccupancyMap {
     return tree_->search(p_world.x(), p_world.y(), p_world.z()) == nullptr;
   }
 
+  bool Free(const Eigen::Vector3d& p_world) const override {
+    const auto* node = tree_->search(p_world.x(), p_world.y(), p_world.z());
+    return node != nullptr && !tree_->isNodeOccupied(node);
+  }
+
   SightLine FirstNonFree(const Eigen::Vector3d& from_world, const Eigen::Vector3d& to_world) const override {
     const Eigen::Vector3d d = to_world - from_world;
     const double length = d.norm();
@@ -47,6 +53,18 @@ class OctomapOccupancy final : public OccupancyMap {
     const double reached = std::min(length, static_cast<double>((end - origin).norm()));
     if (occupied) return {reached, true};
     return {Unknown(Eigen::Vector3d(end.x(), end.y(), end.z())) ? reached : length, false};
+  }
+
+  std::vector<Eigen::Vector3d> OccupiedCells(const Eigen::Vector3d& min_world,
+                                             const Eigen::Vector3d& max_world) const override {
+    std::vector<Eigen::Vector3d> cells;
+    const octomap::point3d lo(static_cast<float>(min_world.x()), static_cast<float>(min_world.y()),
+                              static_cast<float>(min_world.z()));
+    const octomap::point3d hi(static_cast<float>(max_world.x()), static_cast<float>(max_world.y()),
+                              static_cast<float>(max_world.z()));
+    for (auto it = tree_->begin_leafs_bbx(lo, hi), end = tree_->end_leafs_bbx(); it != end; ++it)
+      if (tree_->isNodeOccupied(*it)) cells.emplace_back(it.getX(), it.getY(), it.getZ());
+    return cells;
   }
 
  private:

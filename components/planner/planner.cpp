@@ -75,12 +75,15 @@ namespace {
 /// CheapestExplorationTour's model with one deep share.
 struct SubsetsAfterViews {
   std::vector<char> finished;
-  std::vector<double> left_m3;
+  /// What the tour is charged per view ending in the subset: the volume left worth revealing,
+  /// each sample at its left cost per m^3.
+  std::vector<double> left_cost;
 };
 
 SubsetsAfterViews FinishedSubsets(const std::vector<std::uint16_t>& front_of, const std::vector<std::uint16_t>& open_of,
                                   const std::vector<std::size_t>& relevant, std::span<const double> sample_m3,
-                                  std::size_t n, const TourModel& model, double deep_share) {
+                                  std::span<const double> left_cost_per_m3, std::size_t n, const TourModel& model,
+                                  double deep_share) {
   double factor_pow[17];
   factor_pow[0] = 1.0;
   for (int k = 1; k <= 16; ++k) factor_pow[k] = factor_pow[k - 1] * model.unrevealed_factor;
@@ -89,11 +92,11 @@ SubsetsAfterViews FinishedSubsets(const std::vector<std::uint16_t>& front_of, co
   std::vector<double> left_m3(n);
   for (std::size_t visited = 0; visited < subsets; ++visited) {
     std::fill(left_m3.begin(), left_m3.end(), 0.0);
-    double left_total_m3 = 0.0;
+    double left_cost = 0.0;
     for (std::size_t s : relevant) {
       if (front_of[s] & visited) continue;
       const double m3 = sample_m3[s] * factor_pow[std::popcount(static_cast<unsigned>(open_of[s] & visited))];
-      left_total_m3 += m3;
+      left_cost += left_cost_per_m3[s] * m3;
       for (unsigned others = open_of[s] & ~static_cast<unsigned>(visited); others; others &= others - 1) {
         const int c = std::countr_zero(others);
         left_m3[c] += (front_of[s] >> c & 1) ? m3 : deep_share * m3;
@@ -103,26 +106,25 @@ SubsetsAfterViews FinishedSubsets(const std::vector<std::uint16_t>& front_of, co
     for (std::size_t c = 0; c < n; ++c)
       if (!(visited >> c & 1) && left_m3[c] >= model.until_m3) finished = false;
     out.finished[visited] = finished;
-    out.left_m3[visited] = left_total_m3;
+    out.left_cost[visited] = left_cost;
   }
   return out;
 }
 
 /// Held-Karp: the cheapest path from the camera that starts with `first` and ends in a
 /// finished subset (ties: fewer views, then the first found); its cost is the movement plus
-/// left_cost_per_m3 times the volume left after each view (it depends on the subset only, so
-/// the search stays exact). @pre !after.finished[0].
+/// the charge for the volume left after each view (it depends on the subset only, so the
+/// search stays exact). @pre !after.finished[0].
 std::vector<std::size_t> CheapestTourFrom(std::size_t first, std::span<const double> cost_from_camera,
                                           const std::vector<std::vector<double>>& cost_between,
-                                          const SubsetsAfterViews& after, double left_cost_per_m3, double* tour_cost) {
+                                          const SubsetsAfterViews& after, double* tour_cost) {
   const std::vector<char>& done = after.finished;
   const std::size_t n = cost_from_camera.size();
   const std::size_t subsets = std::size_t{1} << n;
   constexpr double kNone = std::numeric_limits<double>::infinity();
   std::vector<double> best(subsets * n, kNone);
   std::vector<std::uint8_t> previous(subsets * n, 0xff);
-  best[(std::size_t{1} << first) * n + first] =
-      cost_from_camera[first] + left_cost_per_m3 * after.left_m3[std::size_t{1} << first];
+  best[(std::size_t{1} << first) * n + first] = cost_from_camera[first] + after.left_cost[std::size_t{1} << first];
   double best_cost = kNone;
   int best_views = 0;
   std::size_t best_set = 0, best_last = 0;
@@ -144,7 +146,7 @@ std::vector<std::size_t> CheapestTourFrom(std::size_t first, std::span<const dou
       for (std::size_t next = 0; next < n; ++next) {
         if (visited >> next & 1) continue;
         const std::size_t to = visited | std::size_t{1} << next;
-        const double cost = here + cost_between[last][next] + left_cost_per_m3 * after.left_m3[to];
+        const double cost = here + cost_between[last][next] + after.left_cost[to];
         if (cost < best[to * n + next]) {
           best[to * n + next] = cost;
           previous[to * n + next] = static_cast<std::uint8_t>(last);
@@ -174,8 +176,15 @@ std::vector<std::size_t> CheapestExplorationTour(std::span<const double> cost_fr
   if (n == 0 || n > 16 || cost_between.size() != n || sight.size() != n || model.deep_shares.empty())
     throw std::invalid_argument(
         "CheapestExplorationTour: needs 1 to 16 candidates with costs and sight for each, and a deep share");
-  if (!(model.left_cost_per_m3 >= 0.0 && std::isfinite(model.left_cost_per_m3)))
+  const auto valid_cost = [](double c) { return c >= 0.0 && std::isfinite(c); };
+  if (!valid_cost(model.left_cost_per_m3))
     throw std::invalid_argument("CheapestExplorationTour: left_cost_per_m3 must be finite and not negative");
+  std::vector<double> left_cost_per_m3 = model.sample_left_cost_per_m3;
+  if (left_cost_per_m3.empty()) left_cost_per_m3.assign(sample_m3.size(), model.left_cost_per_m3);
+  if (left_cost_per_m3.size() != sample_m3.size())
+    throw std::invalid_argument("CheapestExplorationTour: sample_left_cost_per_m3 needs one cost per sample");
+  if (!std::all_of(left_cost_per_m3.begin(), left_cost_per_m3.end(), valid_cost))
+    throw std::invalid_argument("CheapestExplorationTour: sample_left_cost_per_m3 must be finite and not negative");
   // Per sample, the candidates that have it in front / on an open sight line (bit c).
   std::vector<std::uint16_t> front_of(sample_m3.size(), 0), open_of(sample_m3.size(), 0);
   for (std::size_t c = 0; c < n; ++c) {
@@ -200,7 +209,7 @@ std::vector<std::size_t> CheapestExplorationTour(std::span<const double> cost_fr
   std::vector<SubsetsAfterViews> done;
   bool anything_left = false;
   for (double share : model.deep_shares) {
-    done.push_back(FinishedSubsets(front_of, open_of, relevant, sample_m3, n, model, share));
+    done.push_back(FinishedSubsets(front_of, open_of, relevant, sample_m3, left_cost_per_m3, n, model, share));
     anything_left = anything_left || !done.back().finished[0];
   }
   if (!anything_left) return {};
@@ -215,10 +224,9 @@ std::vector<std::size_t> CheapestExplorationTour(std::span<const double> cost_fr
     std::size_t views = 0;
     std::vector<std::size_t> order_shown;
     for (std::size_t k = 0; k < done.size(); ++k) {
-      double cost = cost_from_camera[first] + model.left_cost_per_m3 * done[k].left_m3[std::size_t{1} << first];
+      double cost = cost_from_camera[first] + done[k].left_cost[std::size_t{1} << first];
       std::vector<std::size_t> order{first};
-      if (!done[k].finished[0])
-        order = CheapestTourFrom(first, cost_from_camera, cost_between, done[k], model.left_cost_per_m3, &cost);
+      if (!done[k].finished[0]) order = CheapestTourFrom(first, cost_from_camera, cost_between, done[k], &cost);
       total += cost;
       views += order.size();
       if (k == shown) order_shown = std::move(order);
@@ -333,11 +341,14 @@ struct Planner::Impl {
     Eigen::Vector3d p_world;
     double weight;
     std::size_t grid_index;
+    bool unexplained;  ///< occupied space no object explains (not only unknown space)
   };
   std::vector<RevealableSample> revealable;
   /// The views taken, with what each saw through (PrepareUnknown).
   std::vector<TakenView> taken_views;
   double unknown_cell_m3{0.0};
+  /// Grid cells of occupied space no object explains (PrepareUnknown).
+  std::size_t unexplained_cells{0};
 
   explicit Impl(Planner& p) : planner(p) {
     update_config = p.estimation_;
@@ -494,18 +505,32 @@ struct Planner::Impl {
 
   /// The unknown samples of the exploration grid, each with the share it is expected to be
   /// revealed with; returns the views taken (PlanInput::views_taken, and the view just taken).
-  std::vector<TakenView> PrepareUnknown(const OccupancyMap* occupancy, const PlanInput& input) {
+  std::vector<TakenView> PrepareUnknown(const Belief& belief, const OccupancyMap* occupancy, const PlanInput& input) {
     unknown_points.clear();
     revealable.clear();
     taken_views.clear();
+    unexplained_cells = 0;
     const auto& c = config();
     if (!occupancy || (c.exploration_weight <= 0.0 && c.explore_until_m3 <= 0.0)) return taken_views;
     const double g = c.exploration_grid_m;
     unknown_cell_m3 = g * g * g;
+    // Cell centres from -half + g/2 below half, x outermost, z innermost (summed up as
+    // before, so the samples stay bit for bit where earlier figures had them).
+    const auto centres = [g](double from, double below) {
+      std::vector<double> out;
+      for (double v = from + g / 2; v < below; v += g) out.push_back(v);
+      return out;
+    };
+    const auto xs = centres(-c.workspace_half_x_m, c.workspace_half_x_m);
+    const auto ys = centres(-c.workspace_half_y_m, c.workspace_half_y_m);
+    const auto zs = centres(0.0, c.workspace_height_m);
+    const int nx = static_cast<int>(xs.size()), ny = static_cast<int>(ys.size()), nz = static_cast<int>(zs.size());
     std::vector<Eigen::Vector3d> samples;
-    for (double x = -c.workspace_half_x_m + g / 2; x < c.workspace_half_x_m; x += g)
-      for (double y = -c.workspace_half_y_m + g / 2; y < c.workspace_half_y_m; y += g)
-        for (double z = g / 2; z < c.workspace_height_m; z += g) samples.emplace_back(x, y, z);
+    samples.reserve(xs.size() * ys.size() * zs.size());
+    for (double x : xs)
+      for (double y : ys)
+        for (double z : zs) samples.emplace_back(x, y, z);
+    const std::vector<std::uint8_t> unexplained = UnexplainedCells(belief, occupancy, nx, ny, nz);
     // Marks from a grid of another shape (the configuration changed) say nothing here.
     for (const auto& view : input.views_taken)
       if (view.saw_through.size() == samples.size() && IsFinite(view.X_world_camera)) taken_views.push_back(view);
@@ -514,7 +539,8 @@ struct Planner::Impl {
     // same view again would not reveal it, and each such view makes it less likely that
     // another one does (exploration_unrevealed_factor): so space no view can reveal stops
     // earning reward and holding up the termination. Remembered, because a surface found
-    // later can block the sight line afterwards.
+    // later can block the sight line afterwards. Unexplained occupied space likewise: a view
+    // that had it in sight and still recognised nothing there says the next one may not.
     TakenView* here = nullptr;
     if (input.view_taken_here && IsFinite(input.X_world_camera)) {
       for (auto& view : taken_views)
@@ -528,18 +554,75 @@ struct Planner::Impl {
     const Eigen::Vector3d eye = input.X_world_camera.translation();
     for (std::size_t k = 0; k < samples.size(); ++k) {
       const Eigen::Vector3d& p = samples[k];
-      if (!occupancy->Unknown(p)) continue;
-      unknown_points.push_back(p);
+      const bool unknown = occupancy->Unknown(p);
+      if (!unknown && !unexplained[k]) continue;
+      if (unknown) unknown_points.push_back(p);
       // Every sample on an open sight line counts here, however deep behind unknown space:
       // had stereo found a surface behind it, the ray to that surface would have carved it.
       if (here && !here->saw_through[k] && InSight(X_camera_world, eye, p, occupancy, /*front_only=*/false))
         here->saw_through[k] = 1;
       int views = 0;
       for (const auto& view : taken_views) views += view.saw_through[k];
-      const double weight = std::pow(c.exploration_unrevealed_factor, views);
-      if (weight > 0.0) revealable.push_back({p, weight, k});
+      const double cell = unexplained[k] ? std::max(unknown ? 1.0 : 0.0, c.exploration_unexplained_weight) : 1.0;
+      const double weight = cell * std::pow(c.exploration_unrevealed_factor, views);
+      if (weight > 0.0) revealable.push_back({p, weight, k, unexplained[k] != 0});
     }
     return taken_views;
+  }
+
+  /// Per exploration grid cell (PrepareUnknown's order): 1 where it holds at least
+  /// unexplained_min_cells occupied map cells that no component of any object explains
+  /// (outside every component's bounding sphere by more than unexplained_margin_m), that
+  /// stand on something (Supported) and that are neither
+  /// the table's top nor at its edges. All 0 when exploration_unexplained_weight is 0.
+  std::vector<std::uint8_t> UnexplainedCells(const Belief& belief, const OccupancyMap* occupancy, int nx, int ny,
+                                             int nz) {
+    const auto& c = config();
+    std::vector<std::uint8_t> counts(static_cast<std::size_t>(nx) * ny * nz, 0);
+    if (c.exploration_unexplained_weight <= 0.0) return counts;
+    struct Sphere {
+      Eigen::Vector3d centre;
+      double radius;
+    };
+    std::vector<Sphere> explained;
+    for (const auto& object : belief.objects)
+      for (const auto& comp : object.components)
+        if (comp.object_class)
+          explained.push_back(
+              {comp.X_world_object.translation(), comp.object_class->shape.BoundingRadius() + c.unexplained_margin_m});
+    const double g = c.exploration_grid_m;
+    const double edge = c.unexplained_edge_margin_m;
+    const Eigen::Vector3d lo(-c.workspace_half_x_m + edge, -c.workspace_half_y_m + edge, c.unexplained_min_height_m);
+    const Eigen::Vector3d hi(c.workspace_half_x_m - edge, c.workspace_half_y_m - edge, c.workspace_height_m);
+    if ((hi - lo).minCoeff() <= 0.0) return counts;
+    for (const Eigen::Vector3d& p : occupancy->OccupiedCells(lo, hi)) {
+      if (!p.allFinite() || (p.array() < lo.array()).any() || (p.array() > hi.array()).any()) continue;
+      if (!Supported(p, occupancy)) continue;
+      const bool own = std::any_of(explained.begin(), explained.end(),
+                                   [&](const Sphere& s) { return (p - s.centre).squaredNorm() < s.radius * s.radius; });
+      if (own) continue;
+      const long i = std::lround(std::floor((p.x() + c.workspace_half_x_m) / g));
+      const long j = std::lround(std::floor((p.y() + c.workspace_half_y_m) / g));
+      const long k = std::lround(std::floor(p.z() / g));
+      if (i < 0 || j < 0 || k < 0 || i >= nx || j >= ny || k >= nz) continue;
+      auto& count = counts[(static_cast<std::size_t>(i) * ny + static_cast<std::size_t>(j)) * nz + k];
+      if (count < 255) ++count;
+    }
+    for (auto& count : counts) {
+      count = count >= c.unexplained_min_cells ? 1 : 0;
+      unexplained_cells += count;
+    }
+    return counts;
+  }
+
+  /// Whether nothing straight below p down to the table top was seen free
+  /// (PlannerConfig::unexplained_support_step_m).
+  bool Supported(const Eigen::Vector3d& p, const OccupancyMap* occupancy) const {
+    const double step = config().unexplained_support_step_m;
+    if (step <= 0.0) return true;
+    for (double z = p.z() - step; z > 0.0; z -= step)
+      if (occupancy->Free({p.x(), p.y(), z})) return false;
+    return true;
   }
 
   /// Distance along eye -> p at which the segment enters the workspace box (0 when the eye
@@ -655,6 +738,12 @@ struct Planner::Impl {
     model.until_m3 = config().explore_until_m3;
     model.unrevealed_factor = config().exploration_unrevealed_factor;
     model.left_cost_per_m3 = config().tour_left_cost_per_m3;
+    if (config().tour_unexplained_left_cost_per_m3 > 0.0) {
+      model.sample_left_cost_per_m3.resize(revealable.size());
+      for (std::size_t k = 0; k < revealable.size(); ++k)
+        model.sample_left_cost_per_m3[k] =
+            revealable[k].unexplained ? config().tour_unexplained_left_cost_per_m3 : config().tour_left_cost_per_m3;
+    }
     const double share = config().tour_deep_share;
     model.deep_shares =
         config().tour_hedge ? std::vector<double>{0.0, share, std::min(1.0, 2.0 * share)} : std::vector<double>{share};
@@ -939,7 +1028,8 @@ Plan Planner::MakePlan(const PlanInput& input) {
   const Impl::Belief belief = impl.MakeBelief(*input.belief, &plan.skipped_objects);
   plan.current_entropy = belief.entropy_now;
   impl.EnsureDiscrimination(belief);
-  plan.views_taken = impl.PrepareUnknown(input.occupancy, input);
+  plan.views_taken = impl.PrepareUnknown(belief, input.occupancy, input);
+  plan.unexplained_cells = impl.unexplained_cells;
 
   // Where the camera stands: the given id, else the candidate at the camera's pose.
   std::uint32_t current_id = input.current_viewpoint_id;

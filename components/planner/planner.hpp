@@ -80,6 +80,27 @@ struct PlannerConfig {
   /// it on an open sight line and left it unknown (stereo found no surface behind it); by
   /// that same view again: nothing.
   double exploration_unrevealed_factor{0.5};
+  /// Occupied space that no object hypothesis explains (a surface stereo saw where the
+  /// recognizer found no object: most often one seen too little to be recognised) counts,
+  /// per exploration grid cell that holds some, as this many unknown cells: it is where an
+  /// undiscovered object is most likely. 0: off (only unknown space is explored). It is
+  /// discounted by exploration_unrevealed_factor per view that had it in sight, as unknown
+  /// space is.
+  double exploration_unexplained_weight{0.0};
+  /// Occupied space within this of an object component's bounding sphere is that object's.
+  double unexplained_margin_m{0.02};
+  /// Occupied space lower than this above the table is the table's (stereo's noise on it).
+  double unexplained_min_height_m{0.02};
+  /// Occupied space within this of the workspace box's sides is not counted: the table's
+  /// edges, where stereo's depth jumps put stray points.
+  double unexplained_edge_margin_m{0.08};
+  /// Occupied space counts only when nothing straight below it down to the table was seen
+  /// free (tested every this many m): objects stand on the table or on each other, while
+  /// stereo's mismatches against the background float above space the rays to the table
+  /// carved. 0: no test.
+  double unexplained_support_step_m{0.02};
+  /// A grid cell counts only with at least this many occupied map cells in it.
+  int unexplained_min_cells{2};
   /// greedy, once every object is satisfied and only unknown space holds up the termination:
   /// go to the first view of the cheapest tour (movement cost) after which, by the views'
   /// predicted reveals, no candidate would reveal more than explore_until_m3. Off: the view
@@ -101,6 +122,11 @@ struct PlannerConfig {
   /// neighbour first; above 0 it reveals early, where undiscovered objects may be found, at
   /// some movement cost (a fewer-views tour that jumps).
   double tour_left_cost_per_m3{0.0};
+  /// The tour's cost also charges this per m^3 of unexplained occupied space
+  /// (exploration_unexplained_weight: its cells count that many times a cell's volume)
+  /// still to be seen after each of its views, in place of tour_left_cost_per_m3: a likely
+  /// undiscovered object is worth finding early.
+  double tour_unexplained_left_cost_per_m3{0.0};
   double workspace_half_x_m{0.6};
   double workspace_half_y_m{0.4};
   double workspace_height_m{0.3};
@@ -229,6 +255,9 @@ struct Plan {
   /// The most unknown volume one candidate would reveal (what explore_until_m3 is compared
   /// with); -1 without exploration or occupancy.
   double revealable_m3{0.0};
+  /// Exploration grid cells holding occupied space that no object explains
+  /// (PlannerConfig::exploration_unexplained_weight; 0 when that is off).
+  std::size_t unexplained_cells{0};
   /// greedy with exploration_tour: the tour planned (viewpoint ids, the chosen one first);
   /// empty when the one-step reward chose.
   std::vector<std::uint32_t> tour;
@@ -289,6 +318,9 @@ struct TourModel {
   std::vector<double> deep_shares{0.0};
   /// Charged per m^3 left worth revealing after each view (PlannerConfig::tour_left_cost_per_m3).
   double left_cost_per_m3{0.0};
+  /// Per sample, charged per m^3 of it left after each view instead of left_cost_per_m3
+  /// (unexplained occupied space is more urgent than unknown space); empty: left_cost_per_m3.
+  std::vector<double> sample_left_cost_per_m3;
 };
 
 /// The cheapest tour for exploration (PlannerConfig::exploration_tour): an order of some of
@@ -302,7 +334,7 @@ struct TourModel {
 /// move whose cheapest tours cost least summed over them, and its tour for the middle share.
 /// Returns candidate indices in visiting order; empty when nothing is left.
 /// @throws std::invalid_argument for sizes that do not match, n outside 1..16, a sample
-///   index out of range, no deep share or a negative left_cost_per_m3.
+///   index out of range, no deep share, or a negative or non-finite left cost.
 std::vector<std::size_t> CheapestExplorationTour(std::span<const double> cost_from_camera,
                                                  const std::vector<std::vector<double>>& cost_between,
                                                  const std::vector<TourSight>& sight, std::span<const double> sample_m3,
@@ -347,6 +379,22 @@ void PlannerConfig::Visit(V& v) {
   v("exploration_unrevealed_factor", exploration_unrevealed_factor,
     "share of unknown space still expected to be revealed after each view that saw through it and left it unknown",
     Range<double>{0.0, 1.0});
+  v("exploration_unexplained_weight", exploration_unexplained_weight,
+    "exploration: a grid cell of occupied space no object explains counts as this many unknown cells (0: off)",
+    Range<double>{0.0, 1e6});
+  v("unexplained_margin_m", unexplained_margin_m,
+    "exploration: occupied space this close to an object component's bounding sphere is the object's (m)",
+    Range<double>{0.0, 1.0});
+  v("unexplained_min_height_m", unexplained_min_height_m,
+    "exploration: occupied space lower than this above the table is the table's (m)", Range<double>{0.0, 1.0});
+  v("unexplained_edge_margin_m", unexplained_edge_margin_m,
+    "exploration: occupied space this close to the workspace box's sides is not counted (m)", Range<double>{0.0, 1.0});
+  v("unexplained_support_step_m", unexplained_support_step_m,
+    "exploration: occupied space counts only when nothing below it down to the table was seen free, tested at this "
+    "step (m; 0: no test)",
+    Range<double>{0.0, 1.0});
+  v("unexplained_min_cells", unexplained_min_cells,
+    "exploration: occupied map cells a grid cell needs to count as unexplained", Range<int>{1, 1000});
   v("exploration_tour", exploration_tour,
     "greedy: once every object is satisfied, go to the first view of the cheapest tour that leaves nothing to reveal");
   v("tour_max_candidates", tour_max_candidates, "exploration tour: candidates planned over (exact, 2^n subsets)",
@@ -360,6 +408,9 @@ void PlannerConfig::Visit(V& v) {
   v("tour_left_cost_per_m3", tour_left_cost_per_m3,
     "exploration tour: cost charged per m^3 of unknown space left after each of its views (0: the cheapest tour)",
     Range<double>{0.0, 1e6});
+  v("tour_unexplained_left_cost_per_m3", tour_unexplained_left_cost_per_m3,
+    "exploration tour: cost charged per m^3 of unexplained occupied space left after each of its views",
+    Range<double>{0.0, 1e9});
   v("workspace_half_x_m", workspace_half_x_m, "exploration box: half length along world x (m)",
     Range<double>{0.01, 10.0});
   v("workspace_half_y_m", workspace_half_y_m, "exploration box: half width along world y (m)",

@@ -260,11 +260,13 @@ void PlannerNode::PlanFor(const nextview_msgs::msg::SceneModel& msg) {
                                        [](const nextview_msgs::msg::ObjectHypothesis& o) { return o.satisfied(); });
   std::string tour;
   for (std::uint32_t id : plan.tour) tour += fmt::format("{}{}", tour.empty() ? "; exploration tour " : " -> ", id);
+  const std::string unexplained =
+      plan.unexplained_cells ? fmt::format(", {} cells occupied by nothing known", plan.unexplained_cells) : "";
   log().info(
       "planner: scene {} -> viewpoint {} ({:.1f} ms; {} of {} objects satisfied; unknown workspace {:.1f} l, a view "
-      "reveals up to {:.1f} l{})",
+      "reveals up to {:.1f} l{}{})",
       msg.sequence_number(), plan.chosen_viewpoint_id, plan.planning_ms, satisfied, msg.objects().size(),
-      1000.0 * plan.unknown_workspace_m3, 1000.0 * plan.revealable_m3, tour);
+      1000.0 * plan.unknown_workspace_m3, 1000.0 * plan.revealable_m3, unexplained, tour);
 }
 
 }  // namespace nextview::planner

@@ -216,6 +216,90 @@ TEST(PlannerTest, ExplorationCountsOnlyTheRevealableFrontOfUnknownSpace) {
   }
 }
 
+// Occupied space that no hypothesis explains is where an object the recognizer missed most
+// likely stands: with exploration_unexplained_weight it counts like unknown space, each grid
+// cell that holds some as that many unknown cells. The object's own surface is explained, and
+// neither a blob floating over space seen free (stereo's mismatches against the background)
+// nor one at the table's edge counts. A view that had it in sight and recognised nothing
+// there leaves it at exploration_unrevealed_factor, as unknown space.
+TEST(PlannerTest, OccupiedSpaceNoObjectExplainsCountsAsWhereAnObjectMayBe) {
+  estimation::Scene certain;
+  certain.objects.push_back(Hypothesis(1, Placed({0.0, 0.1, 0.14}, 0.0), {{Id("cereal_corn"), 1.0}}, 0.0005, 0.002));
+  const auto candidates = Candidates();
+  const auto in_box = [](const Eigen::Vector3d& p, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+    return (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all();
+  };
+  // A standing blob the size of a tin; the known object's own volume.
+  const auto standing = [&](const Eigen::Vector3d& p) {
+    return in_box(p, {0.205, -0.155, 0.0}, {0.275, -0.085, 0.115}) || in_box(p, {-0.1, 0.06, 0.0}, {0.1, 0.14, 0.28});
+  };
+  const auto noisy = [&](const Eigen::Vector3d& p) {
+    return standing(p) || in_box(p, {-0.3, -0.2, 0.16}, {-0.2, -0.1, 0.22}) ||  // floating
+           in_box(p, {0.56, -0.05, 0.0}, {0.6, 0.05, 0.08});                    // at the table's edge
+  };
+  PointOccupancyMap clean(standing, {}, 0.01), map(noisy, {}, 0.01);
+  PlannerConfig config;
+  config.exploration_weight = 1000.0;
+  config.explore_until_m3 = 0.0001;
+  PlanInput input = Input(certain, candidates, 3);
+  input.view_taken_here = false;
+
+  input.occupancy = &map;
+  Planner off = MakePlanner(config);
+  const Plan nothing = off.MakePlan(input);  // nothing unknown and the weight 0: nothing to explore
+  EXPECT_EQ(nothing.unexplained_cells, 0u);
+  EXPECT_EQ(nothing.revealable_m3, 0.0);
+  EXPECT_TRUE(nothing.terminate) << nothing.reason;
+
+  config.exploration_unexplained_weight = 4.0;
+  Planner planner = MakePlanner(config);
+  const Plan noisy_plan = planner.MakePlan(input);
+  input.occupancy = &clean;
+  const Plan clean_plan = planner.MakePlan(input);
+  // The blob spans 2 x 2 x 3 cells of the 4 cm grid (x 0.20-0.28, y -0.16..-0.08, z 0-0.12).
+  EXPECT_EQ(clean_plan.unexplained_cells, 12u);
+  EXPECT_EQ(noisy_plan.unexplained_cells, clean_plan.unexplained_cells);
+  EXPECT_FALSE(clean_plan.terminate) << clean_plan.reason;
+  double most = 0.0;
+  std::uint32_t best = 0;
+  for (const auto& c : clean_plan.candidates) {
+    EXPECT_EQ(c.unknown_volume_m3, Row(noisy_plan, c.viewpoint_id).unknown_volume_m3) << c.viewpoint_id;
+    EXPECT_LE(c.unknown_volume_m3, 12 * 4.0 * std::pow(config.exploration_grid_m, 3) + 1e-12);
+    if (c.unknown_volume_m3 > most) {
+      most = c.unknown_volume_m3;
+      best = c.viewpoint_id;
+    }
+  }
+  ASSERT_GT(most, 0.0);
+  EXPECT_EQ(clean_plan.revealable_m3, most);
+
+  // That view taken, the blob still unexplained: what it had in sight counts half to others,
+  // and nothing to that same view again.
+  PlanInput there = Input(certain, candidates, best);
+  there.occupancy = &clean;
+  const Plan after = planner.MakePlan(there);
+  bool some_halved = false;
+  for (const auto& c : after.candidates) {
+    const auto& before = Row(clean_plan, c.viewpoint_id);
+    if (c.status != CandidateStatus::kOk || before.status != CandidateStatus::kOk) continue;
+    EXPECT_LE(c.unknown_volume_m3, before.unknown_volume_m3 + 1e-12) << c.viewpoint_id;
+    EXPECT_GE(c.unknown_volume_m3, 0.5 * before.unknown_volume_m3 - 1e-12) << c.viewpoint_id;
+    some_halved = some_halved || c.unknown_volume_m3 < before.unknown_volume_m3 - 1e-12;
+  }
+  EXPECT_TRUE(some_halved);
+  input.views_taken = after.views_taken;
+  EXPECT_EQ(Row(planner.MakePlan(input), best).unknown_volume_m3, 0.0);
+  input.views_taken = {};
+
+  // An object found there explains it: nothing left to explore.
+  estimation::Scene found = certain;
+  found.objects.push_back(Hypothesis(2, Placed({0.25, -0.11, 0.06}, 0.0), {{Id("cereal_corn"), 1.0}}, 0.0005, 0.002));
+  input.belief = &found;
+  const Plan explained = planner.MakePlan(input);
+  EXPECT_EQ(explained.unexplained_cells, 0u);
+  EXPECT_EQ(explained.revealable_m3, 0.0);
+}
+
 // The exploration termination looks ahead: it holds out while some candidate would still
 // reveal unknown space. Unknown space a view taken saw through and left unknown (stereo found
 // nothing there to carve up to) is worth nothing to that view again and half to any other, so
@@ -397,6 +481,29 @@ TEST(ExplorationTourTest, ChargingWhatIsLeftAfterEachViewRevealsTheMostFirst) {
   EXPECT_EQ(CheapestExplorationTour(line.from, line.between, line.sight, m3, model), (std::vector<std::size_t>{0, 3}));
   model.left_cost_per_m3 = 1100.0;
   EXPECT_EQ(CheapestExplorationTour(line.from, line.between, line.sight, m3, model), (std::vector<std::size_t>{3, 0}));
+}
+
+// Unexplained occupied space (a likely undiscovered object) can be charged more per m^3 left
+// than unknown space: the tour then goes to it first although the cheapest order would not.
+TEST(ExplorationTourTest, AnUrgentSampleIsSeenFirst) {
+  LineOfCandidates line;
+  const std::vector<double> m3{0.002, 0.002};
+  TourModel model;
+  model.until_m3 = 0.001;
+  line.sight[0].front = {0};
+  line.sight[3].front = {1};
+  // 0 then 3: 4 + c1 * 0.002 left after the first view; 3 then 0: 7 + c0 * 0.002.
+  model.sample_left_cost_per_m3 = {0.0, 1400.0};
+  EXPECT_EQ(CheapestExplorationTour(line.from, line.between, line.sight, m3, model), (std::vector<std::size_t>{0, 3}));
+  model.sample_left_cost_per_m3 = {0.0, 1600.0};
+  EXPECT_EQ(CheapestExplorationTour(line.from, line.between, line.sight, m3, model), (std::vector<std::size_t>{3, 0}));
+  // The same urgency on both: the cheapest order again.
+  model.sample_left_cost_per_m3 = {1600.0, 1600.0};
+  EXPECT_EQ(CheapestExplorationTour(line.from, line.between, line.sight, m3, model), (std::vector<std::size_t>{0, 3}));
+  model.sample_left_cost_per_m3 = {1600.0};  // one cost for two samples
+  EXPECT_THROW(CheapestExplorationTour(line.from, line.between, line.sight, m3, model), std::invalid_argument);
+  model.sample_left_cost_per_m3 = {0.0, std::numeric_limits<double>::quiet_NaN()};
+  EXPECT_THROW(CheapestExplorationTour(line.from, line.between, line.sight, m3, model), std::invalid_argument);
 }
 
 TEST(ExplorationTourTest, BadInputIsRejected) {
