@@ -3,17 +3,20 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <iterator>
 #include <map>
 #include <mutex>
 #include <sstream>
 #include <thread>
 
+#include "common/component/runner.hpp"
 #include "common/config/config.hpp"
 #include "common/dds/participant.hpp"
 #include "common/sim/rng.hpp"
@@ -223,6 +226,75 @@ std::string EvalScene(std::uint64_t seed, int index, int max_objects) {
   return fmt::format("random:{}:{}", scene_seed % 1000000007ULL, objects);
 }
 
+/// The settings as sorted "key=value" lines (nested keys joined by dots; a sequence in YAML's
+/// flow style): the same settings give the same lines in any order they were given.
+void FlattenSettings(const YAML::Node& node, const std::string& prefix, std::vector<std::string>& lines) {
+  if (node.IsMap()) {
+    for (const auto& entry : node)
+      FlattenSettings(entry.second,
+                      prefix.empty() ? entry.first.as<std::string>() : prefix + "." + entry.first.as<std::string>(),
+                      lines);
+    return;
+  }
+  YAML::Emitter value;
+  value << YAML::Flow << node;
+  lines.push_back(prefix + "=" + value.c_str());
+}
+
+/// What decides the runs of an evaluation (not where or how fast they run: DDS, logging,
+/// jobs): the scenes' seed and size, the step limit, exploration, and every configuration
+/// value given. Kept in <out>/settings.txt, so that a resumed evaluation never mixes runs
+/// made with other settings.
+std::vector<std::string> EvalSettings(const EvalOptions& options) {
+  std::vector<std::string> lines{fmt::format("eval.seed={}", options.seed),
+                                 fmt::format("eval.max_objects={}", options.max_objects),
+                                 fmt::format("eval.max_steps={}", options.max_steps),
+                                 fmt::format("eval.explore={}", options.explore ? "true" : "false")};
+  if (options.config_root.IsMap())
+    for (const auto& entry : options.config_root) {
+      const auto section = entry.first.as<std::string>();
+      if (section != "dds" && section != "log") FlattenSettings(entry.second, section, lines);
+    }
+  std::sort(lines.begin(), lines.end());
+  return lines;
+}
+
+/// Writes <out>/settings.txt, or checks the one there. @throws UsageError naming what differs
+/// when the folder's runs were made with other settings.
+void KeepSettings(const std::filesystem::path& out, const EvalOptions& options) {
+  const auto path = out / "settings.txt";
+  const auto now = EvalSettings(options);
+  std::ifstream file(path);
+  if (!file) {
+    bool runs_before = false;
+    for (const auto& entry : std::filesystem::directory_iterator(out / "runs"))
+      runs_before = runs_before || entry.path().extension() == ".csv";
+    if (runs_before)
+      std::cerr << "nextview eval: " << (out / "runs").string()
+                << " holds runs from before their settings were recorded: taken as made with these\n";
+    std::string text = "# nextview eval: the settings of the runs in runs/ (a resumed evaluation must have the same)\n";
+    for (const auto& line : now) text += line + "\n";
+    WriteAtomically(path, text);
+    return;
+  }
+  std::vector<std::string> before;
+  for (std::string line; std::getline(file, line);)
+    if (!line.empty() && line[0] != '#') before.push_back(line);
+  std::sort(before.begin(), before.end());
+  if (before == now) return;
+  std::vector<std::string> differ;
+  std::set_symmetric_difference(before.begin(), before.end(), now.begin(), now.end(), std::back_inserter(differ));
+  std::string list;
+  for (const auto& line : differ) {
+    const bool was = std::binary_search(before.begin(), before.end(), line);
+    list += fmt::format("\n  {} {}", was ? "was" : "now", line);
+  }
+  throw component::UsageError(fmt::format(
+      "{}: its runs were made with other settings than these, and resuming would mix them (use another --out, or "
+      "remove the folder):{}",
+      path.string(), list));
+}
+
 int RunEval(const EvalOptions& options) {
   const std::filesystem::path out = options.out_dir;
   const auto dds_config = config::Load<dds::DdsConfig>(options.config_root, "dds");
@@ -232,6 +304,7 @@ int RunEval(const EvalOptions& options) {
                                                            dds_config.domain_id + options.jobs));
   }
   std::filesystem::create_directories(out / "runs");
+  KeepSettings(out, options);
   std::string database_dir;
   if (options.config_root["camera"] && options.config_root["camera"]["database_dir"])
     database_dir = options.config_root["camera"]["database_dir"].as<std::string>();

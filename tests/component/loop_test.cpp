@@ -270,6 +270,23 @@ TEST(Eval, ThreeScenesWriteEveryOutputAndResume) {
   EXPECT_EQ(ReadText(out + "/objects.csv"), first_objects);
   EXPECT_EQ(ReadText(out + "/summary.csv"), first_summary);
   EXPECT_EQ(tables(), first_tables);
+  // The folder records what decided its runs; other settings are refused before anything is
+  // run or written, naming what differs (the DDS domain is not among them).
+  const std::string settings = ReadText(out + "/settings.txt");
+  EXPECT_NE(settings.find("eval.seed=1\n"), std::string::npos) << settings;
+  EXPECT_NE(settings.find("eval.max_objects=3\n"), std::string::npos) << settings;
+  EXPECT_EQ(settings.find("dds."), std::string::npos) << settings;
+  Process other({kNextview, "eval", "--scenes", "3", "--max-objects", "3", "--out", out, "--set", Domain(179), "--set",
+                 "planner.alpha=2"});
+  ASSERT_EQ(other.Wait(std::chrono::seconds(60)), 2) << other.Stderr();
+  EXPECT_NE(other.Stderr().find("other settings"), std::string::npos) << other.Stderr();
+  EXPECT_NE(other.Stderr().find("now planner.alpha=2"), std::string::npos) << other.Stderr();
+  Process more({kNextview, "eval", "--scenes", "3", "--max-objects", "4", "--out", out, "--set", Domain(179)});
+  ASSERT_EQ(more.Wait(std::chrono::seconds(60)), 2) << more.Stderr();
+  EXPECT_NE(more.Stderr().find("was eval.max_objects=3"), std::string::npos) << more.Stderr();
+  EXPECT_NE(more.Stderr().find("now eval.max_objects=4"), std::string::npos) << more.Stderr();
+  EXPECT_EQ(ReadText(out + "/runs.csv"), first_runs);
+  EXPECT_EQ(ReadText(out + "/settings.txt"), settings);
   std::filesystem::remove_all(out);
 }
 
