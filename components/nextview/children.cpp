@@ -4,10 +4,19 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <mutex>
+#include <set>
 #include <stdexcept>
 #include <thread>
 
 namespace nextview::app {
+namespace {
+
+/// The children started and not yet reaped, for StopEveryChild.
+std::mutex running_mutex;
+std::set<pid_t> running;
+
+}  // namespace
 
 std::filesystem::path SelfExecutable() { return std::filesystem::read_symlink("/proc/self/exe"); }
 
@@ -30,11 +39,17 @@ ChildProcess::ChildProcess(std::string name, const std::vector<std::string>& arg
     _exit(127);
   }
   setpgid(pid_, pid_);  // also here, so that a Stop right after the fork finds the group
+  std::lock_guard lock(running_mutex);
+  running.insert(pid_);
 }
 
 ChildProcess::~ChildProcess() { Stop(); }
 
 void ChildProcess::Reaped(int status) {
+  {
+    std::lock_guard lock(running_mutex);
+    running.erase(pid_);
+  }
   exit_status_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   exit_text_ = WIFEXITED(status) ? "exited with status " + std::to_string(WEXITSTATUS(status))
                                  : "killed by signal " + std::to_string(WTERMSIG(status));
@@ -72,6 +87,29 @@ void StopAll(std::vector<std::unique_ptr<ChildProcess>>& children) {
     if (!(*it)->Exited()) kill(-(*it)->pid(), SIGINT);
   }
   for (auto it = children.rbegin(); it != children.rend(); ++it) (*it)->Stop();
+}
+
+void StopEveryChild(std::chrono::milliseconds grace) {
+  std::set<pid_t> left;
+  {
+    std::lock_guard lock(running_mutex);
+    left = running;
+  }
+  for (pid_t pid : left) kill(-pid, SIGINT);
+  const auto give_up = std::chrono::steady_clock::now() + grace;
+  while (!left.empty()) {
+    for (auto it = left.begin(); it != left.end();) {
+      int status = 0;
+      it = waitpid(*it, &status, WNOHANG) != 0 ? left.erase(it) : std::next(it);  // exited, or not ours
+    }
+    if (left.empty()) break;
+    if (std::chrono::steady_clock::now() > give_up) {
+      for (pid_t pid : left) kill(-pid, SIGKILL);
+      for (pid_t pid : left) waitpid(pid, nullptr, 0);
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
 }
 
 }  // namespace nextview::app

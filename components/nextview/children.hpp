@@ -51,4 +51,9 @@ class ChildProcess {
 /// down in parallel, then waits for each (last first) as ChildProcess::Stop does.
 void StopAll(std::vector<std::unique_ptr<ChildProcess>>& children);
 
+/// Stops every child of this process still running, whoever owns it (SIGINT to each group,
+/// SIGKILL after `grace`), and reaps them: for an exit on a signal, which runs no destructor.
+/// Safe to call from any thread; the owners' ChildProcess objects must not be used after it.
+void StopEveryChild(std::chrono::milliseconds grace = std::chrono::seconds(5));
+
 }  // namespace nextview::app

@@ -3,13 +3,14 @@
 
 #include "common/component/runner.hpp"
 #include "common/dds/discovery.hpp"
+#include "common/sim/database.hpp"
+#include "components/nextview/children.hpp"
 #include "components/nextview/demo.hpp"
 #include "components/nextview/eval.hpp"
 #include "components/nextview/launch.hpp"
-#include "components/recognizer/calibrate.hpp"
 #include "components/nextview/registry.hpp"
+#include "components/recognizer/calibrate.hpp"
 #include "components/recorder/recorder.hpp"
-#include "common/sim/database.hpp"
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -52,6 +53,9 @@ void ExitOnShutdownSignal(std::string message) {
     int signal = 0;
     while ((signal = nextview::component::WaitForShutdownSignal(std::chrono::seconds(1))) == 0) {
     }
+    // Children (demo --processes) are in their own process groups, out of the terminal's
+    // reach, and _Exit runs no destructor: stop them here, or they would outlive this exit.
+    nextview::app::StopEveryChild();
     std::cerr << "\n" << message << "\n" << std::flush;
     std::_Exit(128 + signal);
   }).detach();
@@ -287,11 +291,9 @@ int main(int argc, char** argv) {
     }
     if (*demo) {
       demo_options.config_root = root;
-      // Not with --processes: its children, in their own process groups, would outlive this exit.
-      if (!demo_options.processes)
-        ExitOnShutdownSignal(
-            "nextview demo: interrupted; the report folder holds what was written so far (a recording "
-            "cut short lacks its MCAP footer)");
+      ExitOnShutdownSignal(
+          "nextview demo: interrupted; the report folder holds what was written so far (a recording "
+          "cut short lacks its MCAP footer)");
       return nextview::app::RunDemo(demo_options);
     }
   } catch (const ConfigError& e) {

@@ -5,6 +5,7 @@
 #include <fastdds/rtps/common/SerializedPayload.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -172,6 +173,42 @@ TEST_F(Loop, ReplayIntoAFreshSceneModelServerGivesTheLiveModel) {
   EXPECT_EQ(replayed.total_entropy(), live.total_entropy());
   server.Signal(SIGINT);
   EXPECT_EQ(server.Wait(std::chrono::seconds(10)), 0);
+}
+
+/// Processes whose command line mentions `text` (by /proc/<pid>/cmdline).
+std::vector<int> ProcessesMentioning(const std::string& text) {
+  std::vector<int> pids;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::string cmdline = ReadText(entry.path().string() + "/cmdline");
+    std::replace(cmdline.begin(), cmdline.end(), '\0', ' ');
+    if (cmdline.find(text) != std::string::npos) pids.push_back(std::stoi(name));
+  }
+  return pids;
+}
+
+// Ctrl-C stops `demo --processes` with its components: they run in their own process groups
+// (out of the terminal's reach), and before the fix the demo ignored the signal and they ran on.
+TEST(Demo, InProcessesStopsAtASignalWithItsComponents) {
+  const std::string out = ::testing::TempDir() + "/nextview_demo_signal_" + std::to_string(getpid());
+  std::filesystem::remove_all(out);
+  Process demo({kNextview, "demo", "--processes", "--no-record", "--out", out, "--set", Domain(180)});
+  const std::string config = out + "/work/loop-config.yaml";  // on every component's command line
+  // Minutes only on a machine whose recognizer caches are not built yet.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(10);
+  while (ReadText(out + "/steps.jsonl").empty() && std::chrono::steady_clock::now() < deadline &&
+         !demo.Wait(std::chrono::milliseconds(200)).has_value()) {
+  }
+  ASSERT_FALSE(ReadText(out + "/steps.jsonl").empty()) << demo.Stdout() << demo.Stderr();
+  EXPECT_EQ(ProcessesMentioning(config).size(), 4u) << "camera, recognizer, scene model, planner";
+  demo.Signal(SIGINT);
+  const auto code = demo.Wait(std::chrono::seconds(15));
+  ASSERT_TRUE(code.has_value()) << "still running 15 s after SIGINT";
+  EXPECT_EQ(*code, 128 + SIGINT);
+  EXPECT_NE(demo.Stderr().find("nextview demo: interrupted"), std::string::npos) << demo.Stderr();
+  EXPECT_TRUE(ProcessesMentioning(config).empty()) << "a component outlived the demo";
+  std::filesystem::remove_all(out);
 }
 
 // The evaluation is resumable, so it must stop when asked: main() blocks the signals for the
