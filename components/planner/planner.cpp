@@ -215,10 +215,17 @@ std::vector<std::size_t> CheapestExplorationTour(std::span<const double> cost_fr
   if (!anything_left) return {};
   // The first move whose cheapest tours cost least summed over the deep shares (a share by
   // which nothing is left costs just that move, and what is left after it).
+  if (!model.first_move_preference.empty() && model.first_move_preference.size() != n)
+    throw std::invalid_argument("CheapestExplorationTour: first_move_preference needs one value per candidate");
+  if (!valid_cost(model.tie_margin))
+    throw std::invalid_argument("CheapestExplorationTour: tie_margin must be finite and not negative");
   const std::size_t shown = model.deep_shares.size() / 2;
-  std::vector<std::size_t> best_order;
-  double best_total = std::numeric_limits<double>::infinity();
-  std::size_t best_views = 0;
+  struct FirstMove {
+    double total;
+    std::size_t views;
+    std::vector<std::size_t> order;
+  };
+  std::vector<FirstMove> firsts;
   for (std::size_t first = 0; first < n; ++first) {
     double total = 0.0;
     std::size_t views = 0;
@@ -231,13 +238,21 @@ std::vector<std::size_t> CheapestExplorationTour(std::span<const double> cost_fr
       views += order.size();
       if (k == shown) order_shown = std::move(order);
     }
-    if (total < best_total - 1e-9 || (total < best_total + 1e-9 && views < best_views)) {
-      best_total = total;
-      best_views = views;
-      best_order = std::move(order_shown);
-    }
+    firsts.push_back({total, views, std::move(order_shown)});
   }
-  return best_order;
+  std::size_t best = 0;
+  for (std::size_t f = 1; f < n; ++f)
+    if (firsts[f].total < firsts[best].total - 1e-9 ||
+        (firsts[f].total < firsts[best].total + 1e-9 && firsts[f].views < firsts[best].views))
+      best = f;
+  if (model.tie_margin > 0.0 && !model.first_move_preference.empty()) {
+    const double cheapest = firsts[best].total;
+    for (std::size_t f = 0; f < n; ++f)
+      if (firsts[f].total <= cheapest + model.tie_margin + 1e-9 &&
+          model.first_move_preference[f] > model.first_move_preference[best] + 1e-12)
+        best = f;
+  }
+  return firsts[best].order;
 }
 
 namespace {
@@ -747,6 +762,9 @@ struct Planner::Impl {
     const double share = config().tour_deep_share;
     model.deep_shares =
         config().tour_hedge ? std::vector<double>{0.0, share, std::min(1.0, 2.0 * share)} : std::vector<double>{share};
+    model.tie_margin = config().tour_tie_margin;
+    if (model.tie_margin > 0.0)
+      for (std::size_t a = 0; a < chosen.size(); ++a) model.first_move_preference.push_back(unknown_m3[chosen[a]]);
     std::vector<std::size_t> order = CheapestExplorationTour(from, between, sight, sample_m3, model);
     for (auto& i : order) i = chosen[i];
     return order;

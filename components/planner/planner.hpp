@@ -127,6 +127,10 @@ struct PlannerConfig {
   /// still to be seen after each of its views, in place of tour_left_cost_per_m3: a likely
   /// undiscovered object is worth finding early.
   double tour_unexplained_left_cost_per_m3{0.0};
+  /// First moves whose tours cost at most this much more than the cheapest one's (the two
+  /// neighbours of the ring, mostly) are tied, and the one that reveals the most now goes
+  /// first: the same cost, objects found sooner. 0: the cheapest (ties: candidate order).
+  double tour_tie_margin{0.0};
   double workspace_half_x_m{0.6};
   double workspace_half_y_m{0.4};
   double workspace_height_m{0.3};
@@ -321,6 +325,11 @@ struct TourModel {
   /// Per sample, charged per m^3 of it left after each view instead of left_cost_per_m3
   /// (unexplained occupied space is more urgent than unknown space); empty: left_cost_per_m3.
   std::vector<double> sample_left_cost_per_m3;
+  /// First moves whose tours cost at most this more than the cheapest are tied, and the one
+  /// with the highest first_move_preference goes first (0: the cheapest, as without it).
+  double tie_margin{0.0};
+  /// Per candidate (empty: none): what it is preferred by among tied first moves.
+  std::vector<double> first_move_preference;
 };
 
 /// The cheapest tour for exploration (PlannerConfig::exploration_tour): an order of some of
@@ -332,6 +341,8 @@ struct TourModel {
 /// first found; its cost is the movement plus left_cost_per_m3 times the volume left worth
 /// revealing after each of its views (0: movement only). With several deep shares: the first
 /// move whose cheapest tours cost least summed over them, and its tour for the middle share.
+/// First moves within tie_margin of the cheapest are tied: the highest first_move_preference
+/// of them goes first.
 /// Returns candidate indices in visiting order; empty when nothing is left.
 /// @throws std::invalid_argument for sizes that do not match, n outside 1..16, a sample
 ///   index out of range, no deep share, or a negative or non-finite left cost.
@@ -411,6 +422,9 @@ void PlannerConfig::Visit(V& v) {
   v("tour_unexplained_left_cost_per_m3", tour_unexplained_left_cost_per_m3,
     "exploration tour: cost charged per m^3 of unexplained occupied space left after each of its views",
     Range<double>{0.0, 1e9});
+  v("tour_tie_margin", tour_tie_margin,
+    "exploration tour: first moves within this cost of the cheapest tour's are tied, the most revealing goes first",
+    Range<double>{0.0, 1e6});
   v("workspace_half_x_m", workspace_half_x_m, "exploration box: half length along world x (m)",
     Range<double>{0.01, 10.0});
   v("workspace_half_y_m", workspace_half_y_m, "exploration box: half width along world y (m)",

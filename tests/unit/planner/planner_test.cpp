@@ -506,6 +506,33 @@ TEST(ExplorationTourTest, AnUrgentSampleIsSeenFirst) {
   EXPECT_THROW(CheapestExplorationTour(line.from, line.between, line.sight, m3, model), std::invalid_argument);
 }
 
+// Two first moves that cost (nearly) the same, as the ring's two neighbours do: within the
+// tie margin the one that reveals more now goes first.
+TEST(ExplorationTourTest, AmongFirstMovesThatCostTheSameTheMostRevealingGoesFirst) {
+  const std::vector<double> m3{0.002, 0.004};
+  std::vector<double> from{1.0, 1.0};
+  const std::vector<std::vector<double>> between{{0.0, 2.0}, {2.0, 0.0}};
+  std::vector<TourSight> sight(2);
+  sight[0].front = {0};
+  sight[1].front = {1};
+  TourModel model;
+  model.until_m3 = 0.001;  // both must be taken: 0 -> 1 and 1 -> 0 cost 3 each
+  EXPECT_EQ(CheapestExplorationTour(from, between, sight, m3, model), (std::vector<std::size_t>{0, 1}));
+  model.first_move_preference = {0.002, 0.004};
+  EXPECT_EQ(CheapestExplorationTour(from, between, sight, m3, model), (std::vector<std::size_t>{0, 1}));  // margin 0
+  model.tie_margin = 0.1;
+  EXPECT_EQ(CheapestExplorationTour(from, between, sight, m3, model), (std::vector<std::size_t>{1, 0}));
+  from[1] = 1.5;  // 1 -> 0 now costs 3.5: tied only within a margin of 0.5
+  EXPECT_EQ(CheapestExplorationTour(from, between, sight, m3, model), (std::vector<std::size_t>{0, 1}));
+  model.tie_margin = 0.6;
+  EXPECT_EQ(CheapestExplorationTour(from, between, sight, m3, model), (std::vector<std::size_t>{1, 0}));
+  model.first_move_preference = {0.002};  // one value for two candidates
+  EXPECT_THROW(CheapestExplorationTour(from, between, sight, m3, model), std::invalid_argument);
+  model.first_move_preference = {0.002, 0.004};
+  model.tie_margin = -1.0;
+  EXPECT_THROW(CheapestExplorationTour(from, between, sight, m3, model), std::invalid_argument);
+}
+
 TEST(ExplorationTourTest, BadInputIsRejected) {
   LineOfCandidates line;
   const std::vector<double> m3{0.002};
