@@ -185,6 +185,10 @@ std::vector<std::size_t> CheapestExplorationTour(std::span<const double> cost_fr
     throw std::invalid_argument("CheapestExplorationTour: sample_left_cost_per_m3 needs one cost per sample");
   if (!std::all_of(left_cost_per_m3.begin(), left_cost_per_m3.end(), valid_cost))
     throw std::invalid_argument("CheapestExplorationTour: sample_left_cost_per_m3 must be finite and not negative");
+  if (!model.first_move_preference.empty() && model.first_move_preference.size() != n)
+    throw std::invalid_argument("CheapestExplorationTour: first_move_preference needs one value per candidate");
+  if (!valid_cost(model.tie_margin))
+    throw std::invalid_argument("CheapestExplorationTour: tie_margin must be finite and not negative");
   // Per sample, the candidates that have it in front / on an open sight line (bit c).
   std::vector<std::uint16_t> front_of(sample_m3.size(), 0), open_of(sample_m3.size(), 0);
   for (std::size_t c = 0; c < n; ++c) {
@@ -215,10 +219,6 @@ std::vector<std::size_t> CheapestExplorationTour(std::span<const double> cost_fr
   if (!anything_left) return {};
   // The first move whose cheapest tours cost least summed over the deep shares (a share by
   // which nothing is left costs just that move, and what is left after it).
-  if (!model.first_move_preference.empty() && model.first_move_preference.size() != n)
-    throw std::invalid_argument("CheapestExplorationTour: first_move_preference needs one value per candidate");
-  if (!valid_cost(model.tie_margin))
-    throw std::invalid_argument("CheapestExplorationTour: tie_margin must be finite and not negative");
   const std::size_t shown = model.deep_shares.size() / 2;
   struct FirstMove {
     double total;
@@ -588,8 +588,8 @@ struct Planner::Impl {
   /// Per exploration grid cell (PrepareUnknown's order): 1 where it holds at least
   /// unexplained_min_cells occupied map cells that no component of any object explains
   /// (outside every component's bounding sphere by more than unexplained_margin_m), that
-  /// stand on something (Supported) and that are neither
-  /// the table's top nor at its edges. All 0 when exploration_unexplained_weight is 0.
+  /// stand on something (Supported) and that are neither the table's top nor at its edges.
+  /// All 0 when exploration_unexplained_weight is 0.
   std::vector<std::uint8_t> UnexplainedCells(const Belief& belief, const OccupancyMap* occupancy, int nx, int ny,
                                              int nz) {
     const auto& c = config();

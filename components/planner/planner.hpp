@@ -128,8 +128,9 @@ struct PlannerConfig {
   /// undiscovered object is worth finding early.
   double tour_unexplained_left_cost_per_m3{0.0};
   /// First moves whose tours cost at most this much more than the cheapest one's (the two
-  /// neighbours of the ring, mostly) are tied, and the one that reveals the most now goes
-  /// first: the same cost, objects found sooner. 0: the cheapest (ties: candidate order).
+  /// neighbours of the ring, mostly; with tour_hedge, summed over its deep shares) are tied,
+  /// and the one that reveals the most now goes first. 0: the cheapest (ties: candidate
+  /// order). Measured: objects found sooner, but the way after costs more (README).
   double tour_tie_margin{0.0};
   double workspace_half_x_m{0.6};
   double workspace_half_y_m{0.4};
