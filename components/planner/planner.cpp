@@ -574,10 +574,19 @@ struct Planner::Impl {
       if (unknown) unknown_points.push_back(p);
       // Every sample on an open sight line counts here, however deep behind unknown space:
       // had stereo found a surface behind it, the ray to that surface would have carved it.
-      if (here && !here->saw_through[k] && InSight(X_camera_world, eye, p, occupancy, /*front_only=*/false))
-        here->saw_through[k] = 1;
+      // Space hidden from this view behind occupied space is not revealed by it again either:
+      // were the occupied cells stereo's junk that another view carves, this view would see
+      // the same junk again (without the mark it bounced between two views that unblocked
+      // each other's sight lines). It says nothing to other views about the space.
+      if (here && here->saw_through[k] != TakenView::kSawThrough) {
+        const Sight sight = SightOf(X_camera_world, eye, p, occupancy, /*with_front=*/false);
+        if (sight.open)
+          here->saw_through[k] = TakenView::kSawThrough;
+        else if (sight.in_view)
+          here->saw_through[k] = TakenView::kHiddenFromIt;
+      }
       int views = 0;
-      for (const auto& view : taken_views) views += view.saw_through[k];
+      for (const auto& view : taken_views) views += view.saw_through[k] == TakenView::kSawThrough;
       const double cell = unexplained[k] ? std::max(unknown ? 1.0 : 0.0, c.exploration_unexplained_weight) : 1.0;
       const double weight = cell * std::pow(c.exploration_unrevealed_factor, views);
       if (weight > 0.0) revealable.push_back({p, weight, k, unexplained[k] != 0});
@@ -670,10 +679,11 @@ struct Planner::Impl {
     return front_only ? sight.front : sight.open;
   }
 
-  /// open: in the frustum and range, on a sight line not blocked by occupied space; front:
+  /// in_view: in the frustum and range; open: and on a sight line not blocked by occupied space; front:
   /// open and at most exploration_reveal_depth_m behind unknown space (what a view is
   /// expected to reveal). Without `with_front`, front is left false (one test fewer).
   struct Sight {
+    bool in_view{false};  ///< in the frustum and range, open or not
     bool open{false};
     bool front{false};
   };
@@ -686,21 +696,21 @@ struct Planner::Impl {
     // Stop one grid cell short, so that the sample's own cell does not block its view.
     const double margin = config().exploration_grid_m;
     const double length = (p - eye).norm();
-    if (!occupancy || length <= margin) return {true, true};
+    if (!occupancy || length <= margin) return {true, true, true};
     const Eigen::Vector3d short_of_p = eye + (p - eye) * ((length - margin) / length);
     const double reveal_depth = config().exploration_reveal_depth_m;
     if (!with_front || reveal_depth <= 0.0) {
       const bool open = !occupancy->SegmentOccupied(eye, short_of_p);
-      return {open, open && with_front};
+      return {true, open, open && with_front};
     }
     // From where the sight line enters the workspace (space outside it, around the cameras,
     // is taken as free even where no view has covered it yet).
     const double enter = EnterWorkspace(eye, p);
-    if (enter >= length - margin) return {true, true};
+    if (enter >= length - margin) return {true, true, true};
     const Eigen::Vector3d from = eye + (p - eye) * (enter / length);
     const auto line = occupancy->FirstNonFree(from, short_of_p);
-    if (line.occupied) return {};
-    return {true, (length - margin - enter) - line.free_m <= reveal_depth};  // not deep behind unknown space
+    if (line.occupied) return {true, false, false};
+    return {true, true, (length - margin - enter) - line.free_m <= reveal_depth};  // not deep behind unknown space
   }
 
   /// Unknown workspace volume the candidate is expected to reveal: the revealable unknown

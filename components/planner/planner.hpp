@@ -221,8 +221,12 @@ struct CandidateEvaluation {
 struct TakenView {
   Eigen::Isometry3d X_world_camera{Eigen::Isometry3d::Identity()};
   /// Per sample of the exploration grid (x, then y, then z, outermost to innermost, over the
-  /// workspace box): 1 where this view had it on an open sight line and left it unknown.
+  /// workspace box): kSawThrough where this view had it on an open sight line and left it
+  /// unknown, kHiddenFromIt where it was in the view's frustum behind occupied space, 0
+  /// elsewhere. Either way this view has nothing more to reveal there.
   std::vector<std::uint8_t> saw_through;
+  static constexpr std::uint8_t kSawThrough = 1;
+  static constexpr std::uint8_t kHiddenFromIt = 2;
 };
 
 /// What one plan is made from. Everything is read only; it must stay alive during Plan().

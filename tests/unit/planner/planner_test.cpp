@@ -383,6 +383,58 @@ TEST(PlannerTest, ExplorationEndsWhenNoCandidateWouldRevealMore) {
   EXPECT_TRUE(plain.views_taken.empty());
 }
 
+// Unknown space a view had behind occupied space when it was taken is not that view's to
+// reveal later, when another view has carved what blocked it: stereo's junk (mismatches that
+// float in free space) comes back from the same pose. Before, two views that unblocked each
+// other's sight lines were taken by turns to the step limit. Other views are not discounted
+// for it: the view never saw the space.
+TEST(PlannerTest, SpaceHiddenFromATakenViewIsNotItsToRevealAgain) {
+  estimation::Scene certain;
+  certain.objects.push_back(Hypothesis(1, Placed({0.0, 0.1, 0.14}, 0.0), {{Id("cereal_corn"), 1.0}}, 0.0005, 0.002));
+  const auto candidates = Candidates();
+  const auto unknown = [](const Eigen::Vector3d& p) { return p.y() < -0.2; };
+  PlannerConfig config;
+  config.exploration_weight = 1000.0;
+  config.explore_until_m3 = 0.001;
+  Planner planner = MakePlanner(config);
+
+  // Which view reveals the most of the strip from an open map.
+  PointOccupancyMap carved({}, unknown, 0.01);
+  PlanInput fresh = Input(certain, candidates, 1);
+  fresh.occupancy = &carved;
+  fresh.view_taken_here = false;
+  const Plan open = planner.MakePlan(fresh);
+  std::uint32_t best = 0;
+  double most = 0.0;
+  for (const auto& c : open.candidates)
+    if (c.status == CandidateStatus::kOk && c.unknown_volume_m3 > most) {
+      most = c.unknown_volume_m3;
+      best = c.viewpoint_id;
+    }
+  ASSERT_NE(best, 0u);
+  ASSERT_GT(most, config.explore_until_m3);
+
+  // That view is taken with junk right before its lens: every sight line blocked.
+  const Eigen::Vector3d eye = candidates.at(best - 1).X_world_camera.translation();
+  PointOccupancyMap junk([eye](const Eigen::Vector3d& p) { return (p - eye).norm() < 0.2; }, unknown, 0.01);
+  PlanInput there = Input(certain, candidates, best);
+  there.occupancy = &junk;
+  const Plan taken = planner.MakePlan(there);
+  ASSERT_EQ(taken.views_taken.size(), 1u);
+  const auto& marks = taken.views_taken[0].saw_through;
+  EXPECT_EQ(std::count(marks.begin(), marks.end(), TakenView::kSawThrough), 0);
+  EXPECT_GT(std::count(marks.begin(), marks.end(), TakenView::kHiddenFromIt), 0);
+
+  // Another view carves the junk: the taken view has nothing to reveal, the others all they had.
+  fresh.views_taken = taken.views_taken;
+  const Plan after = planner.MakePlan(fresh);
+  EXPECT_EQ(Row(after, best).unknown_volume_m3, 0.0);
+  for (const auto& c : after.candidates) {
+    if (c.viewpoint_id == best || c.status != CandidateStatus::kOk) continue;
+    EXPECT_EQ(c.unknown_volume_m3, Row(open, c.viewpoint_id).unknown_volume_m3) << c.viewpoint_id;
+  }
+}
+
 // --- exploration tour --------------------------------------------------------------------------
 
 // Candidates 0..3 on a line, one metre apart, the camera one metre before candidate 0: the
