@@ -241,15 +241,33 @@ void FlattenSettings(const YAML::Node& node, const std::string& prefix, std::vec
   lines.push_back(prefix + "=" + value.c_str());
 }
 
+/// The code that makes the runs (they run in this process): FNV-1a of the running
+/// executable, which links every component in. Not the shared libraries (Fast DDS, OpenCV).
+std::string ExecutableFingerprint() {
+  std::ifstream exe("/proc/self/exe", std::ios::binary);
+  if (!exe) return "unknown";
+  std::uint64_t hash = 14695981039346656037ULL;
+  std::array<char, 1 << 16> chunk{};
+  while (exe.read(chunk.data(), chunk.size()) || exe.gcount() > 0) {
+    for (std::streamsize i = 0; i < exe.gcount(); ++i) {
+      hash ^= static_cast<unsigned char>(chunk[static_cast<std::size_t>(i)]);
+      hash *= 1099511628211ULL;
+    }
+  }
+  return fmt::format("{:016x}", hash);
+}
+
+constexpr std::string_view kCodeKey = "eval.code=";
+
 /// What decides the runs of an evaluation (not where or how fast they run: DDS, logging,
-/// jobs): the scenes' seed and size, the step limit, exploration, and every configuration
-/// value given. Kept in <out>/settings.txt, so that a resumed evaluation never mixes runs
-/// made with other settings.
+/// jobs): the code, the scenes' seed and size, the step limit, exploration, and every
+/// configuration value given. Kept in <out>/settings.txt, so that a resumed evaluation never
+/// mixes runs made with other settings or another build.
 std::vector<std::string> EvalSettings(const EvalOptions& options) {
-  std::vector<std::string> lines{fmt::format("eval.seed={}", options.seed),
-                                 fmt::format("eval.max_objects={}", options.max_objects),
-                                 fmt::format("eval.max_steps={}", options.max_steps),
-                                 fmt::format("eval.explore={}", options.explore ? "true" : "false")};
+  std::vector<std::string> lines{
+      std::string(kCodeKey) + ExecutableFingerprint(), fmt::format("eval.seed={}", options.seed),
+      fmt::format("eval.max_objects={}", options.max_objects), fmt::format("eval.max_steps={}", options.max_steps),
+      fmt::format("eval.explore={}", options.explore ? "true" : "false")};
   if (options.config_root.IsMap())
     for (const auto& entry : options.config_root) {
       const auto section = entry.first.as<std::string>();
@@ -264,6 +282,11 @@ std::vector<std::string> EvalSettings(const EvalOptions& options) {
 void KeepSettings(const std::filesystem::path& out, const EvalOptions& options) {
   const auto path = out / "settings.txt";
   const auto now = EvalSettings(options);
+  const auto write_now = [&] {
+    std::string text = "# nextview eval: the settings of the runs in runs/ (a resumed evaluation must have the same)\n";
+    for (const auto& line : now) text += line + "\n";
+    WriteAtomically(path, text);
+  };
   std::ifstream file(path);
   if (!file) {
     bool runs_before = false;
@@ -272,16 +295,24 @@ void KeepSettings(const std::filesystem::path& out, const EvalOptions& options) 
     if (runs_before)
       std::cerr << "nextview eval: " << (out / "runs").string()
                 << " holds runs from before their settings were recorded: taken as made with these\n";
-    std::string text = "# nextview eval: the settings of the runs in runs/ (a resumed evaluation must have the same)\n";
-    for (const auto& line : now) text += line + "\n";
-    WriteAtomically(path, text);
+    write_now();
     return;
   }
   std::vector<std::string> before;
   for (std::string line; std::getline(file, line);)
     if (!line.empty() && line[0] != '#') before.push_back(line);
+  const auto is_code = [](const std::string& line) { return line.starts_with(kCodeKey); };
+  const bool code_unrecorded = std::none_of(before.begin(), before.end(), is_code);
+  if (code_unrecorded) before.push_back(*std::find_if(now.begin(), now.end(), is_code));
   std::sort(before.begin(), before.end());
-  if (before == now) return;
+  if (before == now) {
+    if (code_unrecorded) {
+      std::cerr << "nextview eval: " << path.string()
+                << " was written before the code was recorded: its runs are taken as made by this build\n";
+      write_now();
+    }
+    return;
+  }
   std::vector<std::string> differ;
   std::set_symmetric_difference(before.begin(), before.end(), now.begin(), now.end(), std::back_inserter(differ));
   std::string list;

@@ -313,6 +313,9 @@ TEST(Eval, ThreeScenesWriteEveryOutputAndResume) {
   EXPECT_NE(settings.find("eval.seed=1\n"), std::string::npos) << settings;
   EXPECT_NE(settings.find("eval.max_objects=3\n"), std::string::npos) << settings;
   EXPECT_EQ(settings.find("dds."), std::string::npos) << settings;
+  const auto code = settings.find("eval.code=");
+  ASSERT_NE(code, std::string::npos) << settings;
+  EXPECT_EQ(settings.find_first_not_of("0123456789abcdef", code + 10), code + 26) << settings;  // 16 hex digits
   Process other({kNextview, "eval", "--scenes", "3", "--max-objects", "3", "--out", out, "--set", Domain(179), "--set",
                  "planner.alpha=2"});
   ASSERT_EQ(other.Wait(std::chrono::seconds(60)), 2) << other.Stderr();
@@ -322,6 +325,13 @@ TEST(Eval, ThreeScenesWriteEveryOutputAndResume) {
   ASSERT_EQ(more.Wait(std::chrono::seconds(60)), 2) << more.Stderr();
   EXPECT_NE(more.Stderr().find("was eval.max_objects=3"), std::string::npos) << more.Stderr();
   EXPECT_NE(more.Stderr().find("now eval.max_objects=4"), std::string::npos) << more.Stderr();
+  // Another build (one byte more in the executable) made none of these runs.
+  const std::string rebuilt = out + "/nextview_rebuilt";
+  std::filesystem::copy_file(kNextview, rebuilt);
+  std::ofstream(rebuilt, std::ios::app | std::ios::binary) << '\0';
+  Process other_build({rebuilt, "eval", "--scenes", "3", "--max-objects", "3", "--out", out, "--set", Domain(179)});
+  ASSERT_EQ(other_build.Wait(std::chrono::seconds(60)), 2) << other_build.Stderr();
+  EXPECT_NE(other_build.Stderr().find("was eval.code="), std::string::npos) << other_build.Stderr();
   EXPECT_EQ(ReadText(out + "/runs.csv"), first_runs);
   EXPECT_EQ(ReadText(out + "/settings.txt"), settings);
   std::filesystem::remove_all(out);
