@@ -146,6 +146,11 @@ int main(int argc, char** argv) {
   calibrate->add_option("--model", calibrate_model, "model file to write (the recognizer's and planner's model_file)");
   calibrate->add_option("--plot", calibrate_plot, "PNG of the error cloud with its 97% ellipse (Fig. 3)");
   calibrate->add_option("--db-dir", calibrate_db, "object database folder; default: the cache");
+  calibrate
+      ->add_option("--jobs", calibrate_options.workers,
+                   "views rendered and recognised at once (each job loads the feature index, about 1 GB); "
+                   "the model does not depend on it")
+      ->check(CLI::Range(1, 64));
 
   auto* record = app.add_subcommand("record", "record topics into an MCAP file (ROS 2 profile: ros2msg + cdr)");
   nextview::recorder::RecordOptions record_options;

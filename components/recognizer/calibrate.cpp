@@ -7,9 +7,13 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
+#include <mutex>
 #include <stdexcept>
+#include <thread>
 
 #include "common/perception/visibility.hpp"
 #include "common/sim/rng.hpp"
@@ -181,44 +185,79 @@ std::pair<double, double> DrawErrorPlot(const std::vector<perception::Calibratio
   return {major, minor};
 }
 
+std::vector<perception::CalibrationSample> CollectCalibrationSamples(const sim::ObjectDatabase& db,
+                                                                     const CalibrateOptions& options, int first_view,
+                                                                     int views) {
+  if (options.workers < 1) throw std::invalid_argument("calibrate: workers must be at least 1");
+  const StereoCalibration calibration{options.camera.Intrinsics(), options.camera.baseline_m};
+  // Each view's samples go to its own slot and are joined in view order: the same samples
+  // for any number of workers (each owns a renderer and a recognizer: neither is thread-safe).
+  std::vector<std::vector<perception::CalibrationSample>> per_view(static_cast<std::size_t>(std::max(views, 0)));
+  std::atomic<int> next{0}, done{0};
+  std::mutex progress_mutex;
+  std::exception_ptr failure;
+  const auto work = [&] {
+    try {
+      sim::Renderer renderer(db, options.renderer);
+      Recognizer recognizer(db, perception::MeasurementModel::Default(), options.recognizer);
+      for (int k = next++; k < views && !failure; k = next++) {
+        const int v = first_view + k;
+        const RandomView view = MakeRandomView(db, options.random_view, options.seed, static_cast<std::uint64_t>(v));
+        const sim::StereoFrame frame =
+            renderer.RenderStereo(view.scene, view.X_world_camera, options.camera,
+                                  sim::DeriveSeed(options.seed, "noise:" + std::to_string(v)));
+        const auto objects = recognizer.Recognize(ToGrey(frame.left.rgb), ToGrey(frame.right.rgb), &frame.left.rgb,
+                                                  calibration, view.X_world_camera);
+        auto& samples = per_view[static_cast<std::size_t>(k)];
+        for (std::size_t i = 0; i < view.scene.objects.size(); ++i) {
+          const auto& truth = view.scene.objects[i];
+          const auto& cls = *db.Find(truth.class_id);
+          const auto visibility = ComputeVisibility(cls, truth.X_world_object, static_cast<std::uint32_t>(i + 1),
+                                                    frame.left, options.recognizer);
+          if (visibility.expected_features == 0) continue;
+          perception::CalibrationSample sample;
+          sample.X_world_camera = view.X_world_camera;
+          sample.X_world_object_true = truth.X_world_object;
+          sample.visible_features = visibility.expected_features;
+          sample.symmetry = cls.shape.symmetry;
+          const int match = MatchDetection(db, objects, view.scene.objects, i);
+          if (match >= 0) {
+            sample.detected = true;
+            sample.X_world_object_measured = objects[static_cast<std::size_t>(match)].X_world_object;
+            sample.matched_features = objects[static_cast<std::size_t>(match)].matched_features;
+          }
+          samples.push_back(sample);
+        }
+        const int finished = ++done;
+        if (options.progress) {
+          const std::lock_guard lock(progress_mutex);
+          options.progress(finished, views);
+        }
+      }
+    } catch (...) {
+      const std::lock_guard lock(progress_mutex);
+      if (!failure) failure = std::current_exception();
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int w = 1; w < std::min(options.workers, std::max(views, 1)); ++w) threads.emplace_back(work);
+  work();
+  for (auto& t : threads) t.join();
+  if (failure) std::rethrow_exception(failure);
+  std::vector<perception::CalibrationSample> all;
+  for (auto& samples : per_view) all.insert(all.end(), samples.begin(), samples.end());
+  return all;
+}
+
 CalibrationReport Calibrate(const CalibrateOptions& options) {
   if (options.views < 260) throw std::invalid_argument("calibrate: views must be at least 260 (paper V.B)");
   const auto start = std::chrono::steady_clock::now();
   const auto dir = options.database_dir.empty() ? sim::DefaultDatabaseDir() : options.database_dir;
   const sim::ObjectDatabase db = sim::BuildDatabase(options.database_seed, dir);
-  sim::Renderer renderer(db, options.renderer);
-  Recognizer recognizer(db, perception::MeasurementModel::Default(), options.recognizer);
-  const StereoCalibration calibration{options.camera.Intrinsics(), options.camera.baseline_m};
 
   CalibrationReport report;
-  for (int v = 0; v < options.views; ++v) {
-    const RandomView view = MakeRandomView(db, options.random_view, options.seed, static_cast<std::uint64_t>(v));
-    const sim::StereoFrame frame = renderer.RenderStereo(view.scene, view.X_world_camera, options.camera,
-                                                         sim::DeriveSeed(options.seed, "noise:" + std::to_string(v)));
-    const auto objects = recognizer.Recognize(ToGrey(frame.left.rgb), ToGrey(frame.right.rgb), &frame.left.rgb,
-                                              calibration, view.X_world_camera);
-    for (std::size_t i = 0; i < view.scene.objects.size(); ++i) {
-      const auto& truth = view.scene.objects[i];
-      const auto& cls = *db.Find(truth.class_id);
-      const auto visibility =
-          ComputeVisibility(cls, truth.X_world_object, static_cast<std::uint32_t>(i + 1), frame.left, options.recognizer);
-      if (visibility.expected_features == 0) continue;
-      perception::CalibrationSample sample;
-      sample.X_world_camera = view.X_world_camera;
-      sample.X_world_object_true = truth.X_world_object;
-      sample.visible_features = visibility.expected_features;
-      sample.symmetry = cls.shape.symmetry;
-      const int match = MatchDetection(db, objects, view.scene.objects, i);
-      if (match >= 0) {
-        sample.detected = true;
-        sample.X_world_object_measured = objects[static_cast<std::size_t>(match)].X_world_object;
-        sample.matched_features = objects[static_cast<std::size_t>(match)].matched_features;
-        ++report.detections;
-      }
-      report.samples_used.push_back(sample);
-    }
-    if (options.progress) options.progress(v + 1, options.views);
-  }
+  report.samples_used = CollectCalibrationSamples(db, options, 0, options.views);
+  for (const auto& sample : report.samples_used) report.detections += sample.detected;
   report.views = options.views;
   report.samples = static_cast<int>(report.samples_used.size());
   perception::MeasurementModel base = perception::MeasurementModel::Default();

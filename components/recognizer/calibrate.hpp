@@ -81,7 +81,11 @@ struct CalibrateOptions {
   sim::RendererConfig renderer;
   RecognizerConfig recognizer;
   RandomViewConfig random_view;
-  /// Called after each view (view index, views) for progress output; may be empty.
+  /// Views rendered and recognised at once (each worker has its own renderer and recognizer,
+  /// and loads the feature index); the samples do not depend on it.
+  int workers{1};
+  /// Called after each view (views done, views) for progress output, from one thread at a
+  /// time; may be empty.
   std::function<void(int, int)> progress;
 };
 
@@ -101,6 +105,13 @@ struct CalibrationReport {
 /// @throws std::invalid_argument for views < 260; perception::ModelError when too few
 /// detections; sim::RendererError without EGL.
 CalibrationReport Calibrate(const CalibrateOptions& options);
+
+/// The samples of views first_view .. first_view + views - 1 (Calibrate's first step), in view
+/// order, on options.workers threads. @throws std::invalid_argument for workers < 1;
+/// sim::RendererError without EGL.
+std::vector<perception::CalibrationSample> CollectCalibrationSamples(const sim::ObjectDatabase& db,
+                                                                     const CalibrateOptions& options, int first_view,
+                                                                     int views);
 
 /// Draws the translation errors (camera x right, z forward; mm) of the detected samples with
 /// their 97% ellipse (and the fitted model's at the median distance and features) as a PNG.

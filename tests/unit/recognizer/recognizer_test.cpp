@@ -255,6 +255,41 @@ TEST(StereoCloud, PointsLieOnTheRenderedSurfaces) {
   EXPECT_GT(near, 0.9 * checked);
 }
 
+// `nextview calibrate --jobs N`: each worker renders and recognises its own views; the
+// samples come back in view order, the same for any number of workers.
+TEST(Calibrate, SamplesDoNotDependOnTheNumberOfWorkers) {
+  CalibrateOptions options;
+  options.workers = 1;
+  const auto one = CollectCalibrationSamples(Db(), options, 40, 12);
+  options.workers = 2;
+  int calls = 0, last = 0;
+  options.progress = [&](int done, int total) {
+    ++calls;
+    EXPECT_EQ(total, 12);
+    EXPECT_EQ(done, last + 1);  // one at a time, counting up
+    last = done;
+  };
+  const auto two = CollectCalibrationSamples(Db(), options, 40, 12);
+  EXPECT_EQ(calls, 12);
+  ASSERT_EQ(one.size(), two.size());
+  ASSERT_GT(one.size(), 12u);
+  int detected = 0;
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    EXPECT_TRUE(one[i].X_world_camera.isApprox(two[i].X_world_camera, 0.0)) << i;
+    EXPECT_TRUE(one[i].X_world_object_true.isApprox(two[i].X_world_object_true, 0.0)) << i;
+    EXPECT_EQ(one[i].detected, two[i].detected) << i;
+    EXPECT_EQ(one[i].visible_features, two[i].visible_features) << i;
+    EXPECT_EQ(one[i].matched_features, two[i].matched_features) << i;
+    if (one[i].detected && two[i].detected) {
+      EXPECT_EQ(one[i].X_world_object_measured.matrix(), two[i].X_world_object_measured.matrix()) << i;
+    }
+    detected += one[i].detected;
+  }
+  EXPECT_GT(detected, 0);
+  options.workers = 0;
+  EXPECT_THROW(CollectCalibrationSamples(Db(), options, 0, 1), std::invalid_argument);
+}
+
 // The quality bar, on 100 seeded random views of random scenes (3-8 objects of the
 // 100 classes, camera 0.5-0.9 m out, 0.4-0.7 m up).
 TEST(RecognizerQuality, HundredRandomViews) {
