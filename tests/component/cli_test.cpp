@@ -71,6 +71,12 @@ TEST(Cli, BadCommandLineOptionExitsWith2) {
   EXPECT_NE(p.Stderr().find("--compression"), std::string::npos) << p.Stderr();
 }
 
+TEST(Cli, CalibrateWithoutAJobIsRefusedBeforeItRenders) {
+  Process p({kNextview, "calibrate", "--jobs", "0"});
+  EXPECT_EQ(p.Wait(std::chrono::seconds(10)), 2);
+  EXPECT_NE(p.Stderr().find("--jobs"), std::string::npos) << p.Stderr();
+}
+
 TEST(Cli, DbBuildBuildsTheDatabaseOnceThenFindsItCached) {
   const std::string dir = ::testing::TempDir() + "/nextview_db_" + std::to_string(getpid());
   Process first({kNextview, "db", "build", "--dir", dir});
