@@ -599,16 +599,18 @@ int RunEval(const EvalOptions& options) {
          << fmt::format(
                 "{} random scenes (seed {}, 1 to {} objects from the 100-class database), strategies {}, start "
                 "viewpoint 6, step limit {}; {} episodes at once; this invocation took {} ({} runs done in "
-                "it); the {} episodes took {} together.\n\n",
+                "it); the {} episodes took {} together. Build {} (every setting in settings.txt).\n\n",
                 options.scenes, options.seed, options.max_objects, fmt::join(options.strategies, ", "),
-                options.max_steps, options.jobs, Duration(wall_s), todo.size(), runs.size(), Duration(episodes_s))
+                options.max_steps, options.jobs, Duration(wall_s), todo.size(), runs.size(), Duration(episodes_s),
+                ExecutableFingerprint())
          << "## Summary\n\n"
          << table
          << (options.explore
                  ? "\nTermination: every object's Eq. 13 bound under the threshold and no viewpoint left that would "
                    "reveal more than planner.explore_until_m3 of unknown workspace (beyond the paper: exploration; "
                    "unknown space a view taken saw through and left unknown counts nothing for that view again "
-                   "and half for another), within the step limit."
+                   "and half for another, space it had behind occupied cells nothing for it again), within the step "
+                   "limit."
                  : "\nTermination: every object's Eq. 13 bound under the threshold within the step limit (the paper's "
                    "planner, no exploration).")
          << " Recognition: class right and ADD-S under 10% of the object's diameter.\n\n"
