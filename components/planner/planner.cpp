@@ -679,11 +679,11 @@ struct Planner::Impl {
     return front_only ? sight.front : sight.open;
   }
 
-  /// in_view: in the frustum and range; open: and on a sight line not blocked by occupied space; front:
-  /// open and at most exploration_reveal_depth_m behind unknown space (what a view is
-  /// expected to reveal). Without `with_front`, front is left false (one test fewer).
+  /// in_view: in the frustum and range; open: that, on a sight line not blocked by occupied
+  /// space; front: open and at most exploration_reveal_depth_m behind unknown space (what a
+  /// view is expected to reveal). Without `with_front`, front is not to be read (one test fewer).
   struct Sight {
-    bool in_view{false};  ///< in the frustum and range, open or not
+    bool in_view{false};
     bool open{false};
     bool front{false};
   };

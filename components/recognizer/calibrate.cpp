@@ -193,14 +193,16 @@ std::vector<perception::CalibrationSample> CollectCalibrationSamples(const sim::
   // Each view's samples go to its own slot and are joined in view order: the same samples
   // for any number of workers (each owns a renderer and a recognizer: neither is thread-safe).
   std::vector<std::vector<perception::CalibrationSample>> per_view(static_cast<std::size_t>(std::max(views, 0)));
-  std::atomic<int> next{0}, done{0};
-  std::mutex progress_mutex;
+  std::atomic<int> next{0};
+  std::atomic<bool> failed{false};
+  std::mutex mutex;  // guards done, failure and the progress callback
+  int done = 0;
   std::exception_ptr failure;
   const auto work = [&] {
     try {
       sim::Renderer renderer(db, options.renderer);
       Recognizer recognizer(db, perception::MeasurementModel::Default(), options.recognizer);
-      for (int k = next++; k < views && !failure; k = next++) {
+      for (int k = next++; k < views && !failed; k = next++) {
         const int v = first_view + k;
         const RandomView view = MakeRandomView(db, options.random_view, options.seed, static_cast<std::uint64_t>(v));
         const sim::StereoFrame frame =
@@ -228,15 +230,14 @@ std::vector<perception::CalibrationSample> CollectCalibrationSamples(const sim::
           }
           samples.push_back(sample);
         }
-        const int finished = ++done;
-        if (options.progress) {
-          const std::lock_guard lock(progress_mutex);
-          options.progress(finished, views);
-        }
+        const std::lock_guard lock(mutex);
+        ++done;
+        if (options.progress) options.progress(done, views);
       }
     } catch (...) {
-      const std::lock_guard lock(progress_mutex);
+      const std::lock_guard lock(mutex);
       if (!failure) failure = std::current_exception();
+      failed = true;
     }
   };
   std::vector<std::thread> threads;
