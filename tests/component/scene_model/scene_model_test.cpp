@@ -345,8 +345,9 @@ TEST(SceneModelNode, RestartAfterSigkillPublishesTheSameModel) {
   dds::Participant participant(test::DomainConfig(kDomainBase + 3), "scene_model_restart_test");
   dds::Writer<Measurement> measurements(participant, "recognizer/measurement", dds::Qos::Default().KeepLast(10));
   const auto green = ClassIdOf("soup_box_green"), blue = ClassIdOf("soup_box_blue"), salt = ClassIdOf("salt_box");
-  auto wait_model = [&](dds::Reader<SceneModel>& reader, std::uint64_t sequence) -> std::optional<SceneModel> {
-    const auto deadline = std::chrono::steady_clock::now() + 15s;
+  auto wait_model = [&](dds::Reader<SceneModel>& reader, std::uint64_t sequence,
+                        std::chrono::milliseconds within = 15s) -> std::optional<SceneModel> {
+    const auto deadline = std::chrono::steady_clock::now() + within;
     SceneModel model;
     while (std::chrono::steady_clock::now() < deadline)
       if (reader.WaitTakeOne(model, 100ms) && model.measurement_sequence() == sequence) return model;
@@ -397,11 +398,17 @@ TEST(SceneModelNode, RestartAfterSigkillPublishesTheSameModel) {
     }
   }
   EXPECT_EQ(after->total_entropy(), before->total_entropy());
-  // It carries on from there: a repeated measurement is old, a new one is fused.
-  measurements.Write(MakeMeasurement(3, kCamera, {}));
-  measurements.Write(MakeMeasurement(4, kCamera, {MakeDetection({{salt, 1.0}}, {0.1, -0.15, 0.08}, {0, 0, 1.0})}));
-  const auto next = wait_model(objects, 4);
-  ASSERT_TRUE(next);
+  // It carries on from there: a repeated measurement is old, a new one is fused. Written
+  // again until fused: the new server's measurement reader may match our writer after its
+  // model reached us (under load it did, and the volatile samples were lost), and each
+  // repeat is old to it.
+  std::optional<SceneModel> next;
+  for (int attempt = 0; attempt < 15 && !next; ++attempt) {
+    measurements.Write(MakeMeasurement(3, kCamera, {}));
+    measurements.Write(MakeMeasurement(4, kCamera, {MakeDetection({{salt, 1.0}}, {0.1, -0.15, 0.08}, {0, 0, 1.0})}));
+    next = wait_model(objects, 4, 1s);
+  }
+  ASSERT_TRUE(next) << server.Stderr();
   EXPECT_EQ(next->sequence_number(), 4u);
   server.Signal(SIGINT);
   EXPECT_EQ(server.Wait(10s), 0);
