@@ -243,7 +243,7 @@ void FlattenSettings(const YAML::Node& node, const std::string& prefix, std::vec
 
 /// The code that makes the runs (they run in this process): FNV-1a of the running
 /// executable, which links every component in. Not the shared libraries (Fast DDS, OpenCV).
-std::string ExecutableFingerprint() {
+std::string HashExecutable() {
   std::ifstream exe("/proc/self/exe", std::ios::binary);
   if (!exe) return "unknown";
   std::uint64_t hash = 14695981039346656037ULL;
@@ -255,6 +255,12 @@ std::string ExecutableFingerprint() {
     }
   }
   return fmt::format("{:016x}", hash);
+}
+
+/// Read once: the settings check and the report name the same build.
+const std::string& ExecutableFingerprint() {
+  static const std::string fingerprint = HashExecutable();
+  return fingerprint;
 }
 
 constexpr std::string_view kCodeKey = "eval.code=";
