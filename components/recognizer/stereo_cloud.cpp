@@ -28,8 +28,20 @@ std::vector<Eigen::Vector3f> StereoCloud(const sim::ImageU8& left_grey, const si
   const int block = config.block_size | 1;
   auto sgbm = cv::StereoSGBM::create(0, num_disparities, block, 8 * block * block, 32 * block * block, 1, 31, 10, 100,
                                      2, cv::StereoSGBM::MODE_SGBM);
-  cv::Mat disparity;  // CV_16S, 4 fractional bits
-  sgbm->compute(l, r, disparity);
+  // SGBM leaves the left num_disparities columns without disparity (a pixel there could match
+  // left of the right image). Padded on the left, a pixel at x gets the disparities up to x
+  // searched in the right image, and up to num_disparities in the black padding, which the
+  // match check below throws out: without it, a third of the view (224 of 640 px) measured
+  // nothing for the OctoMap.
+  const int pad = config.pad_left_border ? num_disparities : 0;
+  cv::Mat l_padded = l, r_padded = r;
+  if (pad > 0) {
+    cv::copyMakeBorder(l, l_padded, 0, 0, pad, 0, cv::BORDER_CONSTANT, cv::Scalar(0));
+    cv::copyMakeBorder(r, r_padded, 0, 0, pad, 0, cv::BORDER_CONSTANT, cv::Scalar(0));
+  }
+  cv::Mat padded_disparity;  // CV_16S, 4 fractional bits
+  sgbm->compute(l_padded, r_padded, padded_disparity);
+  const cv::Mat disparity = padded_disparity.colRange(pad, padded_disparity.cols);
   if (disparity_ms)
     *disparity_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 
@@ -47,6 +59,7 @@ std::vector<Eigen::Vector3f> StereoCloud(const sim::ImageU8& left_grey, const si
     for (int x = 0; x < disparity.cols; ++x) {
       if (row[x] <= 0) continue;
       const double d = row[x] / 16.0;
+      if (d > x) continue;  // matched into the padding: not in the right image
       const double Z = fb / d;
       if (Z < config.min_range_m || Z > config.max_range_m) continue;
       const Eigen::Vector3d p_world = R * Eigen::Vector3d((x - cx) * Z / fx, (y - cy) * Z / fy, Z) + t;

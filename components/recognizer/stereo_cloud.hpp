@@ -20,6 +20,9 @@ struct StereoCloudConfig {
   /// Search range at full resolution (px); rounded up to SGBM's multiple of 16 after scaling.
   double max_disparity_px{224.0};
   int block_size{5};
+  /// Pad the images on the left before matching, so that the left max_disparity_px columns,
+  /// which SGBM leaves empty, get depth wherever the right camera sees them too.
+  bool pad_left_border{true};
   double voxel_size_m{0.01};
   double min_range_m{0.2};
   double max_range_m{2.5};
@@ -31,6 +34,8 @@ struct StereoCloudConfig {
     v("max_disparity_px", max_disparity_px, "largest disparity searched, full resolution (px)",
       Range<double>{16.0, 1024.0});
     v("block_size", block_size, "SGBM block size (odd)", Range<int>{1, 21});
+    v("pad_left_border", pad_left_border,
+      "pad the pair on the left, so that the left max_disparity_px columns get depth too");
     v("voxel_size_m", voxel_size_m, "voxel grid leaf size (m)", Range<double>{0.001, 1.0});
     v("min_range_m", min_range_m, "points nearer than this are dropped (m)", Range<double>{0.0, 100.0});
     v("max_range_m", max_range_m, "points further than this are dropped (m)", Range<double>{0.1, 100.0});

@@ -255,6 +255,32 @@ TEST(StereoCloud, PointsLieOnTheRenderedSurfaces) {
   EXPECT_GT(near, 0.9 * checked);
 }
 
+// SGBM leaves the left max_disparity_px columns without disparity; padded, they get depth
+// wherever the right camera sees the surface too (a third of the 640 px image otherwise).
+TEST(StereoCloud, TheLeftBorderGetsDepthToo) {
+  const auto& db = Db();
+  const sim::Scene scene = sim::KitchenFig4(db);
+  const auto X = sim::MakeViewpoints({})[5].X_world_camera;
+  const auto frame = TheRenderer().RenderStereo(scene, X, kCamera, 1);
+  const Eigen::Isometry3d X_camera_world = X.inverse();
+  const auto band_share = [&](bool pad) {
+    StereoCloudConfig config;
+    config.pad_left_border = pad;
+    const auto points = StereoCloud(ToGrey(frame.left.rgb), ToGrey(frame.right.rgb), Calibration(), X, config);
+    int band = 0, rest = 0;
+    for (const auto& p : points) {
+      const Eigen::Vector3d q = X_camera_world * p.cast<double>();
+      const double u = frame.left.intrinsics.Project(q).x();
+      (u < config.max_disparity_px ? band : rest) += 1;
+    }
+    return static_cast<double>(band) / std::max(1, band + rest);
+  };
+  const double padded = band_share(true), unpadded = band_share(false);
+  std::printf("  share of the points in the left 224 px: %.3f padded, %.3f not\n", padded, unpadded);
+  EXPECT_LT(unpadded, 0.02);
+  EXPECT_GT(padded, 0.15);
+}
+
 // `nextview calibrate --jobs N`: each worker renders and recognises its own views; the
 // samples come back in view order, the same for any number of workers.
 TEST(Calibrate, SamplesDoNotDependOnTheNumberOfWorkers) {
