@@ -682,6 +682,10 @@ struct Planner::Impl {
   /// in_view: in the frustum and range; open: that, on a sight line not blocked by occupied
   /// space; front: open and at most exploration_reveal_depth_m behind unknown space (what a
   /// view is expected to reveal). Without `with_front`, front is not to be read (one test fewer).
+  /// With exploration_stereo_sight, of both cameras of the pair (X_camera_world and eye are
+  /// the left one's): stereo measures only what both see, the right camera's shadow and the
+  /// strip of the left image outside the right one's stay unknown (the depth behind unknown
+  /// space is the left camera's, along whose rays the scene model carves).
   struct Sight {
     bool in_view{false};
     bool open{false};
@@ -689,7 +693,16 @@ struct Planner::Impl {
   };
   Sight SightOf(const Eigen::Isometry3d& X_camera_world, const Eigen::Vector3d& eye, const Eigen::Vector3d& p,
                 const OccupancyMap* occupancy, bool with_front) const {
-    const Eigen::Vector3d q = X_camera_world * p;
+    const Sight left = MonoSightOf(X_camera_world * p, eye, p, occupancy, with_front);
+    if (!config().exploration_stereo_sight || !left.in_view) return left;
+    const Eigen::Vector3d baseline(config().camera.baseline_m, 0.0, 0.0);
+    const Eigen::Vector3d right_eye = eye + X_camera_world.linear().transpose() * baseline;
+    const Sight right = MonoSightOf(X_camera_world * p - baseline, right_eye, p, occupancy, /*with_front=*/false);
+    return {right.in_view, left.open && right.open, left.front && right.open};
+  }
+  /// SightOf for one camera at `eye` that has p at q (its optical frame).
+  Sight MonoSightOf(const Eigen::Vector3d& q, const Eigen::Vector3d& eye, const Eigen::Vector3d& p,
+                    const OccupancyMap* occupancy, bool with_front) const {
     if (q.z() <= 0.05 || q.norm() > config().max_range_m) return {};
     const Eigen::Vector2d uv = intrinsics.Project(q);
     if (uv.x() < 0 || uv.y() < 0 || uv.x() > intrinsics.width - 1 || uv.y() > intrinsics.height - 1) return {};

@@ -76,6 +76,9 @@ struct PlannerConfig {
   /// line (inside the workspace box): what lies further in stays hidden behind it (stereo
   /// sees surfaces). 0: every unknown sample not behind occupied space counts.
   double exploration_reveal_depth_m{0.0};
+  /// Unknown space is in a view's sight only where both cameras of the stereo pair see it
+  /// (camera_baseline_m apart): stereo measures nothing else. false: the left camera alone.
+  bool exploration_stereo_sight{true};
   /// What unknown space is still expected to be revealed for, after each view taken that had
   /// it on an open sight line and left it unknown (stereo found no surface behind it); by
   /// that same view again: nothing.
@@ -392,6 +395,8 @@ void PlannerConfig::Visit(V& v) {
   v("exploration_reveal_depth_m", exploration_reveal_depth_m,
     "a view reveals unknown space this deep behind a sight line's first unknown cell (m; 0: unlimited)",
     Range<double>{0.0, 10.0});
+  v("exploration_stereo_sight", exploration_stereo_sight,
+    "exploration: unknown space is in sight only where both stereo cameras see it (false: the left one)");
   v("exploration_unrevealed_factor", exploration_unrevealed_factor,
     "share of unknown space still expected to be revealed after each view that saw through it and left it unknown",
     Range<double>{0.0, 1.0});

@@ -435,6 +435,45 @@ TEST(PlannerTest, SpaceHiddenFromATakenViewIsNotItsToRevealAgain) {
   }
 }
 
+// Stereo measures only what both cameras see: unknown space in the left camera's sight but in
+// the right one's shadow (here junk right at the right lens) is not the view's to reveal.
+TEST(PlannerTest, UnknownSpaceCountsOnlyWhereBothStereoCamerasSeeIt) {
+  estimation::Scene certain;
+  certain.objects.push_back(Hypothesis(1, Placed({0.0, 0.1, 0.14}, 0.0), {{Id("cereal_corn"), 1.0}}, 0.0005, 0.002));
+  const auto candidates = Candidates();
+  const auto unknown = [](const Eigen::Vector3d& p) { return p.y() < -0.2; };
+  const auto volume = [&](bool stereo, const PointOccupancyMap& map, std::uint32_t id) {
+    PlannerConfig config;
+    config.exploration_weight = 1000.0;
+    config.exploration_stereo_sight = stereo;
+    PlanInput input = Input(certain, candidates, 1);
+    input.occupancy = &map;
+    input.view_taken_here = false;
+    return Row(MakePlanner(config).MakePlan(input), id).unknown_volume_m3;
+  };
+  PointOccupancyMap open({}, unknown, 0.01);
+  std::uint32_t best = 0;
+  double most = 0.0;
+  for (std::uint32_t id = 2; id <= candidates.size(); ++id)
+    if (volume(false, open, id) > most) {
+      most = volume(false, open, id);
+      best = id;
+    }
+  ASSERT_NE(best, 0u);
+  // The strip of the left image outside the right one's.
+  const double stereo_open = volume(true, open, best);
+  EXPECT_GT(stereo_open, 0.5 * most);
+  EXPECT_LT(stereo_open, most);
+
+  // Junk around the right lens: the left camera's sight lines pass 10 cm and more beside it.
+  const auto& X = candidates.at(best - 1).X_world_camera;
+  const Eigen::Vector3d right_eye = X * Eigen::Vector3d(PlannerConfig{}.camera.baseline_m, 0.0, 0.0);
+  PointOccupancyMap shadowed([right_eye](const Eigen::Vector3d& p) { return (p - right_eye).norm() < 0.05; }, unknown,
+                             0.01);
+  EXPECT_EQ(volume(false, shadowed, best), most);
+  EXPECT_EQ(volume(true, shadowed, best), 0.0);
+}
+
 // --- exploration tour --------------------------------------------------------------------------
 
 // Candidates 0..3 on a line, one metre apart, the camera one metre before candidate 0: the
