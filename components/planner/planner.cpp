@@ -84,9 +84,12 @@ SubsetsAfterViews FinishedSubsets(const std::vector<std::uint16_t>& front_of, co
                                   const std::vector<std::size_t>& relevant, std::span<const double> sample_m3,
                                   std::span<const double> left_cost_per_m3, std::size_t n, const TourModel& model,
                                   double deep_share) {
-  double factor_pow[17];
-  factor_pow[0] = 1.0;
-  for (int k = 1; k <= 16; ++k) factor_pow[k] = factor_pow[k - 1] * model.unrevealed_factor;
+  double factor_pow[17], front_left_pow[17];
+  factor_pow[0] = front_left_pow[0] = 1.0;
+  for (int k = 1; k <= 16; ++k) {
+    factor_pow[k] = factor_pow[k - 1] * model.unrevealed_factor;
+    front_left_pow[k] = front_left_pow[k - 1] * model.front_left_share;
+  }
   const std::size_t subsets = std::size_t{1} << n;
   SubsetsAfterViews out{std::vector<char>(subsets, 0), std::vector<double>(subsets, 0.0)};
   std::vector<double> left_m3(n);
@@ -94,8 +97,11 @@ SubsetsAfterViews FinishedSubsets(const std::vector<std::uint16_t>& front_of, co
     std::fill(left_m3.begin(), left_m3.end(), 0.0);
     double left_cost = 0.0;
     for (std::size_t s : relevant) {
-      if (front_of[s] & visited) continue;
-      const double m3 = sample_m3[s] * factor_pow[std::popcount(static_cast<unsigned>(open_of[s] & visited))];
+      const unsigned front_taken = front_of[s] & visited;
+      if (front_taken && model.front_left_share == 0.0) continue;
+      const unsigned open_taken = open_of[s] & ~front_of[s] & visited;
+      const double m3 =
+          sample_m3[s] * front_left_pow[std::popcount(front_taken)] * factor_pow[std::popcount(open_taken)];
       left_cost += left_cost_per_m3[s] * m3;
       for (unsigned others = open_of[s] & ~static_cast<unsigned>(visited); others; others &= others - 1) {
         const int c = std::countr_zero(others);
@@ -775,6 +781,7 @@ struct Planner::Impl {
     TourModel model;
     model.until_m3 = config().explore_until_m3;
     model.unrevealed_factor = config().exploration_unrevealed_factor;
+    model.front_left_share = config().tour_front_left_share;
     model.left_cost_per_m3 = config().tour_left_cost_per_m3;
     if (config().tour_unexplained_left_cost_per_m3 > 0.0) {
       model.sample_left_cost_per_m3.resize(revealable.size());

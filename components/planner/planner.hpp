@@ -116,6 +116,10 @@ struct PlannerConfig {
   /// sight lines that the tour expects it to reveal later (it comes to the front as the
   /// space before it is revealed); 0: only its front now.
   double tour_deep_share{0.0};
+  /// Share of the unknown space in a taken view's front that the tour expects it to leave
+  /// unknown (stereo finds no surface behind some of it: texture-poor or dark faces), per view
+  /// that has it in front; 0: a view reveals its front whole.
+  double tour_front_left_share{0.0};
   /// Choose the first move by the summed cost of its cheapest tours for deep shares 0,
   /// tour_deep_share and twice that (at most 1): what will come to the front is uncertain.
   /// The tour shown is tour_deep_share's.
@@ -326,6 +330,9 @@ struct TourSight {
 struct TourModel {
   double until_m3{0.0};
   double unrevealed_factor{0.5};
+  /// Share of a sample in a taken view's front that the view leaves unknown (0: it reveals
+  /// its front whole), per such view.
+  double front_left_share{0.0};
   /// One or more: the first move is chosen by its cheapest tours' summed cost over them.
   std::vector<double> deep_shares{0.0};
   /// Charged per m^3 left worth revealing after each view (PlannerConfig::tour_left_cost_per_m3).
@@ -422,6 +429,9 @@ void PlannerConfig::Visit(V& v) {
     Range<int>{1, 16});
   v("tour_deep_share", tour_deep_share,
     "exploration tour: share of the unknown space deeper on a candidate's sight lines expected to be revealed later",
+    Range<double>{0.0, 1.0});
+  v("tour_front_left_share", tour_front_left_share,
+    "exploration tour: share of the unknown space in a taken view's front expected to stay unknown",
     Range<double>{0.0, 1.0});
   v("tour_hedge", tour_hedge,
     "exploration tour: choose the first move by its tours' summed cost for deep shares 0, tour_deep_share and twice "

@@ -484,6 +484,22 @@ struct LineOfCandidates {
   std::vector<TourSight> sight = std::vector<TourSight>(4);
 };
 
+// A view that leaves some of its front unknown (tour_front_left_share): a second view of the
+// same space is needed once what the first leaves is worth revealing.
+TEST(ExplorationTourTest, AViewThatLeavesPartOfItsFrontNeedsASecondOne) {
+  LineOfCandidates line;
+  const std::vector<double> m3{0.002};
+  line.sight[0].front = {0};
+  line.sight[1].front = {0};
+  TourModel model;
+  model.until_m3 = 0.001;
+  EXPECT_EQ(CheapestExplorationTour(line.from, line.between, line.sight, m3, model), (std::vector<std::size_t>{0}));
+  model.front_left_share = 0.4;  // 0.8 l left for candidate 1: under the limit
+  EXPECT_EQ(CheapestExplorationTour(line.from, line.between, line.sight, m3, model), (std::vector<std::size_t>{0}));
+  model.front_left_share = 0.6;  // 1.2 l left
+  EXPECT_EQ(CheapestExplorationTour(line.from, line.between, line.sight, m3, model), (std::vector<std::size_t>{0, 1}));
+}
+
 TEST(ExplorationTourTest, IsTheCheapestOrderAfterWhichNoCandidateHasMuchLeft) {
   LineOfCandidates line;
   const std::vector<double> m3{0.002, 0.002, 0.002};
