@@ -113,7 +113,8 @@ double EpisodeResult::TotalMovementCost() const {
 void ApplyExplorationDefaults(YAML::Node& config_root) {
   static const std::pair<const char*, const char*> kDefaults[] = {
       {"exploration_weight", "2000"},     {"explore_until_m3", "0.003"}, {"exploration_reveal_depth_m", "0.04"},
-      {"value_below_threshold", "false"}, {"exploration_tour", "true"},  {"tour_deep_share", "0.5"}};
+      {"value_below_threshold", "false"}, {"exploration_tour", "true"},  {"tour_deep_share", "0.5"},
+      {"tour_hedge", "true"}};
   for (const auto& [key, value] : kDefaults)
     if (!config_root["planner"] || !config_root["planner"][key])
       config::ApplyOverride(config_root, std::string("planner.") + key + "=" + value);
