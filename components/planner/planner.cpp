@@ -699,11 +699,12 @@ struct Planner::Impl {
   };
   Sight SightOf(const Eigen::Isometry3d& X_camera_world, const Eigen::Vector3d& eye, const Eigen::Vector3d& p,
                 const OccupancyMap* occupancy, bool with_front) const {
-    const Sight left = MonoSightOf(X_camera_world * p, eye, p, occupancy, with_front);
+    const Eigen::Vector3d q = X_camera_world * p;
+    const Sight left = MonoSightOf(q, eye, p, occupancy, with_front);
     if (!config().exploration_stereo_sight || !left.in_view) return left;
     const Eigen::Vector3d baseline(config().camera.baseline_m, 0.0, 0.0);
     const Eigen::Vector3d right_eye = eye + X_camera_world.linear().transpose() * baseline;
-    const Sight right = MonoSightOf(X_camera_world * p - baseline, right_eye, p, occupancy, /*with_front=*/false);
+    const Sight right = MonoSightOf(q - baseline, right_eye, p, occupancy, /*with_front=*/false);
     return {right.in_view, left.open && right.open, left.front && right.open};
   }
   /// SightOf for one camera at `eye` that has p at q (its optical frame).
