@@ -578,6 +578,7 @@ struct Planner::Impl {
       const bool unknown = occupancy->Unknown(p);
       if (!unknown && !unexplained[k]) continue;
       if (unknown) unknown_points.push_back(p);
+      if (unknown && !unexplained[k] && !NothingFreeBelow(p, c.exploration_support_step_m, occupancy)) continue;
       // Every sample on an open sight line counts here, however deep behind unknown space:
       // had stereo found a surface behind it, the ray to that surface would have carved it.
       // Space hidden from this view behind occupied space is not revealed by it again either:
@@ -648,7 +649,11 @@ struct Planner::Impl {
   /// Whether nothing straight below p down to the table top was seen free
   /// (PlannerConfig::unexplained_support_step_m).
   bool Supported(const Eigen::Vector3d& p, const OccupancyMap* occupancy) const {
-    const double step = config().unexplained_support_step_m;
+    return NothingFreeBelow(p, config().unexplained_support_step_m, occupancy);
+  }
+  /// Whether nothing straight below p down to the table top was seen free, tested every
+  /// `step` (true when step is 0).
+  static bool NothingFreeBelow(const Eigen::Vector3d& p, double step, const OccupancyMap* occupancy) {
     if (step <= 0.0) return true;
     for (double z = p.z() - step; z > 0.0; z -= step)
       if (occupancy->Free({p.x(), p.y(), z})) return false;

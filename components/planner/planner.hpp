@@ -79,6 +79,10 @@ struct PlannerConfig {
   /// Unknown space is in a view's sight only where both cameras of the stereo pair see it
   /// (camera_baseline_m apart): stereo measures nothing else. false: the left camera alone.
   bool exploration_stereo_sight{true};
+  /// Unknown space counts only where nothing straight below it down to the table was seen
+  /// free, tested at this step: objects stand on the table or on each other, so an
+  /// undiscovered one cannot fill unknown space above free space. 0: no test.
+  double exploration_support_step_m{0.0};
   /// What unknown space is still expected to be revealed for, after each view taken that had
   /// it on an open sight line and left it unknown (stereo found no surface behind it); by
   /// that same view again: nothing.
@@ -404,6 +408,10 @@ void PlannerConfig::Visit(V& v) {
     Range<double>{0.0, 10.0});
   v("exploration_stereo_sight", exploration_stereo_sight,
     "exploration: unknown space is in sight only where both stereo cameras see it (false: the left one)");
+  v("exploration_support_step_m", exploration_support_step_m,
+    "exploration: unknown space counts only when nothing below it down to the table was seen free, tested at this "
+    "step (m; 0: no test)",
+    Range<double>{0.0, 1.0});
   v("exploration_unrevealed_factor", exploration_unrevealed_factor,
     "share of unknown space still expected to be revealed after each view that saw through it and left it unknown",
     Range<double>{0.0, 1.0});

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <set>
 
 #include "planner_test_util.hpp"
@@ -472,6 +473,36 @@ TEST(PlannerTest, UnknownSpaceCountsOnlyWhereBothStereoCamerasSeeIt) {
                              0.01);
   EXPECT_EQ(volume(false, shadowed, best), most);
   EXPECT_EQ(volume(true, shadowed, best), 0.0);
+}
+
+// Objects stand on the table or on each other: unknown space above space seen free cannot hide
+// one (exploration_support_step_m), unknown space down to the table can.
+TEST(PlannerTest, UnknownSpaceAboveFreeSpaceHidesNoObject) {
+  estimation::Scene certain;
+  certain.objects.push_back(Hypothesis(1, Placed({0.0, 0.1, 0.14}, 0.0), {{Id("cereal_corn"), 1.0}}, 0.0005, 0.002));
+  const auto candidates = Candidates();
+  const auto volumes = [&](double support_step_m, const PointOccupancyMap& map) {
+    PlannerConfig config;
+    config.exploration_weight = 1000.0;
+    config.exploration_support_step_m = support_step_m;
+    PlanInput input = Input(certain, candidates, 1);
+    input.occupancy = &map;
+    input.view_taken_here = false;
+    std::vector<double> out;
+    for (const auto& c : MakePlanner(config).MakePlan(input).candidates) out.push_back(c.unknown_volume_m3);
+    return out;
+  };
+  const auto sum = [](const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0); };
+  // A slab of unknown space 10-20 cm above the table, free below: nothing to hide an object in.
+  const auto slab = [](const Eigen::Vector3d& p) { return p.y() < -0.1 && p.z() > 0.1 && p.z() < 0.2; };
+  const PointOccupancyMap floating({}, slab, 0.01);
+  EXPECT_GT(sum(volumes(0.0, floating)), 0.0);
+  EXPECT_EQ(sum(volumes(0.02, floating)), 0.0);
+  // The same slab with unknown space under it down to the table: it counts as before.
+  const auto standing = [](const Eigen::Vector3d& p) { return p.y() < -0.1 && p.z() < 0.2; };
+  const PointOccupancyMap resting({}, standing, 0.01);
+  EXPECT_EQ(volumes(0.02, resting), volumes(0.0, resting));
+  EXPECT_GT(sum(volumes(0.02, resting)), sum(volumes(0.0, floating)));
 }
 
 // --- exploration tour --------------------------------------------------------------------------
