@@ -48,6 +48,17 @@ PlanInput Input(const estimation::Scene& belief, const std::vector<Candidate>& c
   return input;
 }
 
+/// A plan from viewpoint 1 with exploration on (`config` otherwise) over `map`, that view not
+/// taken (nothing marked as seen through from it).
+Plan ExplorationPlanFromOne(const estimation::Scene& belief, const std::vector<Candidate>& candidates,
+                            const OccupancyMap& map, PlannerConfig config) {
+  config.exploration_weight = 1000.0;
+  PlanInput input = Input(belief, candidates, 1);
+  input.occupancy = &map;
+  input.view_taken_here = false;
+  return MakePlanner(config).MakePlan(input);
+}
+
 void ExpectSameEvaluation(const CandidateEvaluation& a, const CandidateEvaluation& b) {
   EXPECT_EQ(a.viewpoint_id, b.viewpoint_id);
   EXPECT_EQ(a.status, b.status);
@@ -445,12 +456,8 @@ TEST(PlannerTest, UnknownSpaceCountsOnlyWhereBothStereoCamerasSeeIt) {
   const auto unknown = [](const Eigen::Vector3d& p) { return p.y() < -0.2; };
   const auto volume = [&](bool stereo, const PointOccupancyMap& map, std::uint32_t id) {
     PlannerConfig config;
-    config.exploration_weight = 1000.0;
     config.exploration_stereo_sight = stereo;
-    PlanInput input = Input(certain, candidates, 1);
-    input.occupancy = &map;
-    input.view_taken_here = false;
-    return Row(MakePlanner(config).MakePlan(input), id).unknown_volume_m3;
+    return Row(ExplorationPlanFromOne(certain, candidates, map, config), id).unknown_volume_m3;
   };
   PointOccupancyMap open({}, unknown, 0.01);
   std::uint32_t best = 0;
@@ -483,13 +490,10 @@ TEST(PlannerTest, UnknownSpaceAboveFreeSpaceHidesNoObject) {
   const auto candidates = Candidates();
   const auto volumes = [&](double support_step_m, const PointOccupancyMap& map) {
     PlannerConfig config;
-    config.exploration_weight = 1000.0;
     config.exploration_support_step_m = support_step_m;
-    PlanInput input = Input(certain, candidates, 1);
-    input.occupancy = &map;
-    input.view_taken_here = false;
     std::vector<double> out;
-    for (const auto& c : MakePlanner(config).MakePlan(input).candidates) out.push_back(c.unknown_volume_m3);
+    for (const auto& c : ExplorationPlanFromOne(certain, candidates, map, config).candidates)
+      out.push_back(c.unknown_volume_m3);
     return out;
   };
   const auto sum = [](const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0); };
