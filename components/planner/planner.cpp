@@ -43,6 +43,11 @@ void PlannerConfig::Validate() const {
                                 "'" + text + "' is not a viewpoint id (an integer >= 1)");
   }
   if (incremental_direction == 0) throw config::ConfigError("incremental_direction", "must be +1 or -1");
+  // A step near 0 would march a column of the box in billions of steps.
+  for (const auto& [name, step] : {std::pair{"exploration_support_step_m", exploration_support_step_m},
+                                   std::pair{"unexplained_support_step_m", unexplained_support_step_m}})
+    if (step > 0.0 && step < 0.001)
+      throw config::ConfigError(name, "must be 0 (no test) or at least 0.001 m, not " + std::to_string(step));
   ParseStrategy(strategy);
 }
 
@@ -578,6 +583,7 @@ struct Planner::Impl {
       const bool unknown = occupancy->Unknown(p);
       if (!unknown && !unexplained[k]) continue;
       if (unknown) unknown_points.push_back(p);
+      // With free space below it, no undiscovered object can stand there.
       if (unknown && !unexplained[k] && !NothingFreeBelow(p, c.exploration_support_step_m, occupancy)) continue;
       // Every sample on an open sight line counts here, however deep behind unknown space:
       // had stereo found a surface behind it, the ray to that surface would have carved it.

@@ -917,6 +917,14 @@ TEST(PlannerTest, BadConfigIsRejectedNamingTheField) {
   } catch (const config::ConfigError& e) {
     EXPECT_EQ(e.field(), "unreachable_viewpoints[0]");
   }
+  config = PlannerConfig{};
+  config.exploration_support_step_m = 1e-9;  // would march each column in 10^8 steps
+  try {
+    MakePlanner(config);
+    FAIL() << "no error";
+  } catch (const config::ConfigError& e) {
+    EXPECT_EQ(e.field(), "exploration_support_step_m");
+  }
 }
 
 }  // namespace
