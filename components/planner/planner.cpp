@@ -9,6 +9,7 @@
 #include <mutex>
 #include <optional>
 #include <random>
+#include <sstream>
 #include <stdexcept>
 
 #include "common/estimation/entropy.hpp"
@@ -47,7 +48,8 @@ void PlannerConfig::Validate() const {
   for (const auto& [name, step] : {std::pair{"exploration_support_step_m", exploration_support_step_m},
                                    std::pair{"unexplained_support_step_m", unexplained_support_step_m}})
     if (step > 0.0 && step < 0.001)
-      throw config::ConfigError(name, "must be 0 (no test) or at least 0.001 m, not " + std::to_string(step));
+      throw config::ConfigError(
+          name, (std::ostringstream{} << "must be 0 (no test) or at least 0.001 m, not " << step).str());
   ParseStrategy(strategy);
 }
 
@@ -610,7 +612,7 @@ struct Planner::Impl {
   /// Per exploration grid cell (PrepareUnknown's order): 1 where it holds at least
   /// unexplained_min_cells occupied map cells that no component of any object explains
   /// (outside every component's bounding sphere by more than unexplained_margin_m), that
-  /// stand on something (Supported) and that are neither the table's top nor at its edges.
+  /// stand on something (NothingFreeBelow) and that are neither the table's top nor at its edges.
   /// All 0 when exploration_unexplained_weight is 0.
   std::vector<std::uint8_t> UnexplainedCells(const Belief& belief, const OccupancyMap* occupancy, int nx, int ny,
                                              int nz) {
@@ -634,7 +636,7 @@ struct Planner::Impl {
     if ((hi - lo).minCoeff() <= 0.0) return counts;
     for (const Eigen::Vector3d& p : occupancy->OccupiedCells(lo, hi)) {
       if (!p.allFinite() || (p.array() < lo.array()).any() || (p.array() > hi.array()).any()) continue;
-      if (!Supported(p, occupancy)) continue;
+      if (!NothingFreeBelow(p, c.unexplained_support_step_m, occupancy)) continue;
       const bool own = std::any_of(explained.begin(), explained.end(),
                                    [&](const Sphere& s) { return (p - s.centre).squaredNorm() < s.radius * s.radius; });
       if (own) continue;
@@ -652,11 +654,6 @@ struct Planner::Impl {
     return counts;
   }
 
-  /// Whether nothing straight below p down to the table top was seen free
-  /// (PlannerConfig::unexplained_support_step_m).
-  bool Supported(const Eigen::Vector3d& p, const OccupancyMap* occupancy) const {
-    return NothingFreeBelow(p, config().unexplained_support_step_m, occupancy);
-  }
   /// Whether nothing straight below p down to the table top was seen free, tested every
   /// `step` (true when step is 0).
   static bool NothingFreeBelow(const Eigen::Vector3d& p, double step, const OccupancyMap* occupancy) {

@@ -924,6 +924,7 @@ TEST(PlannerTest, BadConfigIsRejectedNamingTheField) {
     FAIL() << "no error";
   } catch (const config::ConfigError& e) {
     EXPECT_EQ(e.field(), "exploration_support_step_m");
+    EXPECT_NE(std::string(e.what()).find("1e-09"), std::string::npos) << e.what();
   }
 }
 
