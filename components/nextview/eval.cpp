@@ -22,6 +22,7 @@
 #include "common/sim/rng.hpp"
 #include "components/evaluator/plots.hpp"
 #include "components/evaluator/statistics.hpp"
+#include "components/evaluator/targets.hpp"
 #include "components/nextview/episode.hpp"
 #include "components/recognizer/recognizer_node.hpp"
 
@@ -494,15 +495,18 @@ int RunEval(const EvalOptions& options) {
   std::map<std::string, std::vector<double>> steps_of, cost_of;
   // Per strategy and step 1..4: each run's recognition rate, in scene order.
   std::map<std::string, std::array<std::vector<double>, 4>> recognition_of;
+  std::map<std::string, evaluator::StrategyRuns> for_targets;
   for (const auto& strategy : options.strategies) {
     const auto& list = by_strategy[strategy];
     std::vector<double> steps, costs;
     int terminated = 0, failed_runs = 0;
+    std::vector<bool> ended;
     for (const auto* r : list) {
       if (!r->failure.empty()) ++failed_runs;
       steps.push_back(r->steps);
       costs.push_back(r->movement_cost);
-      terminated += r->terminated && r->satisfied;
+      ended.push_back(r->terminated && r->satisfied);
+      terminated += ended.back();
     }
     steps_of[strategy] = steps;
     cost_of[strategy] = costs;
@@ -523,6 +527,7 @@ int RunEval(const EvalOptions& options) {
       recognition_at += fmt::format("{}{:.3f}", k > 1 ? " / " : "", rr / n);
     }
     summary << "\n";
+    for_targets[strategy] = {steps, costs, ended, recognition_of[strategy]};
     table += fmt::format("| {} | {} | {:.2f} ± {:.2f} | {:.2f} ± {:.2f} | {:.1f}% | {} |\n", strategy, list.size(), s.mean,
                          s.half_width_95, c.mean, c.half_width_95, 100.0 * termination_rate, recognition_at);
     steps_chart.labels.push_back(strategy);
@@ -574,32 +579,24 @@ int RunEval(const EvalOptions& options) {
                          ws.p_two_sided, ws.exact ? " (exact)" : "", wc.w_plus, wc.n, wc.p_two_sided,
                          wc.exact ? " (exact)" : "");
   }
-  // The recognition target (greedy at least each baseline at steps 2 to 4): how large the
-  // paired differences are, and whether they are more than chance.
-  std::string recognition_tests;
-  for (const auto& [a, b] : pairs) {
-    if (a != "greedy" || !recognition_of.count(a) || !recognition_of.count(b) ||
-        recognition_of[a][0].size() != recognition_of[b][0].size())
-      continue;
-    if (recognition_tests.empty())
-      recognition_tests =
-          "| pair | recognition at step 2: mean difference (W+, n, p) | step 3 | step 4 |\n|---|---|---|---|\n";
-    recognition_tests += fmt::format("| {} vs {} |", a, b);
-    for (int k = 2; k <= 4; ++k) {
-      const auto& x = recognition_of[a][k - 1];
-      const auto& y = recognition_of[b][k - 1];
-      double difference = 0.0;
-      for (std::size_t i = 0; i < x.size(); ++i) difference += (x[i] - y[i]) / static_cast<double>(x.size());
-      const auto w = evaluator::WilcoxonSignedRank(x, y);
-      recognition_tests += fmt::format(" {:+.3f} ({:.1f}, {}, {:.3g}{}) |", difference, w.w_plus, w.n, w.p_two_sided,
-                                       w.exact ? ", exact" : "");
-    }
-    recognition_tests += "\n";
-  }
   // Runs kept from an earlier invocation are not timed again: their episodes' own times say
   // what the whole evaluation cost.
   double episodes_s = 0.0;
   for (const auto& [key, r] : runs) episodes_s += r.wall_s;
+  // The time target is judged only on an evaluation done in one invocation.
+  const bool all_now = todo.size() == runs.size();
+  std::string targets = fmt::format(
+      "Issue 8's targets, judged on these runs{}{}. Differences are paired (the first named "
+      "minus the other, same scenes) with a 95% interval of their mean; p is the Wilcoxon signed-rank test's.\n\n"
+      "| target | measured | |\n|---|---|---|\n",
+      options.scenes == 80 ? "" : fmt::format(" ({} scenes; the targets are set for the default 80)", options.scenes),
+      all_now ? ""
+              : fmt::format(" (the time is not judged: {} runs were kept from before)", runs.size() - todo.size()));
+  int missed = 0;
+  for (const auto& check : evaluator::CheckIssueTargets(for_targets, all_now ? std::optional(wall_s) : std::nullopt)) {
+    targets += fmt::format("| {} | {} | {} |\n", check.target, check.measured, check.met ? "met" : "**missed**");
+    missed += !check.met;
+  }
   std::ofstream report(out / "report.md", std::ios::trunc);
   report << "# nextview evaluation: strategies compared (paper VI.B, Figs. 6 and 7)\n\n"
          << fmt::format(
@@ -620,8 +617,10 @@ int RunEval(const EvalOptions& options) {
                  : "\nTermination: every object's Eq. 13 bound under the threshold within the step limit (the paper's "
                    "planner, no exploration).")
          << " Recognition: class right and ADD-S under 10% of the object's diameter.\n\n"
+         << "## Targets\n\n"
+         << targets << "\n"
          << "## Paired tests (Wilcoxon signed-rank, same scenes)\n\n"
-         << tests << (recognition_tests.empty() ? "" : "\n") << recognition_tests
+         << tests
          << "\n## Beside the paper\n\nThe paper (Eidenberger & Scharinger 2010, Fig. 6) reports 1.68 average steps for "
             "its planner over 80 runs, fewer steps and lower movement cost than the random and incremental "
             "strategies."
@@ -636,7 +635,8 @@ int RunEval(const EvalOptions& options) {
             "![rates](fig7b_rates.png)\n";
   std::cerr << fmt::format("nextview eval: {} runs ({} failed) in {}; report {}\n", runs.size(), failed, Duration(wall_s),
                            (out / "report.md").string());
-  std::cout << table << "\n" << tests;
+  std::cout << table << "\n" << tests << "\n" << targets;
+  if (missed) std::cerr << fmt::format("nextview eval: {} target(s) missed (report.md, Targets)\n", missed);
   return failed == 0 ? 0 : 1;
 }
 

@@ -284,17 +284,38 @@ TEST(Eval, ThreeScenesWriteEveryOutputAndResume) {
   for (const char* file : {"fig6a_steps.png", "fig6b_cost.png", "fig7a_termination.png", "fig7b_rates.png", "report.md"})
     EXPECT_TRUE(std::filesystem::exists(out + "/" + file)) << file;
   EXPECT_NE(ReadText(out + "/report.md").find("Wilcoxon"), std::string::npos);
-  {  // The recognition target's paired differences: greedy against each baseline, a row each.
+  {  // Issue 8's targets, each judged: met or missed, with the paired figures.
     const std::string report = ReadText(out + "/report.md");
-    const auto table = report.find("| pair | recognition at step 2: mean difference (W+, n, p) |");
-    ASSERT_NE(table, std::string::npos) << report;
-    EXPECT_NE(report.find("| greedy vs random |", table), std::string::npos) << report;
-    EXPECT_NE(report.find("| greedy vs incremental |", table), std::string::npos) << report;
+    const auto section = report.find("## Targets");
+    ASSERT_NE(section, std::string::npos) << report;
+    const std::string targets = report.substr(section, report.find("## Paired tests") - section);
+    for (const char* target :
+         {"| greedy takes fewer steps than incremental, p < 0.05 |",
+          "| incremental takes fewer steps than random, p < 0.05 |",
+          "| greedy's movement cost is below incremental's |", "| greedy's movement cost is below random's |",
+          "| greedy's recognition rate is at least incremental's at steps 2, 3 and 4 |",
+          "| greedy's recognition rate is at least random's at steps 2, 3 and 4 |",
+          "| greedy terminates in at least 95% of its runs |", "| the whole evaluation takes at most 60 minutes |"})
+      EXPECT_NE(targets.find(target), std::string::npos) << target << "\n" << targets;
+    EXPECT_NE(targets.find("(3 scenes; the targets are set for the default 80)"), std::string::npos) << targets;
+    int judged = 0;
+    for (const auto& line : Lines(targets))
+      if (line.starts_with("| greedy") || line.starts_with("| incremental") || line.starts_with("| the whole")) {
+        EXPECT_TRUE(line.ends_with("| met |") || line.ends_with("| **missed** |")) << line;
+        ++judged;
+      }
+    EXPECT_EQ(judged, 8) << targets;
   }
   // Resumable: a second run keeps all nine, and computes from them exactly what the first did.
+  // After the timing; the Targets section without its time (not judged on runs kept).
   const auto tables = [&] {
     const std::string report = ReadText(out + "/report.md");
-    return report.substr(report.find("## Summary"));  // after the timing
+    std::string text = report.substr(report.find("## Summary"));
+    const auto time = text.find("| the whole evaluation takes at most 60 minutes |");
+    if (time != std::string::npos) text.erase(time, text.find('\n', time) + 1 - time);
+    const auto note = text.find(" (the time is not judged");
+    if (note != std::string::npos) text.erase(note, text.find(')', note) + 1 - note);
+    return text;
   };
   const std::string first_runs = ReadText(out + "/runs.csv"), first_steps = ReadText(out + "/steps.csv"),
                     first_objects = ReadText(out + "/objects.csv"), first_summary = ReadText(out + "/summary.csv"),
@@ -302,6 +323,8 @@ TEST(Eval, ThreeScenesWriteEveryOutputAndResume) {
   Process again({kNextview, "eval", "--scenes", "3", "--max-objects", "3", "--out", out, "--set", Domain(179)});
   ASSERT_EQ(again.Wait(std::chrono::seconds(120)), 0) << again.Stderr();
   EXPECT_NE(again.Stderr().find("9 kept"), std::string::npos) << again.Stderr();
+  EXPECT_NE(ReadText(out + "/report.md").find("(the time is not judged: 9 runs were kept from before)"),
+            std::string::npos);
   EXPECT_EQ(ReadText(out + "/runs.csv"), first_runs);
   EXPECT_EQ(ReadText(out + "/steps.csv"), first_steps);
   EXPECT_EQ(ReadText(out + "/objects.csv"), first_objects);

@@ -1,4 +1,4 @@
-add_executable(nextview_evaluator_tests metrics_test.cpp ${PROJECT_SOURCE_DIR}/tests/unit/sim/test_database.cpp)
+add_executable(nextview_evaluator_tests metrics_test.cpp targets_test.cpp ${PROJECT_SOURCE_DIR}/tests/unit/sim/test_database.cpp)
 target_link_libraries(nextview_evaluator_tests PRIVATE nextview_evaluator GTest::gtest_main nextview_warnings)
 target_include_directories(nextview_evaluator_tests PRIVATE ${PROJECT_SOURCE_DIR})
 # Shares the sim tests' small database (same cache folder).
