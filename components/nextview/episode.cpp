@@ -110,6 +110,12 @@ double EpisodeResult::TotalMovementCost() const {
   return total;
 }
 
+int StartViewpoint(const YAML::Node& config_root) {
+  if (config_root["camera"] && config_root["camera"]["viewpoint_start_viewpoint"])
+    return config_root["camera"]["viewpoint_start_viewpoint"].as<int>();
+  return sim::ViewpointConfig{}.start_viewpoint;
+}
+
 void ApplyExplorationDefaults(YAML::Node& config_root) {
   static const std::pair<const char*, const char*> kDefaults[] = {
       {"exploration_weight", "2000"},     {"explore_until_m3", "0.003"}, {"exploration_reveal_depth_m", "0.04"},
@@ -232,11 +238,7 @@ EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabas
   component::StampNow(command.header().stamp());
   command.header().frame_id("world");
   command.sequence_number(1);
-  int start_viewpoint = sim::ViewpointConfig{}.start_viewpoint;
-  if (root["camera"] && root["camera"]["viewpoint_start_viewpoint"]) {
-    start_viewpoint = root["camera"]["viewpoint_start_viewpoint"].as<int>();
-  }
-  command.viewpoint_id(static_cast<std::uint32_t>(start_viewpoint));
+  command.viewpoint_id(static_cast<std::uint32_t>(StartViewpoint(root)));
   go_to.Write(command);
 
   std::map<std::uint64_t, nextview_msgs::msg::Measurement> measurement_by_sequence;

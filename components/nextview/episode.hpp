@@ -95,6 +95,10 @@ EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabas
 /// keys the configuration leaves unset.
 void ApplyExplorationDefaults(YAML::Node& config_root);
 
+/// The viewpoint an episode starts at: `camera.viewpoint_start_viewpoint` of the
+/// configuration, else the camera's default.
+int StartViewpoint(const YAML::Node& config_root);
+
 /// Ground truth of the scene as the evaluator reads it.
 std::vector<evaluator::TrueObject> TrueObjectsFromMsg(const std::vector<nextview_msgs::msg::GroundTruthObject>& objects);
 

@@ -601,11 +601,11 @@ int RunEval(const EvalOptions& options) {
   report << "# nextview evaluation: strategies compared (paper VI.B, Figs. 6 and 7)\n\n"
          << fmt::format(
                 "{} random scenes (seed {}, 1 to {} objects from the 100-class database), strategies {}, start "
-                "viewpoint 6, step limit {}; {} episodes at once; this invocation took {} ({} runs done in "
+                "viewpoint {}, step limit {}; {} episodes at once; this invocation took {} ({} runs done in "
                 "it); the {} episodes took {} together. Build {} (every setting in settings.txt).\n\n",
                 options.scenes, options.seed, options.max_objects, fmt::join(options.strategies, ", "),
-                options.max_steps, options.jobs, Duration(wall_s), todo.size(), runs.size(), Duration(episodes_s),
-                ExecutableFingerprint())
+                StartViewpoint(options.config_root), options.max_steps, options.jobs, Duration(wall_s), todo.size(),
+                runs.size(), Duration(episodes_s), ExecutableFingerprint())
          << "## Summary\n\n"
          << table
          << (options.explore

@@ -239,6 +239,30 @@ TEST(Eval, StopsAtASignalKeepingTheRunsItFinished) {
   std::filesystem::remove_all(dir);
 }
 
+// Another start viewpoint: the episodes take their first view there, and the report says so
+// (it had "viewpoint 6" written in).
+TEST(Eval, StartsWhereTheCameraIsConfiguredToStart) {
+  const std::string out = ::testing::TempDir() + "/eval_start_" + std::to_string(getpid());
+  std::filesystem::remove_all(out);
+  Process eval({kNextview,       "eval",
+                "--scenes",      "1",
+                "--max-objects", "2",
+                "--strategies",  "incremental",
+                "--max-steps",   "2",
+                "--out",         out,
+                "--set",         Domain(179),
+                "--set",         "camera.viewpoint_start_viewpoint=4",
+                "--set",         "recognizer.viewpoint_start_viewpoint=4",
+                "--set",         "planner.viewpoint_start_viewpoint=4"});
+  ASSERT_EQ(eval.Wait(std::chrono::seconds(300)), 0) << eval.Stdout() << eval.Stderr();
+  const auto steps = Lines(ReadText(out + "/steps.csv"));
+  ASSERT_GE(steps.size(), 2u);
+  EXPECT_EQ(steps[1].rfind("incremental,0,", 0), 0u) << steps[1];
+  EXPECT_NE(steps[1].find(",1,4,0,0,"), std::string::npos) << "step 1 at viewpoint 4, no cost: " << steps[1];
+  EXPECT_NE(ReadText(out + "/report.md").find("start viewpoint 4, step limit 2"), std::string::npos);
+  std::filesystem::remove_all(out);
+}
+
 TEST(Eval, ThreeScenesWriteEveryOutputAndResume) {
   const std::string out = ::testing::TempDir() + "/eval_" + std::to_string(getpid());
   Process eval({kNextview, "eval", "--scenes", "3", "--max-objects", "3", "--jobs", "2", "--out", out, "--set",
