@@ -5,10 +5,15 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace nextview::evaluator {
 namespace {
+
+// Means that differ by less are equal: sums of the same numbers in another order differ in the
+// last bits, which must not decide a target (the Wilcoxon test rounds its differences alike).
+constexpr double kSame = 1e-9;
 
 struct Paired {
   double mean_a{0.0}, mean_b{0.0};
@@ -22,9 +27,14 @@ Paired Compare(const std::vector<double>& a, const std::vector<double>& b) {
   return {Mean95(a).mean, Mean95(b).mean, Mean95(d), WilcoxonSignedRank(a, b)};
 }
 
-std::string Difference(const MeanInterval& d, const char* number = "{:+.2f}") {
-  const auto f = [number](double v) { return fmt::format(fmt::runtime(number), v); };
-  return fmt::format("{} (95% interval {} to {})", f(d.mean), f(d.mean - d.half_width_95), f(d.mean + d.half_width_95));
+/// "5.64 against 6.05: -0.41 (95% interval -0.58 to -0.24), p = 2.62e-05", with `digits` decimals.
+std::string Measured(const Paired& p, int digits) {
+  const auto& d = p.difference;
+  const std::string interval = d.n < 2 ? fmt::format("no interval ({} scene{})", d.n, d.n == 1 ? "" : "s")
+                                       : fmt::format("95% interval {:+.{}f} to {:+.{}f}", d.mean - d.half_width_95,
+                                                     digits, d.mean + d.half_width_95, digits);
+  return fmt::format("{:.{}f} against {:.{}f}: {:+.{}f} ({}), p = {:.3g}", p.mean_a, digits, p.mean_b, digits, d.mean,
+                     digits, interval, p.test.p_two_sided);
 }
 
 }  // namespace
@@ -45,42 +55,39 @@ std::vector<TargetCheck> CheckIssueTargets(const std::map<std::string, StrategyR
   for (const auto& [fewer, more] : {std::pair{"greedy", "incremental"}, std::pair{"incremental", "random"}}) {
     if (!has(fewer) || !has(more)) continue;
     const Paired p = Compare(runs.at(fewer).steps, runs.at(more).steps);
-    checks.push_back({fmt::format("{} takes fewer steps than {}, p < 0.05", fewer, more),
-                      fmt::format("{:.2f} against {:.2f}: {}, p = {:.2g}", p.mean_a, p.mean_b, Difference(p.difference),
-                                  p.test.p_two_sided),
-                      p.difference.mean < 0.0 && p.test.p_two_sided < 0.05});
+    checks.push_back({fmt::format("{} takes fewer steps than {}, p < 0.05", fewer, more), Measured(p, 2),
+                      p.mean_a < p.mean_b - kSame && p.test.p_two_sided < 0.05});
   }
-  if (!has("greedy")) return checks;
-  const StrategyRuns& greedy = runs.at("greedy");
-  for (const auto& [baseline, other] : runs) {
-    if (baseline == "greedy") continue;
-    const Paired p = Compare(greedy.movement_cost, other.movement_cost);
-    checks.push_back({fmt::format("greedy's movement cost is below {}'s", baseline),
-                      fmt::format("{:.2f} against {:.2f}: {}, p = {:.2g}", p.mean_a, p.mean_b, Difference(p.difference),
-                                  p.test.p_two_sided),
-                      p.difference.mean < 0.0});
-  }
-  for (const auto& [baseline, other] : runs) {
-    if (baseline == "greedy") continue;
-    std::string measured;
-    bool met = true;
-    for (int k = 2; k <= 4; ++k) {
-      const Paired p = Compare(greedy.recognition[k - 1], other.recognition[k - 1]);
-      measured += fmt::format("{}step {}: {:.3f} against {:.3f}, {}, p = {:.2g}", k > 2 ? "; " : "", k, p.mean_a,
-                              p.mean_b, Difference(p.difference, "{:+.3f}"), p.test.p_two_sided);
-      // Means compared, not their difference (the same up to rounding, which must not decide).
-      met = met && p.mean_a >= p.mean_b;
+  if (has("greedy")) {
+    const StrategyRuns& greedy = runs.at("greedy");
+    for (const auto& [baseline, other] : runs) {
+      if (baseline == "greedy") continue;
+      const Paired p = Compare(greedy.movement_cost, other.movement_cost);
+      checks.push_back(
+          {fmt::format("greedy's movement cost is below {}'s", baseline), Measured(p, 2), p.mean_a < p.mean_b - kSame});
     }
+    for (const auto& [baseline, other] : runs) {
+      if (baseline == "greedy") continue;
+      std::string measured;
+      bool met = true;
+      for (int step = 2; step <= 4; ++step) {
+        const Paired p = Compare(greedy.recognition[step - 1], other.recognition[step - 1]);
+        measured += fmt::format("{}step {}: {}", step > 2 ? "; " : "", step, Measured(p, 3));
+        met = met && p.mean_a >= p.mean_b - kSame;
+      }
+      checks.push_back(
+          {fmt::format("greedy's recognition rate is at least {}'s at steps 2, 3 and 4", baseline), measured, met});
+    }
+    const auto n = static_cast<double>(std::max<std::size_t>(1, greedy.terminated.size()));
+    const double rate = static_cast<double>(std::count(greedy.terminated.begin(), greedy.terminated.end(), true)) / n;
     checks.push_back(
-        {fmt::format("greedy's recognition rate is at least {}'s at steps 2, 3 and 4", baseline), measured, met});
+        {"greedy terminates in at least 95% of its runs", fmt::format("{:.1f}%", 100.0 * rate), rate >= 0.95});
   }
-  const auto n = static_cast<double>(std::max<std::size_t>(1, greedy.terminated.size()));
-  const double rate = static_cast<double>(std::count(greedy.terminated.begin(), greedy.terminated.end(), true)) / n;
-  checks.push_back(
-      {"greedy terminates in at least 95% of its runs", fmt::format("{:.1f}%", 100.0 * rate), rate >= 0.95});
-  if (evaluation_s)
-    checks.push_back({"the whole evaluation takes at most 60 minutes", fmt::format("{:.1f} min", *evaluation_s / 60.0),
+  if (evaluation_s) {
+    const auto s = static_cast<long>(std::ceil(*evaluation_s));  // up: 3600.2 s is over the hour
+    checks.push_back({"the whole evaluation takes at most 60 minutes", fmt::format("{} min {:02d} s", s / 60, s % 60),
                       *evaluation_s <= 3600.0});
+  }
   return checks;
 }
 

@@ -23,7 +23,8 @@ struct StrategyRuns {
 
 struct TargetCheck {
   std::string target;
-  /// The figures it is judged on, e.g. "5.64 against 6.05: -0.41 (95% interval -0.60 to -0.22), p = 2.6e-05".
+  /// The figures it is judged on, e.g. "5.64 against 6.05: -0.41 (95% interval -0.58 to -0.24), p = 2.62e-05"
+  /// (means, their paired difference, the Wilcoxon signed-rank test's two-sided p).
   std::string measured;
   bool met{false};
 };
@@ -33,7 +34,8 @@ struct TargetCheck {
 /// two-sided); greedy's mean movement cost below each baseline's; greedy's mean recognition
 /// rate at least each baseline's at steps 2, 3 and 4; greedy terminating in at least 95% of its
 /// runs; and, given `evaluation_s` (the whole evaluation's wall time), at most 60 minutes.
-/// Differences are paired (same scenes), with a Student-t 95% interval of their mean.
+/// Differences are paired (same scenes), with a Student-t 95% interval of their mean; means
+/// within 1e-9 of each other are equal.
 /// @throws std::invalid_argument when two strategies' runs differ in number.
 std::vector<TargetCheck> CheckIssueTargets(const std::map<std::string, StrategyRuns>& runs,
                                            std::optional<double> evaluation_s);

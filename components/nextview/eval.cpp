@@ -492,10 +492,8 @@ int RunEval(const EvalOptions& options) {
   evaluator::LineChart rates{"", "iteration", "rate", {}, 0.0, 1.0};
   std::string table = "| strategy | runs | mean steps (95% interval) | mean movement cost | termination rate |"
                       " recognition rate at steps 1 / 2 / 3 / 4 |\n|---|---|---|---|---|---|\n";
-  std::map<std::string, std::vector<double>> steps_of, cost_of;
-  // Per strategy and step 1..4: each run's recognition rate, in scene order.
-  std::map<std::string, std::array<std::vector<double>, 4>> recognition_of;
-  std::map<std::string, evaluator::StrategyRuns> for_targets;
+  // Per strategy, in scene order: each run's steps, cost, termination, recognition at steps 1-4.
+  std::map<std::string, evaluator::StrategyRuns> runs_of;
   for (const auto& strategy : options.strategies) {
     const auto& list = by_strategy[strategy];
     std::vector<double> steps, costs;
@@ -508,8 +506,10 @@ int RunEval(const EvalOptions& options) {
       ended.push_back(r->terminated && r->satisfied);
       terminated += ended.back();
     }
-    steps_of[strategy] = steps;
-    cost_of[strategy] = costs;
+    auto& of = runs_of[strategy];
+    of.steps = steps;
+    of.movement_cost = costs;
+    of.terminated = ended;
     const auto s = evaluator::Mean95(steps), c = evaluator::Mean95(costs);
     const double termination_rate = list.empty() ? 0.0 : double(terminated) / list.size();
     summary << fmt::format("{},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}", strategy, list.size(), failed_runs, s.mean,
@@ -519,15 +519,14 @@ int RunEval(const EvalOptions& options) {
       double cdr = 0.0, rr = 0.0;
       for (const auto* r : list) {
         cdr += AtStep(*r, k, &StepRow::class_detection_rate);
-        recognition_of[strategy][k - 1].push_back(AtStep(*r, k, &StepRow::recognition_rate));
-        rr += recognition_of[strategy][k - 1].back();
+        of.recognition[k - 1].push_back(AtStep(*r, k, &StepRow::recognition_rate));
+        rr += of.recognition[k - 1].back();
       }
       const double n = std::max<double>(1.0, static_cast<double>(list.size()));
       summary << fmt::format(",{:.4f},{:.4f}", cdr / n, rr / n);
       recognition_at += fmt::format("{}{:.3f}", k > 1 ? " / " : "", rr / n);
     }
     summary << "\n";
-    for_targets[strategy] = {steps, costs, ended, recognition_of[strategy]};
     table += fmt::format("| {} | {} | {:.2f} ± {:.2f} | {:.2f} ± {:.2f} | {:.1f}% | {} |\n", strategy, list.size(), s.mean,
                          s.half_width_95, c.mean, c.half_width_95, 100.0 * termination_rate, recognition_at);
     steps_chart.labels.push_back(strategy);
@@ -571,10 +570,10 @@ int RunEval(const EvalOptions& options) {
     if (strategy != "greedy") pairs.emplace_back("greedy", strategy);
   pairs.emplace_back("incremental", "random");
   for (const auto& [a, b] : pairs) {
-    if (!steps_of.count(a) || !steps_of.count(b) || steps_of[a].size() != steps_of[b].size()) continue;
+    if (!runs_of.count(a) || !runs_of.count(b) || runs_of[a].steps.size() != runs_of[b].steps.size()) continue;
     if (tests.empty()) tests = "| pair | steps: W+, n, p (two-sided) | movement cost: W+, n, p |\n|---|---|---|\n";
-    const auto ws = evaluator::WilcoxonSignedRank(steps_of[a], steps_of[b]);
-    const auto wc = evaluator::WilcoxonSignedRank(cost_of[a], cost_of[b]);
+    const auto ws = evaluator::WilcoxonSignedRank(runs_of[a].steps, runs_of[b].steps);
+    const auto wc = evaluator::WilcoxonSignedRank(runs_of[a].movement_cost, runs_of[b].movement_cost);
     tests += fmt::format("| {} vs {} | {:.1f}, {}, {:.3g}{} | {:.1f}, {}, {:.3g}{} |\n", a, b, ws.w_plus, ws.n,
                          ws.p_two_sided, ws.exact ? " (exact)" : "", wc.w_plus, wc.n, wc.p_two_sided,
                          wc.exact ? " (exact)" : "");
@@ -585,17 +584,25 @@ int RunEval(const EvalOptions& options) {
   for (const auto& [key, r] : runs) episodes_s += r.wall_s;
   // The time target is judged only on an evaluation done in one invocation.
   const bool all_now = todo.size() == runs.size();
-  std::string targets = fmt::format(
-      "Issue 8's targets, judged on these runs{}{}. Differences are paired (the first named "
-      "minus the other, same scenes) with a 95% interval of their mean; p is the Wilcoxon signed-rank test's.\n\n"
-      "| target | measured | |\n|---|---|---|\n",
-      options.scenes == 80 ? "" : fmt::format(" ({} scenes; the targets are set for the default 80)", options.scenes),
-      all_now ? ""
-              : fmt::format(" (the time is not judged: {} runs were kept from before)", runs.size() - todo.size()));
+  std::string targets;
   int missed = 0;
-  for (const auto& check : evaluator::CheckIssueTargets(for_targets, all_now ? std::optional(wall_s) : std::nullopt)) {
-    targets += fmt::format("| {} | {} | {} |\n", check.target, check.measured, check.met ? "met" : "**missed**");
-    missed += !check.met;
+  if (failed > 0) {
+    // A failed run's partial steps and cost would pair as if it were a run.
+    targets = fmt::format("Issue 8's targets are not judged: {} run{} failed (rerun to resume them).\n", failed,
+                          failed == 1 ? "" : "s");
+  } else {
+    const auto checks = evaluator::CheckIssueTargets(runs_of, all_now ? std::optional(wall_s) : std::nullopt);
+    targets = fmt::format(
+        "Issue 8's targets, judged on these runs{}{}. Differences are paired (the first named minus the other, same "
+        "scenes) with a 95% interval of their mean; p is the two-sided Wilcoxon signed-rank test's.\n\n",
+        options.scenes == 80 ? "" : fmt::format(" ({} scenes; the targets are set for the default 80)", options.scenes),
+        all_now ? ""
+                : fmt::format(" (the time is not judged: {} runs were kept from before)", runs.size() - todo.size()));
+    targets += checks.empty() ? "No target applies to these strategies.\n" : "| target | measured | |\n|---|---|---|\n";
+    for (const auto& check : checks) {
+      targets += fmt::format("| {} | {} | {} |\n", check.target, check.measured, check.met ? "met" : "**missed**");
+      missed += !check.met;
+    }
   }
   std::ofstream report(out / "report.md", std::ios::trunc);
   report << "# nextview evaluation: strategies compared (paper VI.B, Figs. 6 and 7)\n\n"

@@ -254,7 +254,8 @@ TEST(Eval, StartsWhereTheCameraIsConfiguredToStart) {
                 "--set",         "camera.viewpoint_start_viewpoint=4",
                 "--set",         "recognizer.viewpoint_start_viewpoint=4",
                 "--set",         "planner.viewpoint_start_viewpoint=4"});
-  ASSERT_EQ(eval.Wait(std::chrono::seconds(300)), 0) << eval.Stdout() << eval.Stderr();
+  // Minutes only on a machine whose recognizer caches are not built yet.
+  ASSERT_EQ(eval.Wait(std::chrono::seconds(600)), 0) << eval.Stdout() << eval.Stderr();
   const auto steps = Lines(ReadText(out + "/steps.csv"));
   ASSERT_GE(steps.size(), 2u);
   EXPECT_EQ(steps[1].rfind("incremental,0,", 0), 0u) << steps[1];
@@ -330,30 +331,34 @@ TEST(Eval, ThreeScenesWriteEveryOutputAndResume) {
       }
     EXPECT_EQ(judged, 8) << targets;
   }
-  // Resumable: a second run keeps all nine, and computes from them exactly what the first did.
-  // After the timing; the Targets section without its time (not judged on runs kept).
+  // Resumable: a second run keeps all nine, and computes from them exactly what the first did
+  // (the tables after the timing), but for the time target: judged on the first, which ran
+  // them all, and not on the second, which says why.
   const auto tables = [&] {
     const std::string report = ReadText(out + "/report.md");
-    std::string text = report.substr(report.find("## Summary"));
-    const auto time = text.find("| the whole evaluation takes at most 60 minutes |");
-    if (time != std::string::npos) text.erase(time, text.find('\n', time) + 1 - time);
-    const auto note = text.find(" (the time is not judged");
-    if (note != std::string::npos) text.erase(note, text.find(')', note) + 1 - note);
-    return text;
+    return report.substr(report.find("## Summary"));
   };
+  const std::string time_row = "| the whole evaluation takes at most 60 minutes |";
+  const std::string not_timed = " (the time is not judged: 9 runs were kept from before)";
+  std::string first_tables = tables();
+  const auto time = first_tables.find(time_row);
+  ASSERT_NE(time, std::string::npos) << first_tables;
+  first_tables.erase(time, first_tables.find('\n', time) + 1 - time);
   const std::string first_runs = ReadText(out + "/runs.csv"), first_steps = ReadText(out + "/steps.csv"),
-                    first_objects = ReadText(out + "/objects.csv"), first_summary = ReadText(out + "/summary.csv"),
-                    first_tables = tables();
+                    first_objects = ReadText(out + "/objects.csv"), first_summary = ReadText(out + "/summary.csv");
   Process again({kNextview, "eval", "--scenes", "3", "--max-objects", "3", "--out", out, "--set", Domain(179)});
   ASSERT_EQ(again.Wait(std::chrono::seconds(120)), 0) << again.Stderr();
   EXPECT_NE(again.Stderr().find("9 kept"), std::string::npos) << again.Stderr();
-  EXPECT_NE(ReadText(out + "/report.md").find("(the time is not judged: 9 runs were kept from before)"),
-            std::string::npos);
+  std::string second_tables = tables();
+  EXPECT_EQ(second_tables.find(time_row), std::string::npos) << second_tables;
+  const auto note = second_tables.find(not_timed);
+  ASSERT_NE(note, std::string::npos) << second_tables;
+  second_tables.erase(note, not_timed.size());
+  EXPECT_EQ(second_tables, first_tables);
   EXPECT_EQ(ReadText(out + "/runs.csv"), first_runs);
   EXPECT_EQ(ReadText(out + "/steps.csv"), first_steps);
   EXPECT_EQ(ReadText(out + "/objects.csv"), first_objects);
   EXPECT_EQ(ReadText(out + "/summary.csv"), first_summary);
-  EXPECT_EQ(tables(), first_tables);
   // The folder records what decided its runs; other settings are refused before anything is
   // run or written, naming what differs (the DDS domain is not among them).
   const std::string settings = ReadText(out + "/settings.txt");

@@ -30,12 +30,12 @@ TEST(Targets, EachIsJudgedOnItsPairedFigures) {
   std::map<std::string, StrategyRuns> runs{
       {"greedy", Runs(2.0, 1.0, 0.9)}, {"incremental", Runs(3.0, 2.0, 0.9)}, {"random", Runs(3.0, 0.5, 0.9, 9)}};
   runs["random"].recognition[2][4] = 1.0;  // random recognises one object more at step 3
-  const auto checks = CheckIssueTargets(runs, 3500.0);
+  const auto checks = CheckIssueTargets(runs, 3500.0);  // 58 min 20 s
   ASSERT_EQ(checks.size(), 8u);
   // One step fewer in every scene: the exact test's p is 2 / 2^10.
   const auto& fewer = Find(checks, "greedy takes fewer steps than incremental, p < 0.05");
   EXPECT_TRUE(fewer.met);
-  EXPECT_EQ(fewer.measured, "2.90 against 3.90: -1.00 (95% interval -1.00 to -1.00), p = 0.002");
+  EXPECT_EQ(fewer.measured, "2.90 against 3.90: -1.00 (95% interval -1.00 to -1.00), p = 0.00195");
   // The same steps in every scene: no difference, not fewer.
   EXPECT_FALSE(Find(checks, "incremental takes fewer steps than random, p < 0.05").met);
   EXPECT_TRUE(Find(checks, "greedy's movement cost is below incremental's").met);
@@ -44,24 +44,60 @@ TEST(Targets, EachIsJudgedOnItsPairedFigures) {
   EXPECT_TRUE(Find(checks, "greedy's recognition rate is at least incremental's at steps 2, 3 and 4").met);
   const auto& recognition = Find(checks, "greedy's recognition rate is at least random's at steps 2, 3 and 4");
   EXPECT_FALSE(recognition.met);
-  EXPECT_NE(recognition.measured.find("step 3: 0.900 against 0.910, -0.010"), std::string::npos)
+  EXPECT_NE(recognition.measured.find("step 3: 0.900 against 0.910: -0.010"), std::string::npos)
       << recognition.measured;
   const auto& terminated = Find(checks, "greedy terminates in at least 95% of its runs");
   EXPECT_TRUE(terminated.met);
   EXPECT_EQ(terminated.measured, "100.0%");
-  EXPECT_TRUE(Find(checks, "the whole evaluation takes at most 60 minutes").met);
+  const auto& time = Find(checks, "the whole evaluation takes at most 60 minutes");
+  EXPECT_TRUE(time.met);
+  EXPECT_EQ(time.measured, "58 min 20 s");
 }
 
-TEST(Targets, TerminationAndTimeBelowTheirBarsAreMissed) {
+// Fewer on the mean is not enough for the step targets: also more than chance.
+TEST(Targets, FewerStepsByChanceAreNotFewer) {
+  std::map<std::string, StrategyRuns> runs{{"greedy", Runs(2.0, 1.0, 0.9)}, {"incremental", Runs(2.0, 1.0, 0.9)}};
+  runs["incremental"].steps[3] += 1.0;  // one scene one step more: mean -0.1, p = 1
+  const auto checks = CheckIssueTargets(runs, std::nullopt);
+  const auto& fewer = Find(checks, "greedy takes fewer steps than incremental, p < 0.05");
+  EXPECT_FALSE(fewer.met);
+  EXPECT_EQ(fewer.measured.rfind("2.90 against 3.00: -0.10", 0), 0u) << fewer.measured;
+  EXPECT_NE(fewer.measured.find("p = 1"), std::string::npos) << fewer.measured;
+}
+
+// Recognition is judged at steps 2 to 4 only (step 1 is the same start view for all), and at
+// each of them; means equal up to summation order are equal.
+TEST(Targets, RecognitionCountsAtStepsTwoToFour) {
+  const auto judged = [](int step, double greedy_rate) {
+    std::map<std::string, StrategyRuns> runs{{"greedy", Runs(2.0, 1.0, 0.9)}, {"random", Runs(2.0, 1.0, 0.9)}};
+    runs["greedy"].recognition[step - 1][0] = greedy_rate;
+    return Find(CheckIssueTargets(runs, std::nullopt),
+                "greedy's recognition rate is at least random's at steps 2, 3 and 4")
+        .met;
+  };
+  EXPECT_TRUE(judged(1, 0.0));
+  EXPECT_FALSE(judged(2, 0.8));
+  EXPECT_FALSE(judged(4, 0.8));
+  EXPECT_TRUE(judged(4, 0.9 - 1e-12));
+}
+
+TEST(Targets, TerminationUnderAndTimeOverTheirBarsAreMissed) {
   const std::map<std::string, StrategyRuns> runs{{"greedy", Runs(2.0, 1.0, 0.9, 9)}};
   const auto checks = CheckIssueTargets(runs, 3601.0);
   ASSERT_EQ(checks.size(), 2u);  // no baseline: nothing to compare
   EXPECT_FALSE(checks[0].met);
   EXPECT_EQ(checks[0].measured, "90.0%");
   EXPECT_FALSE(checks[1].met);
-  EXPECT_EQ(checks[1].measured, "60.0 min");
+  EXPECT_EQ(checks[1].measured, "60 min 01 s");
   // Without the time (runs kept from before) there is no time target.
   EXPECT_EQ(CheckIssueTargets(runs, std::nullopt).size(), 1u);
+  // Without greedy only the ordering of the baselines and the time are judged.
+  const std::map<std::string, StrategyRuns> baselines{{"incremental", Runs(2.0, 1.0, 0.9)},
+                                                      {"random", Runs(3.0, 2.0, 0.9)}};
+  const auto without = CheckIssueTargets(baselines, 60.0);
+  ASSERT_EQ(without.size(), 2u);
+  EXPECT_EQ(without[0].target, "incremental takes fewer steps than random, p < 0.05");
+  EXPECT_EQ(without[1].target, "the whole evaluation takes at most 60 minutes");
 }
 
 TEST(Targets, StrategiesWithDifferentScenesAreRejected) {
