@@ -84,8 +84,9 @@ std::vector<TargetCheck> CheckIssueTargets(const std::map<std::string, StrategyR
         {"greedy terminates in at least 95% of its runs", fmt::format("{:.1f}%", 100.0 * rate), rate >= 0.95});
   }
   if (evaluation_s) {
-    const auto s = static_cast<long>(std::ceil(*evaluation_s));  // up: 3600.2 s is over the hour
-    checks.push_back({"the whole evaluation takes at most 60 minutes", fmt::format("{} min {:02d} s", s / 60, s % 60),
+    const long tenths = std::lround(*evaluation_s * 10.0);  // tenths: 3600.2 s must not read as 60 min 00 s
+    checks.push_back({"the whole evaluation takes at most 60 minutes",
+                      fmt::format("{} min {:04.1f} s", tenths / 600, static_cast<double>(tenths % 600) / 10.0),
                       *evaluation_s <= 3600.0});
   }
   return checks;

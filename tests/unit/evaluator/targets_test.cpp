@@ -30,7 +30,7 @@ TEST(Targets, EachIsJudgedOnItsPairedFigures) {
   std::map<std::string, StrategyRuns> runs{
       {"greedy", Runs(2.0, 1.0, 0.9)}, {"incremental", Runs(3.0, 2.0, 0.9)}, {"random", Runs(3.0, 0.5, 0.9, 9)}};
   runs["random"].recognition[2][4] = 1.0;  // random recognises one object more at step 3
-  const auto checks = CheckIssueTargets(runs, 3500.0);  // 58 min 20 s
+  const auto checks = CheckIssueTargets(runs, 3500.0);  // 58 min 20.0 s
   ASSERT_EQ(checks.size(), 8u);
   // One step fewer in every scene: the exact test's p is 2 / 2^10.
   const auto& fewer = Find(checks, "greedy takes fewer steps than incremental, p < 0.05");
@@ -51,7 +51,7 @@ TEST(Targets, EachIsJudgedOnItsPairedFigures) {
   EXPECT_EQ(terminated.measured, "100.0%");
   const auto& time = Find(checks, "the whole evaluation takes at most 60 minutes");
   EXPECT_TRUE(time.met);
-  EXPECT_EQ(time.measured, "58 min 20 s");
+  EXPECT_EQ(time.measured, "58 min 20.0 s");
 }
 
 // Fewer on the mean is not enough for the step targets: also more than chance.
@@ -83,12 +83,12 @@ TEST(Targets, RecognitionCountsAtStepsTwoToFour) {
 
 TEST(Targets, TerminationUnderAndTimeOverTheirBarsAreMissed) {
   const std::map<std::string, StrategyRuns> runs{{"greedy", Runs(2.0, 1.0, 0.9, 9)}};
-  const auto checks = CheckIssueTargets(runs, 3601.0);
+  const auto checks = CheckIssueTargets(runs, 3600.2);
   ASSERT_EQ(checks.size(), 2u);  // no baseline: nothing to compare
   EXPECT_FALSE(checks[0].met);
   EXPECT_EQ(checks[0].measured, "90.0%");
   EXPECT_FALSE(checks[1].met);
-  EXPECT_EQ(checks[1].measured, "60 min 01 s");
+  EXPECT_EQ(checks[1].measured, "60 min 00.2 s");
   // Without the time (runs kept from before) there is no time target.
   EXPECT_EQ(CheckIssueTargets(runs, std::nullopt).size(), 1u);
   // Without greedy only the ordering of the baselines and the time are judged.
