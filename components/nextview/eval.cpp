@@ -496,21 +496,16 @@ int RunEval(const EvalOptions& options) {
   std::map<std::string, evaluator::StrategyRuns> runs_of;
   for (const auto& strategy : options.strategies) {
     const auto& list = by_strategy[strategy];
-    std::vector<double> steps, costs;
+    auto& of = runs_of[strategy];
     int terminated = 0, failed_runs = 0;
-    std::vector<bool> ended;
     for (const auto* r : list) {
       if (!r->failure.empty()) ++failed_runs;
-      steps.push_back(r->steps);
-      costs.push_back(r->movement_cost);
-      ended.push_back(r->terminated && r->satisfied);
-      terminated += ended.back();
+      of.steps.push_back(r->steps);
+      of.movement_cost.push_back(r->movement_cost);
+      of.terminated.push_back(r->terminated && r->satisfied);
+      terminated += of.terminated.back();
     }
-    auto& of = runs_of[strategy];
-    of.steps = steps;
-    of.movement_cost = costs;
-    of.terminated = ended;
-    const auto s = evaluator::Mean95(steps), c = evaluator::Mean95(costs);
+    const auto s = evaluator::Mean95(of.steps), c = evaluator::Mean95(of.movement_cost);
     const double termination_rate = list.empty() ? 0.0 : double(terminated) / list.size();
     summary << fmt::format("{},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}", strategy, list.size(), failed_runs, s.mean,
                            s.half_width_95, c.mean, c.half_width_95, termination_rate);
