@@ -9,3 +9,7 @@ gtest_discover_tests(nextview_recognizer_tests DISCOVERY_TIMEOUT 60 PROPERTIES T
 # One-off tool: runs the calibration and writes components/recognizer/data/ (not a test).
 add_executable(recognizer_calibrate calibrate_main.cpp)
 target_link_libraries(recognizer_calibrate PRIVATE nextview_recognizer nextview_warnings)
+
+# One-off tool: what the recognizer finds of an evaluation's scenes from every viewpoint (not a test).
+add_executable(recognizer_eval_views eval_views_main.cpp)
+target_link_libraries(recognizer_eval_views PRIVATE nextview_recognizer nextview_warnings)

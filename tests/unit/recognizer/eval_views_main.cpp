@@ -1,0 +1,221 @@
+// What the recognizer finds of the evaluation's scenes from every viewpoint, one view at a
+// time (the analysis behind docs/eval/HISTORY.md, session 15):
+//   recognizer_eval_views RUNS_CSV OUT_CSV [TOUR ...]
+// RUNS_CSV is an evaluation's runs.csv (its `scene` column, random:<seed>:<n>); each scene is
+// rendered from the default ring's viewpoints (sim::ViewpointConfig{}, as the evaluation) at
+// the commanded poses and recognised; OUT_CSV gets one row per scene, viewpoint and object
+// (distance, visible fraction, detected). Printed: the recall of objects in plain sight by
+// distance, what the start viewpoint missed, and the share of each scene's objects that some
+// view of a fixed tour (e.g. 6,5,4,2,1) or of the random strategy (uniform over the other
+// viewpoints each move; its exact expectation) has detected after each step.
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "common/sim/rng.hpp"
+#include "components/recognizer/calibrate.hpp"
+
+namespace {
+
+using namespace nextview;
+
+struct SceneRows {
+  int index{0};
+  std::string spec;
+  /// [viewpoint - 1][object]: detected from that viewpoint alone.
+  std::vector<std::vector<char>> detected;
+};
+
+/// Share of the objects detected by some viewpoint of `views` (1-based ids), 0 without objects.
+double Union(const SceneRows& scene, const std::vector<int>& views) {
+  const std::size_t n = scene.detected.empty() ? 0 : scene.detected[0].size();
+  if (n == 0) return 0.0;
+  int found = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    found += std::any_of(views.begin(), views.end(),
+                         [&](int v) { return scene.detected[static_cast<std::size_t>(v - 1)][i] != 0; });
+  return static_cast<double>(found) / static_cast<double>(n);
+}
+
+/// The random strategy's expected share after `steps` views from `start`: each move uniform
+/// over the viewpoints other than the current one.
+double RandomExpectation(const SceneRows& scene, int start, int steps, int viewpoints) {
+  std::vector<int> path{start};
+  std::function<double()> walk = [&]() -> double {
+    if (static_cast<int>(path.size()) == steps) return Union(scene, path);
+    double sum = 0.0;
+    for (int v = 1; v <= viewpoints; ++v) {
+      if (v == path.back()) continue;
+      path.push_back(v);
+      sum += walk();
+      path.pop_back();
+    }
+    return sum / (viewpoints - 1);
+  };
+  return walk();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 3) {
+    std::fprintf(stderr, "usage: %s RUNS_CSV OUT_CSV [TOUR ...]   (TOUR: viewpoint ids, e.g. 6,5,4,2,1)\n", argv[0]);
+    return 2;
+  }
+  std::ifstream runs(argv[1]);
+  std::string line;
+  if (!runs || !std::getline(runs, line) || line.rfind("strategy,scene_index,scene,", 0) != 0) {
+    std::fprintf(stderr, "%s: not an evaluation's runs.csv (strategy,scene_index,scene,...)\n", argv[1]);
+    return 1;
+  }
+  std::map<int, std::string> specs;  // by scene index, each once
+  for (int row = 2; std::getline(runs, line); ++row) {
+    std::stringstream fields(line);
+    std::string strategy, index, spec;
+    std::getline(fields, strategy, ',');
+    std::getline(fields, index, ',');
+    std::getline(fields, spec, ',');
+    try {
+      specs.emplace(std::stoi(index), spec);
+    } catch (const std::exception&) {
+      std::fprintf(stderr, "%s:%d: no scene index\n", argv[1], row);
+      return 1;
+    }
+  }
+  std::vector<std::vector<int>> tours;
+  for (int a = 3; a < argc; ++a) {
+    std::vector<int> tour;
+    std::stringstream ids(argv[a]);
+    for (std::string id; std::getline(ids, id, ',');) tour.push_back(std::atoi(id.c_str()));
+    if (tour.empty() || std::any_of(tour.begin(), tour.end(), [](int v) { return v < 1 || v > 8; })) {
+      std::fprintf(stderr, "tour '%s': viewpoint ids 1-8, comma-separated\n", argv[a]);
+      return 2;
+    }
+    tours.push_back(tour);
+  }
+
+  const auto db = sim::BuildDatabase(sim::kDefaultDatabaseSeed, sim::DefaultDatabaseDir());
+  const sim::StereoCameraConfig camera;
+  const recognizer::RecognizerConfig config;
+  const sim::ViewpointConfig ring;
+  const auto viewpoints = sim::MakeViewpoints(ring);
+  const recognizer::StereoCalibration calibration{camera.Intrinsics(), camera.baseline_m};
+  std::vector<SceneRows> scenes;
+  for (const auto& [index, spec] : specs) scenes.push_back({index, spec, {}});
+  std::vector<std::string> csv(scenes.size());
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> failed{false};
+  // One renderer and recognizer per thread (neither is thread-safe); rows joined in scene order.
+  const auto work = [&] {
+    sim::Renderer renderer(db);
+    recognizer::Recognizer recognizer(db, perception::MeasurementModel::Default(), config);
+    for (std::size_t k = next++; k < scenes.size() && !failed; k = next++) {
+      auto& scene_rows = scenes[k];
+      unsigned long long seed = 0;
+      int count = 0;
+      if (std::sscanf(scene_rows.spec.c_str(), "random:%llu:%d", &seed, &count) != 2 || count < 0 || count > 100) {
+        std::fprintf(stderr, "scene %d: '%s' is not random:<seed>:<n>\n", scene_rows.index, scene_rows.spec.c_str());
+        failed = true;
+        return;
+      }
+      sim::SceneGeneratorConfig generator;
+      generator.object_count = count;
+      const sim::Scene scene = sim::GenerateScene(db, generator, seed);
+      for (const auto& vp : viewpoints) {
+        const auto frame = renderer.RenderStereo(scene, vp.X_world_camera, camera,
+                                                 sim::DeriveSeed(seed, "eval-views:" + std::to_string(vp.id)));
+        const auto objects =
+            recognizer.Recognize(recognizer::ToGrey(frame.left.rgb), recognizer::ToGrey(frame.right.rgb),
+                                 &frame.left.rgb, calibration, vp.X_world_camera);
+        auto& detected = scene_rows.detected.emplace_back();
+        for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+          const auto& truth = scene.objects[i];
+          const auto visibility = recognizer::ComputeVisibility(*db.Find(truth.class_id), truth.X_world_object,
+                                                                static_cast<std::uint32_t>(i + 1), frame.left, config);
+          detected.push_back(recognizer::MatchDetection(db, objects, scene.objects, i) >= 0);
+          char row[256];
+          std::snprintf(row, sizeof row, "%d,%u,%zu,%s,%.3f,%.3f,%d\n", scene_rows.index, vp.id, i + 1,
+                        truth.class_name.c_str(),
+                        (truth.X_world_object.translation() - vp.X_world_camera.translation()).norm(),
+                        visibility.visible_fraction(), detected.back());
+          csv[k] += row;
+        }
+      }
+      std::fprintf(stderr, "scene %d done\n", scene_rows.index);
+    }
+  };
+  std::thread second(work);
+  work();
+  second.join();
+  if (failed) return 1;
+
+  std::ofstream out(argv[2]);
+  out << "scene_index,viewpoint,true_instance,class,distance_m,visible_fraction,detected\n";
+  for (const auto& rows : csv) out << rows;
+
+  // Recall of objects in plain sight (>= 30% of their facing features visible, as the
+  // recognizer's quality bar), by the object centre's distance from the camera; and what the
+  // start viewpoint missed, by how much of it was in sight.
+  std::map<int, std::pair<int, int>> by_distance;  // 5 cm bands: found, in sight
+  int start_objects = 0, missed_hidden = 0, missed_partly = 0, missed_in_sight = 0;
+  for (const auto& rows : csv) {
+    std::stringstream lines(rows);
+    for (std::string row; std::getline(lines, row);) {
+      int scene_index = 0, viewpoint = 0, detected = 0;
+      std::size_t instance = 0;
+      char name[128];
+      double distance = 0, visible = 0;
+      if (std::sscanf(row.c_str(), "%d,%d,%zu,%127[^,],%lf,%lf,%d", &scene_index, &viewpoint, &instance, name,
+                      &distance, &visible, &detected) != 7)
+        continue;
+      if (visible >= 0.3) {
+        auto& band = by_distance[static_cast<int>(distance / 0.05)];
+        band.first += detected;
+        ++band.second;
+      }
+      if (viewpoint != ring.start_viewpoint) continue;
+      ++start_objects;
+      if (detected) continue;
+      (visible < 0.1 ? missed_hidden : visible < 0.3 ? missed_partly : missed_in_sight)++;
+    }
+  }
+  std::printf("recall of objects in plain sight (>= 30%% visible), by distance:\n");
+  for (const auto& [band, counts] : by_distance)
+    std::printf("  %.2f-%.2f m: %.3f (%d/%d)\n", band * 0.05, band * 0.05 + 0.05,
+                static_cast<double>(counts.first) / counts.second, counts.first, counts.second);
+  std::printf(
+      "viewpoint %d alone: %d objects, %d missed: %d hidden (< 10%% visible), %d partly (10-30%%), %d in plain "
+      "sight\n",
+      ring.start_viewpoint, start_objects, missed_hidden + missed_partly + missed_in_sight, missed_hidden,
+      missed_partly, missed_in_sight);
+
+  std::printf("share of a scene's objects some view so far detected, mean over %zu scenes, after steps 1-5:\n",
+              scenes.size());
+  const auto print = [&](const std::string& name, const std::function<double(const SceneRows&, int)>& share) {
+    std::printf("  %-22s", name.c_str());
+    for (int steps = 1; steps <= 5; ++steps) {
+      double sum = 0.0;
+      for (const auto& s : scenes) sum += share(s, steps);
+      std::printf(" %.3f", sum / static_cast<double>(scenes.size()));
+    }
+    std::printf("\n");
+  };
+  for (const auto& tour : tours) {
+    std::ostringstream name;  // (std::string's operator+ trips GCC 12's -Wrestrict at -O3)
+    name << "tour";
+    for (int v : tour) name << ' ' << v;
+    print(name.str(), [&](const SceneRows& s, int steps) {
+      return Union(s, {tour.begin(), tour.begin() + std::min<std::ptrdiff_t>(steps, std::ssize(tour))});
+    });
+  }
+  print("random (expected)", [&](const SceneRows& s, int steps) {
+    return RandomExpectation(s, ring.start_viewpoint, steps, static_cast<int>(viewpoints.size()));
+  });
+}
