@@ -4,7 +4,7 @@
 // RUNS_CSV is an evaluation's runs.csv (its `scene` column, random:<seed>:<n>); each scene is
 // rendered from the default ring's viewpoints (sim::ViewpointConfig{}, as the evaluation) at
 // the commanded poses and recognised; OUT_CSV gets one row per scene, viewpoint and object
-// (distance, visible fraction, detected). Printed: the recall of objects in plain sight by
+// (its position on the table, distance, visible fraction, detected). Printed: the recall of objects in plain sight by
 // distance, what the start viewpoint missed, and the share of each scene's objects that some
 // view of a fixed tour (e.g. 6,5,4,2,1) or of the random strategy (uniform over the other
 // viewpoints each move; its exact expectation) has detected after each step.
@@ -141,8 +141,9 @@ int main(int argc, char** argv) {
                                                                 static_cast<std::uint32_t>(i + 1), frame.left, config);
           detected.push_back(recognizer::MatchDetection(db, objects, scene.objects, i) >= 0);
           char row[256];
-          std::snprintf(row, sizeof row, "%d,%u,%zu,%s,%.3f,%.3f,%d\n", scene_rows.index, vp.id, i + 1,
-                        truth.class_name.c_str(),
+          std::snprintf(row, sizeof row, "%d,%u,%zu,%s,%.3f,%.3f,%.3f,%.3f,%d\n", scene_rows.index, vp.id, i + 1,
+                        truth.class_name.c_str(), truth.X_world_object.translation().x(),
+                        truth.X_world_object.translation().y(),
                         (truth.X_world_object.translation() - vp.X_world_camera.translation()).norm(),
                         visibility.visible_fraction(), detected.back());
           csv[k] += row;
@@ -157,7 +158,7 @@ int main(int argc, char** argv) {
   if (failed) return 1;
 
   std::ofstream out(argv[2]);
-  out << "scene_index,viewpoint,true_instance,class,distance_m,visible_fraction,detected\n";
+  out << "scene_index,viewpoint,true_instance,class,x_m,y_m,distance_m,visible_fraction,detected\n";
   for (const auto& rows : csv) out << rows;
 
   // Recall of objects in plain sight (>= 30% of their facing features visible, as the
@@ -171,9 +172,9 @@ int main(int argc, char** argv) {
       int scene_index = 0, viewpoint = 0, detected = 0;
       std::size_t instance = 0;
       char name[128];
-      double distance = 0, visible = 0;
-      if (std::sscanf(row.c_str(), "%d,%d,%zu,%127[^,],%lf,%lf,%d", &scene_index, &viewpoint, &instance, name,
-                      &distance, &visible, &detected) != 7)
+      double x = 0, y = 0, distance = 0, visible = 0;
+      if (std::sscanf(row.c_str(), "%d,%d,%zu,%127[^,],%lf,%lf,%lf,%lf,%d", &scene_index, &viewpoint, &instance, name,
+                      &x, &y, &distance, &visible, &detected) != 9)
         continue;
       if (visible >= 0.3) {
         auto& band = by_distance[static_cast<int>(distance / 0.05)];
