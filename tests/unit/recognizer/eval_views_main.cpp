@@ -26,9 +26,21 @@ namespace {
 
 using namespace nextview;
 
+/// One object as one viewpoint saw it.
+struct ObjectInView {
+  std::uint32_t viewpoint{0};
+  std::size_t instance{0};  ///< 1-based, the scene's order
+  std::string class_name;
+  Eigen::Vector3d p_world_object{Eigen::Vector3d::Zero()};
+  double distance_m{0.0};  ///< object centre to camera
+  double visible_fraction{0.0};
+  bool detected{false};
+};
+
 struct SceneRows {
   int index{0};
   std::string spec;
+  std::vector<ObjectInView> rows;  ///< viewpoint by viewpoint
   /// [viewpoint - 1][object]: detected from that viewpoint alone.
   std::vector<std::vector<char>> detected;
 };
@@ -94,8 +106,9 @@ int main(int argc, char** argv) {
     std::vector<int> tour;
     std::stringstream ids(argv[a]);
     for (std::string id; std::getline(ids, id, ',');) tour.push_back(std::atoi(id.c_str()));
-    if (tour.empty() || std::any_of(tour.begin(), tour.end(), [](int v) { return v < 1 || v > 8; })) {
-      std::fprintf(stderr, "tour '%s': viewpoint ids 1-8, comma-separated\n", argv[a]);
+    const int count = sim::ViewpointConfig{}.count;
+    if (tour.empty() || std::any_of(tour.begin(), tour.end(), [&](int v) { return v < 1 || v > count; })) {
+      std::fprintf(stderr, "tour '%s': viewpoint ids 1-%d, comma-separated\n", argv[a], count);
       return 2;
     }
     tours.push_back(tour);
@@ -108,8 +121,7 @@ int main(int argc, char** argv) {
   const auto viewpoints = sim::MakeViewpoints(ring);
   const recognizer::StereoCalibration calibration{camera.Intrinsics(), camera.baseline_m};
   std::vector<SceneRows> scenes;
-  for (const auto& [index, spec] : specs) scenes.push_back({index, spec, {}});
-  std::vector<std::string> csv(scenes.size());
+  for (const auto& [index, spec] : specs) scenes.push_back({index, spec, {}, {}});
   std::atomic<std::size_t> next{0};
   std::atomic<bool> failed{false};
   // One renderer and recognizer per thread (neither is thread-safe); rows joined in scene order.
@@ -140,13 +152,9 @@ int main(int argc, char** argv) {
           const auto visibility = recognizer::ComputeVisibility(*db.Find(truth.class_id), truth.X_world_object,
                                                                 static_cast<std::uint32_t>(i + 1), frame.left, config);
           detected.push_back(recognizer::MatchDetection(db, objects, scene.objects, i) >= 0);
-          char row[256];
-          std::snprintf(row, sizeof row, "%d,%u,%zu,%s,%.3f,%.3f,%.3f,%.3f,%d\n", scene_rows.index, vp.id, i + 1,
-                        truth.class_name.c_str(), truth.X_world_object.translation().x(),
-                        truth.X_world_object.translation().y(),
-                        (truth.X_world_object.translation() - vp.X_world_camera.translation()).norm(),
-                        visibility.visible_fraction(), detected.back());
-          csv[k] += row;
+          const Eigen::Vector3d p = truth.X_world_object.translation();
+          scene_rows.rows.push_back({vp.id, i + 1, truth.class_name, p, (p - vp.X_world_camera.translation()).norm(),
+                                     visibility.visible_fraction(), detected.back() != 0});
         }
       }
       std::fprintf(stderr, "scene %d done\n", scene_rows.index);
@@ -159,34 +167,26 @@ int main(int argc, char** argv) {
 
   std::ofstream out(argv[2]);
   out << "scene_index,viewpoint,true_instance,class,x_m,y_m,distance_m,visible_fraction,detected\n";
-  for (const auto& rows : csv) out << rows;
-
   // Recall of objects in plain sight (>= 30% of their facing features visible, as the
   // recognizer's quality bar), by the object centre's distance from the camera; and what the
   // start viewpoint missed, by how much of it was in sight.
   std::map<int, std::pair<int, int>> by_distance;  // 5 cm bands: found, in sight
   int start_objects = 0, missed_hidden = 0, missed_partly = 0, missed_in_sight = 0;
-  for (const auto& rows : csv) {
-    std::stringstream lines(rows);
-    for (std::string row; std::getline(lines, row);) {
-      int scene_index = 0, viewpoint = 0, detected = 0;
-      std::size_t instance = 0;
-      char name[128];
-      double x = 0, y = 0, distance = 0, visible = 0;
-      if (std::sscanf(row.c_str(), "%d,%d,%zu,%127[^,],%lf,%lf,%lf,%lf,%d", &scene_index, &viewpoint, &instance, name,
-                      &x, &y, &distance, &visible, &detected) != 9)
-        continue;
-      if (visible >= 0.3) {
-        auto& band = by_distance[static_cast<int>(distance / 0.05)];
-        band.first += detected;
+  for (const auto& scene : scenes)
+    for (const auto& o : scene.rows) {
+      out << scene.index << ',' << o.viewpoint << ',' << o.instance << ',' << o.class_name << ','
+          << o.p_world_object.x() << ',' << o.p_world_object.y() << ',' << o.distance_m << ',' << o.visible_fraction
+          << ',' << o.detected << '\n';
+      if (o.visible_fraction >= 0.3) {
+        auto& band = by_distance[static_cast<int>(o.distance_m / 0.05)];
+        band.first += o.detected;
         ++band.second;
       }
-      if (viewpoint != ring.start_viewpoint) continue;
+      if (o.viewpoint != static_cast<std::uint32_t>(ring.start_viewpoint)) continue;
       ++start_objects;
-      if (detected) continue;
-      (visible < 0.1 ? missed_hidden : visible < 0.3 ? missed_partly : missed_in_sight)++;
+      if (o.detected) continue;
+      (o.visible_fraction < 0.1 ? missed_hidden : o.visible_fraction < 0.3 ? missed_partly : missed_in_sight)++;
     }
-  }
   std::printf("recall of objects in plain sight (>= 30%% visible), by distance:\n");
   for (const auto& [band, counts] : by_distance)
     std::printf("  %.2f-%.2f m: %.3f (%d/%d)\n", band * 0.05, band * 0.05 + 0.05,
