@@ -4,10 +4,11 @@
 // RUNS_CSV is an evaluation's runs.csv (its `scene` column, random:<seed>:<n>); each scene is
 // rendered from the default ring's viewpoints (sim::ViewpointConfig{}, as the evaluation) at
 // the commanded poses and recognised; OUT_CSV gets one row per scene, viewpoint and object
-// (its position on the table, distance, visible fraction, detected). Printed: the recall of objects in plain sight by
-// distance, what the start viewpoint missed, and the share of each scene's objects that some
-// view of a fixed tour (e.g. 6,5,4,2,1) or of the random strategy (uniform over the other
-// viewpoints each move; its exact expectation) has detected after each step.
+// (its position on the table, distance, visible fraction, detected). Printed: the recall of
+// objects in plain sight by distance, what the start viewpoint missed, and the share of each
+// scene's objects that some view of a fixed tour (e.g. 6,5,4,2,1) or of the random strategy
+// (uniform over the other viewpoints each move; its exact expectation) has detected after
+// each step. Scenes without objects count as 0.
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
