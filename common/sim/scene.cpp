@@ -3,12 +3,14 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <map>
 #include <optional>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 #include "common/estimation/pose.hpp"
 #include "common/sim/mesh.hpp"
@@ -308,5 +310,31 @@ std::vector<std::string> KitchenFig4ClassNames() {
 }
 
 Scene KitchenFig4(const ObjectDatabase& db) { return ParseScene(KitchenFig4Yaml(), "kitchen-fig4", db); }
+
+Scene SceneFromSpec(const std::string& text, const ObjectDatabase& db) {
+  if (text == "kitchen-fig4") {
+    auto scene = KitchenFig4(db);
+    if (scene.name.empty()) scene.name = "kitchen-fig4";
+    return scene;
+  }
+  if (text.rfind("random:", 0) == 0) {
+    const auto second = text.find(':', 7);
+    std::uint64_t seed = 0;
+    int count = 0;
+    const char* end = text.data() + text.size();
+    if (second == std::string::npos ||
+        std::from_chars(text.data() + 7, text.data() + second, seed).ptr != text.data() + second ||
+        std::from_chars(text.data() + second + 1, end, count).ptr != end || count < 0 || count > 100)
+      throw std::invalid_argument("'" + text + "' is not random:<seed>:<n> with n in [0, 100]");
+    SceneGeneratorConfig generator;
+    generator.object_count = count;
+    auto scene = GenerateScene(db, generator, seed);
+    scene.name = text;
+    return scene;
+  }
+  auto scene = LoadScene(text, db);
+  if (scene.name.empty()) scene.name = std::filesystem::path(text).stem().string();
+  return scene;
+}
 
 }  // namespace nextview::sim

@@ -105,4 +105,11 @@ Scene KitchenFig4(const ObjectDatabase& db);
 /// kitchen-fig4 in the scene format.
 const std::string& KitchenFig4Yaml();
 
+/// The scene a text names, as the camera's `scene` option and the evaluation's runs.csv spell
+/// it: "kitchen-fig4", "random:<seed>:<n>" (GenerateScene, n objects, 0 to 100) or a scene
+/// file. The scene's name is the text (a file's: its stem, unless the file names it).
+/// @throws std::invalid_argument for a malformed random:<seed>:<n>; as KitchenFig4,
+///   GenerateScene and LoadScene otherwise.
+Scene SceneFromSpec(const std::string& text, const ObjectDatabase& db);
+
 }  // namespace nextview::sim

@@ -1,6 +1,5 @@
 #include "components/camera/source.hpp"
 
-#include <charconv>
 #include <cmath>
 #include <stdexcept>
 
@@ -69,31 +68,7 @@ class SimSource final : public CameraSource {
  private:
   static sim::Scene MakeScene(const std::string& text, const sim::ObjectDatabase& db) {
     try {
-      if (text == "kitchen-fig4") {
-        auto scene = sim::KitchenFig4(db);
-        if (scene.name.empty()) scene.name = "kitchen-fig4";
-        return scene;
-      }
-      if (text.rfind("random:", 0) == 0) {
-        const auto second = text.find(':', 7);
-        std::uint64_t seed = 0;
-        int count = 0;
-        const char* end = text.data() + text.size();
-        if (second == std::string::npos ||
-            std::from_chars(text.data() + 7, text.data() + second, seed).ptr != text.data() + second ||
-            std::from_chars(text.data() + second + 1, end, count).ptr != end || count < 0 || count > 100)
-          throw config::ConfigError("scene", "'" + text + "' is not random:<seed>:<n> with n in [0, 100]");
-        sim::SceneGeneratorConfig generator;
-        generator.object_count = count;
-        auto scene = sim::GenerateScene(db, generator, seed);
-        scene.name = text;
-        return scene;
-      }
-      auto scene = sim::LoadScene(text, db);
-      if (scene.name.empty()) scene.name = std::filesystem::path(text).stem().string();
-      return scene;
-    } catch (const config::ConfigError&) {
-      throw;
+      return sim::SceneFromSpec(text, db);
     } catch (const std::exception& e) {
       throw config::ConfigError("scene", e.what());
     }

@@ -1,7 +1,7 @@
 // What the recognizer finds of the evaluation's scenes from every viewpoint, one view at a
 // time (the analysis behind docs/eval/HISTORY.md, session 15):
 //   recognizer_eval_views RUNS_CSV OUT_CSV [TOUR ...]
-// RUNS_CSV is an evaluation's runs.csv (its `scene` column, random:<seed>:<n>); each scene is
+// RUNS_CSV is an evaluation's runs.csv (its `scene` column, as sim::SceneFromSpec reads it); each scene is
 // rendered from the default ring's viewpoints (sim::ViewpointConfig{}, as the evaluation) at
 // the commanded poses and recognised; OUT_CSV gets one row per scene, viewpoint and object
 // (its position on the table, distance, visible fraction, detected). Printed: the recall of
@@ -131,16 +131,16 @@ int main(int argc, char** argv) {
     recognizer::Recognizer recognizer(db, perception::MeasurementModel::Default(), config);
     for (std::size_t k = next++; k < scenes.size() && !failed; k = next++) {
       auto& scene_rows = scenes[k];
-      unsigned long long seed = 0;
-      int count = 0;
-      if (std::sscanf(scene_rows.spec.c_str(), "random:%llu:%d", &seed, &count) != 2 || count < 0 || count > 100) {
-        std::fprintf(stderr, "scene %d: '%s' is not random:<seed>:<n>\n", scene_rows.index, scene_rows.spec.c_str());
+      sim::Scene scene;
+      try {
+        scene = sim::SceneFromSpec(scene_rows.spec, db);  // as the evaluation's camera makes it
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "scene %d: %s\n", scene_rows.index, e.what());
         failed = true;
         return;
       }
-      sim::SceneGeneratorConfig generator;
-      generator.object_count = count;
-      const sim::Scene scene = sim::GenerateScene(db, generator, seed);
+      // Render noise from the scene's own seed (random:<seed>:...; 0 for a named scene).
+      const std::uint64_t seed = scene_rows.spec.rfind("random:", 0) == 0 ? std::stoull(scene_rows.spec.substr(7)) : 0;
       for (const auto& vp : viewpoints) {
         const auto frame = renderer.RenderStereo(scene, vp.X_world_camera, camera,
                                                  sim::DeriveSeed(seed, "eval-views:" + std::to_string(vp.id)));

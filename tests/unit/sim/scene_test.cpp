@@ -80,6 +80,29 @@ TEST(Scene, MissingFileIsReportedByName) {
   EXPECT_NE(LoadError("no_such_scene.yaml").find("no_such_scene.yaml"), std::string::npos);
 }
 
+// The texts the camera's `scene` option and the evaluation's runs.csv name scenes by.
+TEST(Scene, FromSpecNamesKitchenRandomScenesAndFilesAndRejectsAMalformedRandomOne) {
+  const ObjectDatabase& db = testing::TestDatabase();
+  EXPECT_EQ(SceneFromSpec("kitchen-fig4", db).objects.size(), 11u);
+  const Scene random = SceneFromSpec("random:7:3", db);
+  EXPECT_EQ(random.name, "random:7:3");
+  ASSERT_EQ(random.objects.size(), 3u);
+  SceneGeneratorConfig config;
+  config.object_count = 3;
+  const Scene same = GenerateScene(db, config, 7);
+  for (std::size_t i = 0; i < 3; ++i)
+    EXPECT_TRUE(random.objects[i].X_world_object.isApprox(same.objects[i].X_world_object, 0.0));
+  for (const char* bad : {"random:7", "random:x:3", "random:7:3x", "random:7:101", "random:7:-1"}) {
+    try {
+      (void)SceneFromSpec(bad, db);
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(std::string(e.what()), "'" + std::string(bad) + "' is not random:<seed>:<n> with n in [0, 100]");
+    }
+  }
+  EXPECT_THROW((void)SceneFromSpec((kData / "no_such_scene.yaml").string(), db), SceneError);
+}
+
 TEST(SceneGenerator, PlacesNonIntersectingObjectsSomeStackedDeterministically) {
   const ObjectDatabase& db = testing::TestDatabase();
   SceneGeneratorConfig config;
