@@ -33,7 +33,8 @@ int RunComponents(const Registry& registry, const RunOptions& options) {
   if (options.components.empty()) throw UsageError("no component named; known components: " + registry.Names());
   std::set<std::string> seen;
   for (const auto& name : options.components) {
-    if (!registry.Find(name)) throw UsageError("unknown component '" + name + "'; known components: " + registry.Names());
+    if (!registry.Find(name))
+      throw UsageError("unknown component '" + name + "'; known components: " + registry.Names());
     if (!seen.insert(name).second) throw UsageError("component '" + name + "' named twice");
   }
   const auto dds_config = config::Load<dds::DdsConfig>(options.config_root, "dds");

@@ -8,8 +8,7 @@ YAML::Node LoadFile(const std::string& path) {
   if (!std::filesystem::exists(path)) throw ConfigError("--config", "file '" + path + "' does not exist");
   try {
     YAML::Node root = YAML::LoadFile(path);
-    if (!root.IsNull() && !root.IsMap())
-      throw ConfigError("--config", "'" + path + "' must hold a map of sections");
+    if (!root.IsNull() && !root.IsMap()) throw ConfigError("--config", "'" + path + "' must hold a map of sections");
     return root.IsNull() ? YAML::Node(YAML::NodeType::Map) : root;
   } catch (const YAML::Exception& e) {
     throw ConfigError("--config", "'" + path + "' is not valid YAML: " + e.what());

@@ -67,11 +67,16 @@ std::string ToText(const T& value) {
 }
 template <class T>
 constexpr const char* KindName() {
-  if constexpr (std::is_same_v<T, bool>) return "a boolean (true/false)";
-  else if constexpr (std::is_integral_v<T>) return "an integer";
-  else if constexpr (std::is_floating_point_v<T>) return "a number";
-  else if constexpr (std::is_same_v<T, std::string>) return "a string";
-  else return "a list";
+  if constexpr (std::is_same_v<T, bool>)
+    return "a boolean (true/false)";
+  else if constexpr (std::is_integral_v<T>)
+    return "an integer";
+  else if constexpr (std::is_floating_point_v<T>)
+    return "a number";
+  else if constexpr (std::is_same_v<T, std::string>)
+    return "a string";
+  else
+    return "a list";
 }
 template <class T, class R>
 void CheckRange(const std::string& path, const T& value, const Range<R>& range) {
@@ -79,8 +84,8 @@ void CheckRange(const std::string& path, const T& value, const Range<R>& range) 
     if (!std::isfinite(value)) throw ConfigError(path, ToText(value) + " is not a finite number");
   }
   if (value < static_cast<T>(range.min) || value > static_cast<T>(range.max)) {
-    throw ConfigError(path, ToText(value) + " is outside the allowed range [" + ToText(range.min) +
-                                ", " + ToText(range.max) + "]");
+    throw ConfigError(
+        path, ToText(value) + " is outside the allowed range [" + ToText(range.min) + ", " + ToText(range.max) + "]");
   }
 }
 inline void CheckOneOf(const std::string& path, const std::string& value, const OneOf& choices) {
@@ -94,8 +99,7 @@ inline void CheckOneOf(const std::string& path, const std::string& value, const 
 class YamlReader {
  public:
   YamlReader(const YAML::Node& node, std::string path) : node_(node), path_(std::move(path)) {
-    if (node_ && !node_.IsNull() && !node_.IsMap())
-      throw ConfigError(path_, "expected a map of options");
+    if (node_ && !node_.IsNull() && !node_.IsMap()) throw ConfigError(path_, "expected a map of options");
   }
 
   template <class T, class... Check>
@@ -106,8 +110,8 @@ class YamlReader {
       try {
         value = node_[name].template as<T>();
       } catch (const YAML::Exception&) {
-        throw ConfigError(path, "expected " + std::string(detail::KindName<T>()) + ", got '" +
-                                    YAML::Dump(node_[name]) + "'");
+        throw ConfigError(path,
+                          "expected " + std::string(detail::KindName<T>()) + ", got '" + YAML::Dump(node_[name]) + "'");
       }
     }
     (ApplyCheck(path, value, check), ...);

@@ -68,12 +68,14 @@ nextview_msgs::msg::PoseGaussian ToPoseGaussianMsg(const estimation::MixtureComp
   msg.weight(component.weight);
   for (int i = 0; i < 6; ++i) msg.mean()[static_cast<std::size_t>(i)] = component.gaussian.mean(i);
   for (int r = 0; r < 6; ++r) {
-    for (int c = 0; c < 6; ++c) msg.covariance()[static_cast<std::size_t>(r * 6 + c)] = component.gaussian.covariance(r, c);
+    for (int c = 0; c < 6; ++c)
+      msg.covariance()[static_cast<std::size_t>(r * 6 + c)] = component.gaussian.covariance(r, c);
   }
   return msg;
 }
 
-estimation::MixtureComponent FromPoseGaussianMsg(const nextview_msgs::msg::PoseGaussian& msg, const std::string& field) {
+estimation::MixtureComponent FromPoseGaussianMsg(const nextview_msgs::msg::PoseGaussian& msg,
+                                                 const std::string& field) {
   estimation::MixtureComponent component;
   component.class_id = msg.class_id();
   component.weight = msg.weight();
@@ -81,7 +83,8 @@ estimation::MixtureComponent FromPoseGaussianMsg(const nextview_msgs::msg::PoseG
   if (component.weight < 0.0) Fail(InvalidInputKind::kNegativeWeight, field + ".weight", "negative");
   for (int i = 0; i < 6; ++i) component.gaussian.mean(i) = msg.mean()[static_cast<std::size_t>(i)];
   for (int r = 0; r < 6; ++r) {
-    for (int c = 0; c < 6; ++c) component.gaussian.covariance(r, c) = msg.covariance()[static_cast<std::size_t>(r * 6 + c)];
+    for (int c = 0; c < 6; ++c)
+      component.gaussian.covariance(r, c) = msg.covariance()[static_cast<std::size_t>(r * 6 + c)];
   }
   Prefixed(field, [&] { estimation::Validate(component.gaussian); });
   return component;
@@ -109,8 +112,7 @@ estimation::GaussianMixture MixtureFromMsg(const std::vector<nextview_msgs::msg:
   double weight_sum = 0.0;
   std::map<estimation::ClassId, double> class_mass;
   for (std::size_t i = 0; i < components.size(); ++i) {
-    mixture.components.push_back(
-        FromPoseGaussianMsg(components[i], field + ".components[" + std::to_string(i) + "]"));
+    mixture.components.push_back(FromPoseGaussianMsg(components[i], field + ".components[" + std::to_string(i) + "]"));
     weight_sum += mixture.components.back().weight;
     class_mass[mixture.components.back().class_id] += mixture.components.back().weight;
   }
@@ -187,7 +189,8 @@ nextview_msgs::msg::ObjectHypothesis ToHypothesisMsg(const estimation::ObjectHyp
   return msg;
 }
 
-estimation::ObjectHypothesis FromHypothesisMsg(const nextview_msgs::msg::ObjectHypothesis& msg, const std::string& field) {
+estimation::ObjectHypothesis FromHypothesisMsg(const nextview_msgs::msg::ObjectHypothesis& msg,
+                                               const std::string& field) {
   estimation::ObjectHypothesis hypothesis;
   hypothesis.instance_id = msg.instance_id();
   if (hypothesis.instance_id == 0) Fail(InvalidInputKind::kInvalidArgument, field + ".instance_id", "0 is not an id");

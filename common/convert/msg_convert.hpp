@@ -35,8 +35,7 @@ Eigen::Isometry3d FromPoseMsg(const geometry_msgs::msg::Pose& pose, const std::s
 
 nextview_msgs::msg::PoseGaussian ToPoseGaussianMsg(const estimation::MixtureComponent& component);
 /// Component checks of estimation::Validate(Gaussian6) with the field in the message.
-estimation::MixtureComponent FromPoseGaussianMsg(const nextview_msgs::msg::PoseGaussian& msg,
-                                                 const std::string& field);
+estimation::MixtureComponent FromPoseGaussianMsg(const nextview_msgs::msg::PoseGaussian& msg, const std::string& field);
 
 /// Class histogram of a mixture as messages.
 std::vector<nextview_msgs::msg::ClassProbability> ClassesToMsg(const estimation::GaussianMixture& mixture);
@@ -47,7 +46,8 @@ nextview_msgs::msg::Detection ToDetectionMsg(const estimation::Detection& detect
 /// >= 0 summing to one, classes summing to one and agreeing with the components' class mass
 /// (kClassSumTolerance), no class listed twice. Class ids are not checked against a database
 /// (the caller knows its classes).
-estimation::Detection FromDetectionMsg(const nextview_msgs::msg::Detection& msg, const std::string& field = "detection");
+estimation::Detection FromDetectionMsg(const nextview_msgs::msg::Detection& msg,
+                                       const std::string& field = "detection");
 
 nextview_msgs::msg::ObjectHypothesis ToHypothesisMsg(const estimation::ObjectHypothesis& hypothesis,
                                                      const estimation::EstimationConfig& config);

@@ -49,7 +49,8 @@ void ApplyDiscoveryServers(const std::vector<DiscoveryServer>& servers, bool sup
                            eprosima::fastdds::dds::DomainParticipantQos& qos) {
   namespace rtps = eprosima::fastrtps::rtps;
   auto& discovery = qos.wire_protocol().builtin.discovery_config;
-  discovery.discoveryProtocol = super_client ? rtps::DiscoveryProtocol_t::SUPER_CLIENT : rtps::DiscoveryProtocol_t::CLIENT;
+  discovery.discoveryProtocol =
+      super_client ? rtps::DiscoveryProtocol_t::SUPER_CLIENT : rtps::DiscoveryProtocol_t::CLIENT;
   discovery.m_DiscoveryServers.clear();
   for (const auto& s : servers) {
     rtps::RemoteServerAttributes remote;

@@ -64,7 +64,8 @@ Participant::Participant(const DdsConfig& config, const std::string& name) : con
   EnsureProfilesLoaded(config_.profiles_file);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipantQos qos;
-  if (factory->get_participant_qos_from_profile(config_.participant_profile, qos) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+  if (factory->get_participant_qos_from_profile(config_.participant_profile, qos) !=
+      eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
     throw DdsError("dds.participant_profile: no participant profile '" + config_.participant_profile + "' in " +
                    (config_.profiles_file.empty() ? std::string("the built-in profiles") : config_.profiles_file));
   }
@@ -82,9 +83,9 @@ Participant::Participant(const DdsConfig& config, const std::string& name) : con
   participant_ = factory->create_participant(config_.domain_id, qos);
   if (!participant_) {
     throw DdsError("cannot create the DDS participant '" + name + "' on domain " + std::to_string(config_.domain_id) +
-                   (config_.security_dir.empty() ? std::string()
-                                                 : " with DDS Security from " + config_.security_dir +
-                                                       " (Fast DDS's log above says why)"));
+                   (config_.security_dir.empty()
+                        ? std::string()
+                        : " with DDS Security from " + config_.security_dir + " (Fast DDS's log above says why)"));
   }
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
@@ -106,8 +107,8 @@ fdds::Topic& Participant::TopicWithType(const std::string& ros_topic, const std:
   std::lock_guard lock(mutex_);
   if (auto it = topics_.find(dds_topic); it != topics_.end()) {
     if (it->second->get_type_name() != type_name)
-      throw DdsError("topic " + dds_topic + " is already used with type " + it->second->get_type_name() +
-                     ", not " + type_name);
+      throw DdsError("topic " + dds_topic + " is already used with type " + it->second->get_type_name() + ", not " +
+                     type_name);
     return *it->second;
   }
   if (!participant_->find_type(type_name).get()) {

@@ -79,7 +79,7 @@ void VerifySigned(const fs::path& file, const fs::path& ca_file, X509* ca) {
 SecurityFiles SecurityFilesFor(const fs::path& dir, const std::string& identity) {
   const fs::path base = fs::absolute(dir);
   const fs::path id = base / "identities" / identity;
-  return {base / "ca" / "identity_ca.cert.pem", id / "cert.pem", id / "key.pem",
+  return {base / "ca" / "identity_ca.cert.pem",    id / "cert.pem",         id / "key.pem",
           base / "ca" / "permissions_ca.cert.pem", base / "governance.p7s", id / "permissions.p7s"};
 }
 

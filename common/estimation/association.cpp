@@ -24,7 +24,8 @@ double MahalanobisSquared(const GaussianMixture& hypothesis, const GaussianMixtu
       // alignment (flips and symmetries leave the translation alone): most pairs in a
       // scene stop here.
       const Eigen::Vector3d dt = d.gaussian.mean.head<3>() - h.gaussian.mean.head<3>();
-      const Eigen::Matrix3d st = h.gaussian.covariance.topLeftCorner<3, 3>() + d.gaussian.covariance.topLeftCorner<3, 3>();
+      const Eigen::Matrix3d st =
+          h.gaussian.covariance.topLeftCorner<3, 3>() + d.gaussian.covariance.topLeftCorner<3, 3>();
       const Eigen::LLT<Eigen::Matrix3d> llt_t(st);
       NEXTVIEW_EST_CHECK(llt_t.info() == Eigen::Success, "sum of valid covariances is not positive definite");
       if (llt_t.matrixL().solve(dt).squaredNorm() >= std::min(best, cutoff)) continue;
@@ -52,7 +53,8 @@ std::vector<DetectionAssociation> Associate(std::span<const ObjectHypothesis> hy
 
   // 1. GNN over all detections and hypotheses, one dummy "new instance" column per detection.
   const double gate = config.GateMahalanobisSquared();
-  Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(static_cast<Eigen::Index>(nd), static_cast<Eigen::Index>(nh + nd), inf);
+  Eigen::MatrixXd cost =
+      Eigen::MatrixXd::Constant(static_cast<Eigen::Index>(nd), static_cast<Eigen::Index>(nh + nd), inf);
   for (std::size_t d = 0; d < nd; ++d) {
     for (std::size_t h = 0; h < nh; ++h) {
       const double m = MahalanobisSquared(hypotheses[h].belief, detections[d].likelihood, shapes, gate);
@@ -81,7 +83,8 @@ std::vector<DetectionAssociation> Associate(std::span<const ObjectHypothesis> hy
   const double p_gate = config.intersection_probability_gate;
   const int samples = config.geometry_samples;
   const double shrink = config.intersection_tolerance_m;
-  Eigen::MatrixXd p_intersect = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(unassigned.size()), static_cast<Eigen::Index>(nh));
+  Eigen::MatrixXd p_intersect =
+      Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(unassigned.size()), static_cast<Eigen::Index>(nh));
   for (std::size_t u = 0; u < unassigned.size(); ++u) {
     for (std::size_t h = 0; h < nh; ++h) {
       p_intersect(static_cast<Eigen::Index>(u), static_cast<Eigen::Index>(h)) = IntersectionProbability(
@@ -94,7 +97,8 @@ std::vector<DetectionAssociation> Associate(std::span<const ObjectHypothesis> hy
   }
   const std::size_t nu = unassigned.size();
   const std::size_t nf = free_hypotheses.size();
-  Eigen::MatrixXd geometric_cost = Eigen::MatrixXd::Constant(static_cast<Eigen::Index>(nu), static_cast<Eigen::Index>(nf + nu), inf);
+  Eigen::MatrixXd geometric_cost =
+      Eigen::MatrixXd::Constant(static_cast<Eigen::Index>(nu), static_cast<Eigen::Index>(nf + nu), inf);
   for (std::size_t u = 0; u < nu; ++u) {
     for (std::size_t f = 0; f < nf; ++f) {
       const double p = p_intersect(static_cast<Eigen::Index>(u), static_cast<Eigen::Index>(free_hypotheses[f]));
@@ -139,8 +143,8 @@ std::vector<DetectionAssociation> Associate(std::span<const ObjectHypothesis> hy
   for (std::size_t k : order) {
     const std::size_t d = still_new[k];
     for (std::size_t a : accepted) {
-      const double p = IntersectionProbability(detections[a].likelihood, detections[d].likelihood, shapes, samples,
-                                               shrink, rng);
+      const double p =
+          IntersectionProbability(detections[a].likelihood, detections[d].likelihood, shapes, samples, shrink, rng);
       if (p >= p_gate) {
         result[d].kind = AssociationKind::kRejected;
         result[d].colliding_detection_index = a;

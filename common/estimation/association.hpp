@@ -57,8 +57,7 @@ struct DetectionAssociation {
 /// result is exact below `cutoff` and infinity otherwise.
 /// @throws InvalidInput (kUnknownClass) when `shapes` does not know a class.
 double MahalanobisSquared(const GaussianMixture& hypothesis, const GaussianMixture& detection,
-                          const ShapeLookup& shapes = {},
-                          double cutoff = std::numeric_limits<double>::infinity());
+                          const ShapeLookup& shapes = {}, double cutoff = std::numeric_limits<double>::infinity());
 
 /// Associates all detections of one measurement at once (see the file comment). The
 /// geometric stages run when config.geometry_samples > 0 and `shapes` is set.

@@ -14,9 +14,9 @@ namespace nextview::estimation::detail {
 }  // namespace nextview::estimation::detail
 
 /// Aborts with a message when `condition` is false, in every build type.
-#define NEXTVIEW_EST_CHECK(condition, message)                                              \
-  do {                                                                                       \
-    if (!(condition)) {                                                                      \
+#define NEXTVIEW_EST_CHECK(condition, message)                                                \
+  do {                                                                                        \
+    if (!(condition)) {                                                                       \
       ::nextview::estimation::detail::CheckFailed(#condition, __FILE__, __LINE__, (message)); \
-    }                                                                                        \
+    }                                                                                         \
   } while (false)

@@ -12,16 +12,16 @@ namespace nextview::estimation {
 
 /// What was wrong with an input. Stable numbering: servers use it as a counter index.
 enum class InvalidInputKind : std::uint8_t {
-  kNonFinite = 0,           ///< a NaN or infinite value
-  kNotSymmetric,            ///< a covariance that is not symmetric
-  kNotPositiveDefinite,     ///< a covariance that is not positive definite
-  kNegativeWeight,          ///< a mixture weight below zero
-  kWeightsNotNormalized,    ///< mixture weights that do not sum to one
-  kEmptyMixture,            ///< a mixture with no component
-  kUnknownClass,            ///< a class id the object database does not know
-  kRotationOutOfRange,      ///< a rotation vector longer than 2*pi
-  kIncompatible,            ///< inputs that cannot be combined (no common support)
-  kInvalidArgument,         ///< any other argument outside its documented range
+  kNonFinite = 0,         ///< a NaN or infinite value
+  kNotSymmetric,          ///< a covariance that is not symmetric
+  kNotPositiveDefinite,   ///< a covariance that is not positive definite
+  kNegativeWeight,        ///< a mixture weight below zero
+  kWeightsNotNormalized,  ///< mixture weights that do not sum to one
+  kEmptyMixture,          ///< a mixture with no component
+  kUnknownClass,          ///< a class id the object database does not know
+  kRotationOutOfRange,    ///< a rotation vector longer than 2*pi
+  kIncompatible,          ///< inputs that cannot be combined (no common support)
+  kInvalidArgument,       ///< any other argument outside its documented range
 };
 inline constexpr int kInvalidInputKindCount = 10;
 

@@ -82,8 +82,8 @@ double LogDensity(const GaussianMixture& mixture, const Vector6d& x) {
   std::vector<double> terms;
   terms.reserve(mixture.components.size());
   for (const MixtureComponent& c : mixture.components) {
-    const double term = c.weight > 0.0 ? std::log(c.weight) + LogDensity(c.gaussian, x)
-                                       : -std::numeric_limits<double>::infinity();
+    const double term =
+        c.weight > 0.0 ? std::log(c.weight) + LogDensity(c.gaussian, x) : -std::numeric_limits<double>::infinity();
     terms.push_back(term);
     max_term = std::max(max_term, term);
   }

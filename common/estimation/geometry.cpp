@@ -164,10 +164,14 @@ class Gjk {
 
   bool DoSimplex(Eigen::Vector3d& d) {
     switch (n_) {
-      case 2: return Line(d);
-      case 3: return Triangle(d);
-      case 4: return Tetrahedron(d);
-      default: NEXTVIEW_EST_CHECK(false, "GJK simplex size out of range");
+      case 2:
+        return Line(d);
+      case 3:
+        return Triangle(d);
+      case 4:
+        return Tetrahedron(d);
+      default:
+        NEXTVIEW_EST_CHECK(false, "GJK simplex size out of range");
     }
     return false;
   }
@@ -238,7 +242,8 @@ double ObjectShape::BoundingRadius() const {
 }
 
 void Validate(const ObjectShape& shape) {
-  const bool finite = shape.half_extents_m.allFinite() && std::isfinite(shape.radius_m) && std::isfinite(shape.height_m);
+  const bool finite =
+      shape.half_extents_m.allFinite() && std::isfinite(shape.radius_m) && std::isfinite(shape.height_m);
   if (!finite) throw InvalidInput(InvalidInputKind::kNonFinite, "object shape has a NaN or infinite size");
   const bool positive = shape.kind == ObjectShape::Kind::kBox ? shape.half_extents_m.minCoeff() > 0.0
                                                               : shape.radius_m > 0.0 && shape.height_m > 0.0;
@@ -253,8 +258,8 @@ Symmetry SymmetryOf(const ShapeLookup& shapes, ClassId class_id) {
   return ShapeOrThrow(shapes, class_id).symmetry;
 }
 
-bool ShapesIntersect(const ObjectShape& a, const Vector6d& X_world_a, const ObjectShape& b,
-                     const Vector6d& X_world_b, double shrink_m) {
+bool ShapesIntersect(const ObjectShape& a, const Vector6d& X_world_a, const ObjectShape& b, const Vector6d& X_world_b,
+                     double shrink_m) {
   const Placed pa = Place(a, X_world_a, shrink_m);
   const Placed pb = Place(b, X_world_b, shrink_m);
   return Gjk(pa, pb).Intersect();

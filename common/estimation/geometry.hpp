@@ -45,8 +45,8 @@ Symmetry SymmetryOf(const ShapeLookup& shapes, ClassId class_id);
 
 /// True when the two shapes at the given poses overlap after each was shrunk by
 /// `shrink_m` on every side (shrinking is clamped so a shape never vanishes).
-bool ShapesIntersect(const ObjectShape& a, const Vector6d& X_world_a, const ObjectShape& b,
-                     const Vector6d& X_world_b, double shrink_m = 0.0);
+bool ShapesIntersect(const ObjectShape& a, const Vector6d& X_world_a, const ObjectShape& b, const Vector6d& X_world_b,
+                     double shrink_m = 0.0);
 
 /// Fraction of `samples` joint draws (class and pose from each mixture) for which the two
 /// objects' shapes intersect. Returns 0 without sampling when no pair of components can

@@ -139,8 +139,7 @@ Eigen::Matrix3d NearestSymmetricEquivalent(const Eigen::Matrix3d& R_a, const Eig
   return R_b * Rz(step * std::round(alpha_star / step));
 }
 
-double SymmetricAngularDistance(const Eigen::Vector3d& r_a, const Eigen::Vector3d& r_b,
-                                const Symmetry& symmetry) {
+double SymmetricAngularDistance(const Eigen::Vector3d& r_a, const Eigen::Vector3d& r_b, const Symmetry& symmetry) {
   const Eigen::Matrix3d R_a = RotationMatrixFromRotationVector(r_a);
   const Eigen::Matrix3d R_b = NearestSymmetricEquivalent(R_a, RotationMatrixFromRotationVector(r_b), symmetry);
   return RotationVectorFromRotationMatrix(R_a.transpose() * R_b).norm();

@@ -71,7 +71,6 @@ Eigen::Matrix3d NearestSymmetricEquivalent(const Eigen::Matrix3d& R_a, const Eig
                                            const Symmetry& symmetry);
 /// Angular distance modulo the object's symmetry: min over S of AngularDistance(a, b * S).
 /// For continuous symmetry it is the angle between the two symmetry axes.
-double SymmetricAngularDistance(const Eigen::Vector3d& r_a, const Eigen::Vector3d& r_b,
-                                const Symmetry& symmetry);
+double SymmetricAngularDistance(const Eigen::Vector3d& r_a, const Eigen::Vector3d& r_b, const Symmetry& symmetry);
 
 }  // namespace nextview::estimation

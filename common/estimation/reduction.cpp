@@ -41,8 +41,8 @@ MixtureComponent MergeComponents(const MixtureComponent& a, const MixtureCompone
   merged.gaussian.mean = wh * heavy.gaussian.mean + wl * light_aligned.mean;
   const Vector6d dh = heavy.gaussian.mean - merged.gaussian.mean;
   const Vector6d dl = light_aligned.mean - merged.gaussian.mean;
-  merged.gaussian.covariance = wh * (heavy.gaussian.covariance + dh * dh.transpose()) +
-                               wl * (light_aligned.covariance + dl * dl.transpose());
+  merged.gaussian.covariance =
+      wh * (heavy.gaussian.covariance + dh * dh.transpose()) + wl * (light_aligned.covariance + dl * dl.transpose());
   merged.gaussian.covariance = 0.5 * (merged.gaussian.covariance + merged.gaussian.covariance.transpose());
   merged.gaussian = KeepNearWorkingPoint(merged.gaussian);
   return merged;

@@ -103,11 +103,11 @@ GaussianMixture BayesUpdate(const GaussianMixture& prior, const GaussianMixture&
     }
   }
 
-  const double max_log_weight =
-      log_weights.empty() ? -std::numeric_limits<double>::infinity()
-                          : *std::max_element(log_weights.begin(), log_weights.end());
+  const double max_log_weight = log_weights.empty() ? -std::numeric_limits<double>::infinity()
+                                                    : *std::max_element(log_weights.begin(), log_weights.end());
   if (!std::isfinite(max_log_weight)) {
-    throw InvalidInput(InvalidInputKind::kIncompatible, "prior and detection share no class and open-world terms are off");
+    throw InvalidInput(InvalidInputKind::kIncompatible,
+                       "prior and detection share no class and open-world terms are off");
   }
   double total = 0.0;
   for (std::size_t k = 0; k < log_weights.size(); ++k) {

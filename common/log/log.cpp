@@ -46,8 +46,7 @@ void SetLevel(const std::string& level) {
   spdlog::set_level(parsed);
 }
 
-RateLimited::RateLimited(std::shared_ptr<spdlog::logger> logger,
-                         std::chrono::steady_clock::duration period)
+RateLimited::RateLimited(std::shared_ptr<spdlog::logger> logger, std::chrono::steady_clock::duration period)
     : logger_(std::move(logger)), period_(period) {}
 
 void RateLimited::Warn(const std::string& kind, const std::string& message) {

@@ -59,8 +59,8 @@ double ConsistencyScale(std::span<const CalibrationSample> samples, const Measur
 MeasurementModel MeasurementModel::Default() {
   MeasurementModel m;
   m.normalized_covariance.setZero();
-  m.normalized_covariance.diagonal() << std::pow(0.002, 2), std::pow(0.002, 2), std::pow(0.004, 2),
-      std::pow(0.026, 2), std::pow(0.026, 2), std::pow(0.026, 2);
+  m.normalized_covariance.diagonal() << std::pow(0.002, 2), std::pow(0.002, 2), std::pow(0.004, 2), std::pow(0.026, 2),
+      std::pow(0.026, 2), std::pow(0.026, 2);
   return m;
 }
 
@@ -79,7 +79,8 @@ Matrix6d MeasurementModel::CovarianceCamera(double distance_m, double matched_fe
   return 0.5 * (cov + cov.transpose());
 }
 
-Matrix6d MeasurementModel::CovarianceWorld(const Eigen::Isometry3d& X_world_camera, const Eigen::Vector3d& p_world_object_m,
+Matrix6d MeasurementModel::CovarianceWorld(const Eigen::Isometry3d& X_world_camera,
+                                           const Eigen::Vector3d& p_world_object_m,
                                            const Eigen::Vector3d& r_world_object, double matched_features) const {
   const double distance_m = std::max((p_world_object_m - X_world_camera.translation()).norm(), 1e-3);
   const Matrix6d cov_camera = CovarianceCamera(distance_m, matched_features);
@@ -102,7 +103,8 @@ double MeasurementModel::ExpectedMatchedFeatures(double visible_features) const 
 
 void MeasurementModel::Validate() const {
   auto positive = [](double v, const char* name) {
-    if (!std::isfinite(v) || v <= 0.0) throw ModelError(std::string(name) + ": must be positive, is " + std::to_string(v));
+    if (!std::isfinite(v) || v <= 0.0)
+      throw ModelError(std::string(name) + ": must be positive, is " + std::to_string(v));
   };
   positive(reference_features, "reference_features");
   positive(feature_exponent, "feature_exponent");
@@ -211,7 +213,8 @@ Vector6d CameraFrameError(const CalibrationSample& sample) {
   const Eigen::Matrix3d R_measured =
       estimation::NearestSymmetricEquivalent(R_true, sample.X_world_object_measured.rotation(), sample.symmetry);
   Vector6d e;
-  e.head<3>() = R_camera_world * (sample.X_world_object_measured.translation() - sample.X_world_object_true.translation());
+  e.head<3>() =
+      R_camera_world * (sample.X_world_object_measured.translation() - sample.X_world_object_true.translation());
   e.tail<3>() = R_camera_world * estimation::RotationVectorFromRotationMatrix(R_measured * R_true.transpose());
   return e;
 }
@@ -297,7 +300,8 @@ MeasurementModel FitMeasurementModel(std::span<const CalibrationSample> samples,
       for (double width = 0.5; width <= 60.0; width *= 1.25) {
         double ll = 0.0;
         for (const auto& [visible_count, counts] : bins) {
-          const double p = std::clamp(Logistic(static_cast<double>(visible_count), p_max, n50, width), 1e-9, 1.0 - 1e-9);
+          const double p =
+              std::clamp(Logistic(static_cast<double>(visible_count), p_max, n50, width), 1e-9, 1.0 - 1e-9);
           ll += counts.first * std::log(p) + counts.second * std::log1p(-p);
         }
         if (ll > best) {

@@ -75,8 +75,9 @@ struct MeasurementModel {
   /// The covariance of the 6D pose vector (x, y, z, r) in the world frame, its rotation part
   /// in the rotation-vector chart at r_world_object (inverse left Jacobian): ready for a
   /// PoseGaussian whose mean is (p_world_object_m, r_world_object).
-  [[nodiscard]] Matrix6d CovarianceWorld(const Eigen::Isometry3d& X_world_camera, const Eigen::Vector3d& p_world_object_m,
-                                         const Eigen::Vector3d& r_world_object, double matched_features) const;
+  [[nodiscard]] Matrix6d CovarianceWorld(const Eigen::Isometry3d& X_world_camera,
+                                         const Eigen::Vector3d& p_world_object_m, const Eigen::Vector3d& r_world_object,
+                                         double matched_features) const;
   [[nodiscard]] double DetectionProbability(double visible_features) const;
   [[nodiscard]] double ExpectedMatchedFeatures(double visible_features) const;
 

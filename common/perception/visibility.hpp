@@ -37,6 +37,7 @@ std::vector<std::uint32_t> VisibleFeatureIndices(const sim::ObjectClass& object_
 /// shrink_m on every side (so a point on a shape's own surface does not occlude itself).
 /// Boxes by the slab test, cylinders (the bounding cylinder of bottles) exactly.
 bool RayHitsShape(const Eigen::Vector3d& from_world, const Eigen::Vector3d& to_world,
-                  const estimation::ObjectShape& shape, const Eigen::Isometry3d& X_world_shape, double shrink_m = 0.002);
+                  const estimation::ObjectShape& shape, const Eigen::Isometry3d& X_world_shape,
+                  double shrink_m = 0.002);
 
 }  // namespace nextview::perception

@@ -63,8 +63,10 @@ struct StereoCameraConfig {
     v("far_m", far_m, "far clipping distance (m)", Range<double>{0.1, 1000.0});
     v("noise_sigma", noise_sigma, "Gaussian pixel noise, grey levels", Range<double>{0.0, 50.0});
     v("ambient", ambient, "ambient light fraction", Range<double>{0.0, 1.0});
-    v("light_elevation_rad", light_elevation_rad, "directional light elevation above the table", Range<double>{0.0, 1.5708});
-    v("light_azimuth_rad", light_azimuth_rad, "directional light azimuth in the world frame", Range<double>{-6.2832, 6.2832});
+    v("light_elevation_rad", light_elevation_rad, "directional light elevation above the table",
+      Range<double>{0.0, 1.5708});
+    v("light_azimuth_rad", light_azimuth_rad, "directional light azimuth in the world frame",
+      Range<double>{-6.2832, 6.2832});
   }
   /// @throws config::ConfigError when far_m <= near_m.
   void Validate() const;

@@ -63,10 +63,13 @@ const std::vector<CatalogueEntry>& Catalogue() {
     };
     const auto B = ShapeKind::kBox, C = ShapeKind::kCylinder, R = ShapeKind::kBottle;
     // Look-alike families: one print, several colours (identical in grey).
-    family("soup_box", B, {0.11, 0.04, 0.16}, {{"green", "green"}, {"blue", "blue"}, {"red", "red"}, {"yellow", "yellow"}});
-    family("tea", B, {0.14, 0.065, 0.075}, {{"green", "green"}, {"black", "purple"}, {"fruit", "red"}, {"camomile", "yellow"}});
+    family("soup_box", B, {0.11, 0.04, 0.16},
+           {{"green", "green"}, {"blue", "blue"}, {"red", "red"}, {"yellow", "yellow"}});
+    family("tea", B, {0.14, 0.065, 0.075},
+           {{"green", "green"}, {"black", "purple"}, {"fruit", "red"}, {"camomile", "yellow"}});
     family("jam_tin", C, {0.04, 0.065}, {{"strawberry", "red"}, {"apricot", "orange"}, {"blueberry", "blue"}});
-    family("soup_can", C, {0.0375, 0.105}, {{"tomato", "red"}, {"pea", "green"}, {"mushroom", "brown"}, {"chicken", "yellow"}});
+    family("soup_can", C, {0.0375, 0.105},
+           {{"tomato", "red"}, {"pea", "green"}, {"mushroom", "brown"}, {"chicken", "yellow"}});
     family("juice_carton", B, {0.095, 0.065, 0.2}, {{"orange", "orange"}, {"apple", "lime"}, {"cherry", "magenta"}});
     family("chocolate", B, {0.2, 0.1, 0.03}, {{"milk", "purple"}, {"dark", "brown"}, {"hazelnut", "blue"}});
     family("water_bottle", R, {0.04, 0.25, 0.014}, {{"still", "blue"}, {"sparkling", "green"}, {"lemon", "yellow"}});
@@ -83,25 +86,29 @@ const std::vector<CatalogueEntry>& Catalogue() {
     c.push_back({"bowl", "", "red", R, {-1, 0.04, 0.07, 0.06}, Symmetry::ContinuousZ()});
     // Single classes (the paper's salt box and ham tin first).
     const std::vector<std::pair<std::string, std::vector<double>>> boxes = {
-        {"salt_box", {0.09, 0.05, 0.14}},     {"ham_tin", {0.11, 0.07, 0.04}},      {"rice_box", {0.12, 0.06, 0.19}},
-        {"pasta_box", {0.2, 0.06, 0.1}},      {"cracker_box", {0.22, 0.08, 0.06}},  {"sugar_box", {0.1, 0.06, 0.15}},
-        {"flour_box", {0.12, 0.07, 0.2}},     {"biscuit_box", {0.2, 0.06, 0.06}},   {"toothpaste_box", {0.2, 0.04, 0.045}},
-        {"detergent_box", {0.2, 0.1, 0.25}},  {"muesli_box", {0.15, 0.07, 0.24}},   {"oat_box", {0.13, 0.06, 0.2}},
-        {"pudding_box", {0.1, 0.03, 0.12}},   {"cake_mix_box", {0.16, 0.05, 0.2}},  {"tablets_box", {0.1, 0.03, 0.06}},
-        {"matches_box", {0.05, 0.035, 0.015}}, {"butter_box", {0.1, 0.055, 0.035}}, {"cheese_box", {0.12, 0.08, 0.04}},
-        {"sardine_tin", {0.105, 0.075, 0.025}}, {"lentils_box", {0.1, 0.05, 0.17}}, {"couscous_box", {0.11, 0.05, 0.18}},
-        {"tissue_pack", {0.11, 0.05, 0.03}},  {"soap_box", {0.09, 0.06, 0.035}},    {"battery_box", {0.08, 0.02, 0.12}},
-        {"sponge_box", {0.12, 0.08, 0.05}},   {"milk_carton", {0.07, 0.07, 0.2}},   {"coffee_box", {0.1, 0.07, 0.16}},
-        {"cocoa_box", {0.12, 0.06, 0.14}},    {"candy_box", {0.14, 0.09, 0.03}},
-        {"cough_drops_box", {0.07, 0.03, 0.1}}};
+        {"salt_box", {0.09, 0.05, 0.14}},       {"ham_tin", {0.11, 0.07, 0.04}},
+        {"rice_box", {0.12, 0.06, 0.19}},       {"pasta_box", {0.2, 0.06, 0.1}},
+        {"cracker_box", {0.22, 0.08, 0.06}},    {"sugar_box", {0.1, 0.06, 0.15}},
+        {"flour_box", {0.12, 0.07, 0.2}},       {"biscuit_box", {0.2, 0.06, 0.06}},
+        {"toothpaste_box", {0.2, 0.04, 0.045}}, {"detergent_box", {0.2, 0.1, 0.25}},
+        {"muesli_box", {0.15, 0.07, 0.24}},     {"oat_box", {0.13, 0.06, 0.2}},
+        {"pudding_box", {0.1, 0.03, 0.12}},     {"cake_mix_box", {0.16, 0.05, 0.2}},
+        {"tablets_box", {0.1, 0.03, 0.06}},     {"matches_box", {0.05, 0.035, 0.015}},
+        {"butter_box", {0.1, 0.055, 0.035}},    {"cheese_box", {0.12, 0.08, 0.04}},
+        {"sardine_tin", {0.105, 0.075, 0.025}}, {"lentils_box", {0.1, 0.05, 0.17}},
+        {"couscous_box", {0.11, 0.05, 0.18}},   {"tissue_pack", {0.11, 0.05, 0.03}},
+        {"soap_box", {0.09, 0.06, 0.035}},      {"battery_box", {0.08, 0.02, 0.12}},
+        {"sponge_box", {0.12, 0.08, 0.05}},     {"milk_carton", {0.07, 0.07, 0.2}},
+        {"coffee_box", {0.1, 0.07, 0.16}},      {"cocoa_box", {0.12, 0.06, 0.14}},
+        {"candy_box", {0.14, 0.09, 0.03}},      {"cough_drops_box", {0.07, 0.03, 0.1}}};
     const std::vector<std::pair<std::string, std::vector<double>>> cylinders = {
-        {"coffee_tin", {0.05, 0.15}},       {"tuna_can", {0.042, 0.04}},         {"beans_can", {0.037, 0.11}},
-        {"corn_can", {0.037, 0.11}},        {"cat_food_can", {0.037, 0.035}},    {"dog_food_can", {0.05, 0.11}},
-        {"coconut_milk_can", {0.037, 0.1}}, {"tomato_paste_can", {0.027, 0.06}}, {"chickpeas_can", {0.037, 0.11}},
-        {"chips_tube", {0.037, 0.23}},      {"soda_can", {0.033, 0.115}},        {"energy_drink_can", {0.027, 0.16}},
-        {"beer_can", {0.033, 0.167}},       {"spray_can", {0.026, 0.2}},         {"deodorant", {0.024, 0.15}},
-        {"honey_jar", {0.038, 0.1}},        {"mustard_jar", {0.03, 0.09}},       {"pickle_jar", {0.045, 0.14}},
-        {"peanut_butter_jar", {0.042, 0.11}}, {"coffee_jar", {0.045, 0.13}},     {"baking_powder_tin", {0.03, 0.08}},
+        {"coffee_tin", {0.05, 0.15}},         {"tuna_can", {0.042, 0.04}},         {"beans_can", {0.037, 0.11}},
+        {"corn_can", {0.037, 0.11}},          {"cat_food_can", {0.037, 0.035}},    {"dog_food_can", {0.05, 0.11}},
+        {"coconut_milk_can", {0.037, 0.1}},   {"tomato_paste_can", {0.027, 0.06}}, {"chickpeas_can", {0.037, 0.11}},
+        {"chips_tube", {0.037, 0.23}},        {"soda_can", {0.033, 0.115}},        {"energy_drink_can", {0.027, 0.16}},
+        {"beer_can", {0.033, 0.167}},         {"spray_can", {0.026, 0.2}},         {"deodorant", {0.024, 0.15}},
+        {"honey_jar", {0.038, 0.1}},          {"mustard_jar", {0.03, 0.09}},       {"pickle_jar", {0.045, 0.14}},
+        {"peanut_butter_jar", {0.042, 0.11}}, {"coffee_jar", {0.045, 0.13}},       {"baking_powder_tin", {0.03, 0.08}},
         {"oatmeal_canister", {0.065, 0.18}}};
     const std::vector<std::pair<std::string, std::vector<double>>> bottles = {
         {"olive_oil_bottle", {0.035, 0.28, 0.013}}, {"vinegar_bottle", {0.035, 0.26, 0.013}},
@@ -109,8 +116,8 @@ const std::vector<CatalogueEntry>& Catalogue() {
         {"dish_soap_bottle", {0.035, 0.24, 0.012}}, {"wine_bottle", {0.037, 0.3, 0.014}},
         {"milk_bottle", {0.045, 0.25, 0.02}},       {"syrup_bottle", {0.03, 0.2, 0.012}},
         {"lemonade_bottle", {0.04, 0.28, 0.014}},   {"noodle_cup", {-1, 0.035, 0.048, 0.09}}};
-    static const char* kPalette[] = {"blue", "red", "green", "orange", "purple", "teal", "brown", "navy",
-                                     "magenta", "gold", "lime", "cyan", "pink", "olive", "yellow"};
+    static const char* kPalette[] = {"blue",    "red",  "green", "orange", "purple", "teal",  "brown", "navy",
+                                     "magenta", "gold", "lime",  "cyan",   "pink",   "olive", "yellow"};
     int k = 0;
     const auto single = [&](const std::string& name, ShapeKind kind, const std::vector<double>& dims) {
       c.push_back({name, "", kPalette[k++ % 15], kind, dims, estimation::Symmetry::None()});
@@ -159,9 +166,19 @@ void WriteFeatures(const std::filesystem::path& path, const std::vector<Feature>
   std::memcpy(bytes.data() + 12, &descriptor_size, 4);
   char* out = bytes.data() + 16;
   for (const Feature& f : features) {
-    const float floats[13] = {f.u_px, f.v_px, f.p_object_m.x(), f.p_object_m.y(), f.p_object_m.z(),
-                              f.n_object.x(), f.n_object.y(), f.n_object.z(), f.size_px, f.angle_deg,
-                              f.response, 0, 0};
+    const float floats[13] = {f.u_px,
+                              f.v_px,
+                              f.p_object_m.x(),
+                              f.p_object_m.y(),
+                              f.p_object_m.z(),
+                              f.n_object.x(),
+                              f.n_object.y(),
+                              f.n_object.z(),
+                              f.size_px,
+                              f.angle_deg,
+                              f.response,
+                              0,
+                              0};
     std::memcpy(out, &f.face, 2);  // then 2 reserved bytes
     std::memcpy(out + 4, floats, 11 * 4);
     std::memcpy(out + 48, &f.octave, 4);
@@ -209,18 +226,24 @@ std::vector<Feature> ReadFeatures(const std::filesystem::path& path, std::size_t
 
 const char* KindName(ShapeKind kind) {
   switch (kind) {
-    case ShapeKind::kBox: return "box";
-    case ShapeKind::kCylinder: return "cylinder";
-    case ShapeKind::kBottle: return "bottle";
+    case ShapeKind::kBox:
+      return "box";
+    case ShapeKind::kCylinder:
+      return "cylinder";
+    case ShapeKind::kBottle:
+      return "bottle";
   }
   return "?";
 }
 
 std::string SymmetryName(const estimation::Symmetry& s) {
   switch (s.kind) {
-    case estimation::Symmetry::Kind::kNone: return "none";
-    case estimation::Symmetry::Kind::kContinuousZ: return "continuous_z";
-    case estimation::Symmetry::Kind::kDiscreteZ: return "discrete_z:" + std::to_string(s.order);
+    case estimation::Symmetry::Kind::kNone:
+      return "none";
+    case estimation::Symmetry::Kind::kContinuousZ:
+      return "continuous_z";
+    case estimation::Symmetry::Kind::kDiscreteZ:
+      return "discrete_z:" + std::to_string(s.order);
   }
   return "?";
 }
@@ -339,12 +362,16 @@ class ManifestReader {
       const std::string shape = Get<std::string>(n, "shape");
       const std::string symmetry_text = Get<std::string>(n, "symmetry");
       estimation::Symmetry symmetry;
-      if (symmetry_text == "continuous_z") symmetry = estimation::Symmetry::ContinuousZ();
-      else if (symmetry_text.rfind("discrete_z:", 0) == 0) symmetry = estimation::Symmetry::DiscreteZ(std::stoi(symmetry_text.substr(11)));
-      else if (symmetry_text != "none") Fail(n["symmetry"], "unknown symmetry '" + symmetry_text + "'");
+      if (symmetry_text == "continuous_z")
+        symmetry = estimation::Symmetry::ContinuousZ();
+      else if (symmetry_text.rfind("discrete_z:", 0) == 0)
+        symmetry = estimation::Symmetry::DiscreteZ(std::stoi(symmetry_text.substr(11)));
+      else if (symmetry_text != "none")
+        Fail(n["symmetry"], "unknown symmetry '" + symmetry_text + "'");
       if (shape == "box") {
         const auto s = Get<std::vector<double>>(n, "size_m");
-        if (s.size() != 3 || *std::min_element(s.begin(), s.end()) <= 0) Fail(n["size_m"], "size_m needs 3 positive sizes");
+        if (s.size() != 3 || *std::min_element(s.begin(), s.end()) <= 0)
+          Fail(n["size_m"], "size_m needs 3 positive sizes");
         c.kind = ShapeKind::kBox;
         c.shape = estimation::ObjectShape::Box(Eigen::Vector3d(s[0], s[1], s[2]) / 2, symmetry);
       } else if (shape == "cylinder" || shape == "bottle") {
@@ -425,7 +452,8 @@ std::vector<std::size_t> SelectClasses(const DatabaseOptions& options) {
     std::set<std::size_t> chosen;
     for (const std::string& name : options.only_classes) {
       const auto it = std::find_if(catalogue.begin(), catalogue.end(), [&](const auto& e) { return e.name == name; });
-      if (it == catalogue.end()) throw DatabaseError("unknown object class '" + name + "' in DatabaseOptions::only_classes");
+      if (it == catalogue.end())
+        throw DatabaseError("unknown object class '" + name + "' in DatabaseOptions::only_classes");
       chosen.insert(static_cast<std::size_t>(it - catalogue.begin()));
     }
     indices.assign(chosen.begin(), chosen.end());
@@ -509,8 +537,7 @@ estimation::ShapeLookup ObjectDatabase::Shapes() const {
 
 ObjectDatabase BuildDatabase(std::uint64_t seed, const std::filesystem::path& dir, const DatabaseOptions& options,
                              bool* was_cached) {
-  if (!(options.px_per_m >= 100 && options.px_per_m <= 10000))
-    throw DatabaseError("px_per_m must lie in [100, 10000]");
+  if (!(options.px_per_m >= 100 && options.px_per_m <= 10000)) throw DatabaseError("px_per_m must lie in [100, 10000]");
   const std::vector<std::size_t> indices = SelectClasses(options);
   const auto& catalogue = Catalogue();
   const std::uint64_t build_key = BuildKey(seed, options, indices);
@@ -573,7 +600,8 @@ ObjectDatabase BuildDatabase(std::uint64_t seed, const std::filesystem::path& di
 }
 
 std::filesystem::path DefaultDatabaseDir() {
-  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) return std::filesystem::path(xdg) / "nextview" / "db";
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg)
+    return std::filesystem::path(xdg) / "nextview" / "db";
   if (const char* home = std::getenv("HOME"); home && *home)
     return std::filesystem::path(home) / ".cache" / "nextview" / "db";
   return "out/db";

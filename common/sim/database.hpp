@@ -48,30 +48,30 @@ struct Face {
 
 /// One feature of the model: a SIFT keypoint on a face and where it lies on the object.
 struct Feature {
-  std::uint16_t face{0};                 ///< index into ObjectClass::faces
-  float u_px{0}, v_px{0};                ///< keypoint in atlas pixels
-  Eigen::Vector3f p_object_m{0, 0, 0};   ///< 3D point on the surface, object frame
-  Eigen::Vector3f n_object{0, 0, 1};     ///< outward unit normal there
-  float size_px{0};                      ///< SIFT diameter in atlas pixels (size_px / px_per_m = metres)
-  float angle_deg{0};                    ///< SIFT orientation in the atlas image
+  std::uint16_t face{0};                ///< index into ObjectClass::faces
+  float u_px{0}, v_px{0};               ///< keypoint in atlas pixels
+  Eigen::Vector3f p_object_m{0, 0, 0};  ///< 3D point on the surface, object frame
+  Eigen::Vector3f n_object{0, 0, 1};    ///< outward unit normal there
+  float size_px{0};                     ///< SIFT diameter in atlas pixels (size_px / px_per_m = metres)
+  float angle_deg{0};                   ///< SIFT orientation in the atlas image
   float response{0};
-  std::int32_t octave{0};                ///< as OpenCV packs it
+  std::int32_t octave{0};                      ///< as OpenCV packs it
   std::array<std::uint8_t, 128> descriptor{};  ///< OpenCV SIFT descriptor (integer-valued 0..255)
 };
 
 /// One class of the database.
 struct ObjectClass {
-  ClassId id{0};             ///< 1..N, stable: the class's position in the catalogue
-  std::string name;          ///< e.g. "soup_box_green"
-  std::string family;        ///< look-alike family (same print, other colour); empty when none
-  std::string colour;        ///< colour name of the print
+  ClassId id{0};       ///< 1..N, stable: the class's position in the catalogue
+  std::string name;    ///< e.g. "soup_box_green"
+  std::string family;  ///< look-alike family (same print, other colour); empty when none
+  std::string colour;  ///< colour name of the print
   ShapeKind kind{ShapeKind::kBox};
   /// For association and intersection tests (bottles: the bounding cylinder); also carries
   /// the appearance symmetry about z.
   estimation::ObjectShape shape;
   /// kCylinder / kBottle: (radius, z) in metres, bottom to top, object frame.
   std::vector<Eigen::Vector2d> profile_m;
-  double px_per_m{0};        ///< print resolution of the atlas
+  double px_per_m{0};  ///< print resolution of the atlas
   int texture_width_px{0}, texture_height_px{0};
   std::vector<Face> faces;
   std::string texture_file;   ///< relative to the database directory
@@ -130,8 +130,8 @@ class ObjectDatabase {
 /// options give byte-identical files whatever the thread count.
 /// @param was_cached set to whether the cache was used.
 /// @throws DatabaseError for an unknown class name or an unwritable directory.
-ObjectDatabase BuildDatabase(std::uint64_t seed, const std::filesystem::path& dir,
-                             const DatabaseOptions& options = {}, bool* was_cached = nullptr);
+ObjectDatabase BuildDatabase(std::uint64_t seed, const std::filesystem::path& dir, const DatabaseOptions& options = {},
+                             bool* was_cached = nullptr);
 
 /// Where the database is cached unless told otherwise: $XDG_CACHE_HOME/nextview/db, else
 /// ~/.cache/nextview/db, else out/db.

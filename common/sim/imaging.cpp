@@ -20,9 +20,9 @@ namespace {
 constexpr double kLuma[3] = {0.299, 0.587, 0.114};
 
 std::string RandomWord(Rng& rng, int min_syllables, int max_syllables) {
-  static const char* kSyllables[] = {"ka", "lo", "mi", "ra", "te", "no", "vi", "su", "pe", "do", "ri", "ban",
-                                     "tor", "zel", "mar", "qui", "fa", "gro", "lin", "ex", "ste", "wa", "chi",
-                                     "bo", "nu", "ty", "vor", "al", "pri", "ko"};
+  static const char* kSyllables[] = {"ka",  "lo",  "mi",  "ra",  "te",  "no",  "vi",  "su",  "pe",  "do",
+                                     "ri",  "ban", "tor", "zel", "mar", "qui", "fa",  "gro", "lin", "ex",
+                                     "ste", "wa",  "chi", "bo",  "nu",  "ty",  "vor", "al",  "pri", "ko"};
   std::string word;
   const int n = rng.Int(min_syllables, max_syllables);
   for (int i = 0; i < n; ++i) word += kSyllables[rng.Int(static_cast<int>(std::size(kSyllables)))];
@@ -37,8 +37,8 @@ int Contrast(Rng& rng, int background) {
 void FitText(cv::Mat& g, const std::string& text, int font, cv::Rect box, int level, int thickness) {
   int baseline = 0;
   const cv::Size size = cv::getTextSize(text, font, 1.0, thickness, &baseline);
-  const double scale = std::min(box.width / static_cast<double>(size.width),
-                                box.height / static_cast<double>(size.height + baseline));
+  const double scale =
+      std::min(box.width / static_cast<double>(size.width), box.height / static_cast<double>(size.height + baseline));
   if (scale <= 0.05) return;
   const int t = std::max(1, static_cast<int>(std::lround(thickness * std::min(scale, 1.5))));
   const cv::Size scaled = cv::getTextSize(text, font, scale, t, &baseline);
@@ -71,7 +71,8 @@ void DrawPanel(cv::Mat& g, Rng& rng, const std::string& brand, bool with_text) {
       const int cell = rng.Int(8, 20), y0 = rng.Int(0, std::max(0, h - 3 * cell));
       for (int y = y0; y < std::min(h, y0 + 3 * cell); y += cell)
         for (int x = 0; x < w; x += cell)
-          if (((x / cell) + (y / cell)) % 2 == 0) cv::rectangle(g, cv::Rect(x, y, cell, cell), cv::Scalar(pattern_level), -1);
+          if (((x / cell) + (y / cell)) % 2 == 0)
+            cv::rectangle(g, cv::Rect(x, y, cell, cell), cv::Scalar(pattern_level), -1);
       break;
     }
     case 3: {  // waves
@@ -91,7 +92,8 @@ void DrawPanel(cv::Mat& g, Rng& rng, const std::string& brand, bool with_text) {
         if (rng.Bernoulli(0.5))
           cv::rectangle(g, cv::Rect(c.x, c.y, r, rng.Int(3, 12)), cv::Scalar(pattern_level), -1);
         else
-          cv::ellipse(g, c, {r, rng.Int(2, 8)}, rng.Uniform(0, 180), 0, 360, cv::Scalar(pattern_level), -1, cv::LINE_AA);
+          cv::ellipse(g, c, {r, rng.Int(2, 8)}, rng.Uniform(0, 180), 0, 360, cv::Scalar(pattern_level), -1,
+                      cv::LINE_AA);
       }
     }
   }
@@ -211,13 +213,12 @@ Colouring ColouringFor(const char* name) {
     const char* name;
     double r, g, b, saturation;
   };
-  static const Named kColours[] = {
-      {"red", 1, 0, 0, 150},       {"green", 0, 1, 0, 120},     {"blue", 0, 0, 1, 150},
-      {"yellow", 1, 1, 0, 110},    {"orange", 1, 0.5, 0, 130},  {"purple", 0.6, 0, 1, 140},
-      {"brown", 0.6, 0.3, 0, 90},  {"cyan", 0, 1, 1, 110},      {"pink", 1, 0.3, 0.6, 120},
-      {"teal", 0, 0.6, 0.5, 110},  {"black", 0, 0, 0, 0},       {"white", 1, 1, 1, 0},
-      {"grey", 0.5, 0.5, 0.5, 0},  {"olive", 0.5, 0.5, 0, 100}, {"navy", 0, 0, 0.5, 130},
-      {"magenta", 1, 0, 1, 140},   {"lime", 0.6, 1, 0, 110},    {"gold", 1, 0.8, 0.2, 100}};
+  static const Named kColours[] = {{"red", 1, 0, 0, 150},      {"green", 0, 1, 0, 120},     {"blue", 0, 0, 1, 150},
+                                   {"yellow", 1, 1, 0, 110},   {"orange", 1, 0.5, 0, 130},  {"purple", 0.6, 0, 1, 140},
+                                   {"brown", 0.6, 0.3, 0, 90}, {"cyan", 0, 1, 1, 110},      {"pink", 1, 0.3, 0.6, 120},
+                                   {"teal", 0, 0.6, 0.5, 110}, {"black", 0, 0, 0, 0},       {"white", 1, 1, 1, 0},
+                                   {"grey", 0.5, 0.5, 0.5, 0}, {"olive", 0.5, 0.5, 0, 100}, {"navy", 0, 0, 0.5, 130},
+                                   {"magenta", 1, 0, 1, 140},  {"lime", 0.6, 1, 0, 110},    {"gold", 1, 0.8, 0.2, 100}};
   Colouring c;
   for (const Named& n : kColours) {
     if (std::strcmp(n.name, name) != 0) continue;
@@ -395,7 +396,8 @@ ImageU8 DrawTableTexture(std::uint64_t seed, int width_px, int height_px) {
       double v = 0;
       for (int k = 0; k < 8; ++k)
         v += amp[static_cast<std::size_t>(k)] *
-             std::sin(freq[static_cast<std::size_t>(k)] * (y + 8 * std::sin(x * 0.013 + k)) + phase[static_cast<std::size_t>(k)]);
+             std::sin(freq[static_cast<std::size_t>(k)] * (y + 8 * std::sin(x * 0.013 + k)) +
+                      phase[static_cast<std::size_t>(k)]);
       v += 6 * std::sin(x * 0.9 + phase[static_cast<std::size_t>(y)]) * std::sin(y * 0.05);
       for (int i = 0; i < 3; ++i)
         image.at(x, y, i) = static_cast<std::uint8_t>(std::clamp(base[i] + v * (1.0 - 0.2 * i), 0.0, 255.0));
@@ -404,7 +406,7 @@ ImageU8 DrawTableTexture(std::uint64_t seed, int width_px, int height_px) {
   return image;
 }
 
-}  // namespace nextview::sim
+}  // namespace nextview::sim::detail
 
 namespace nextview::sim {
 
@@ -412,8 +414,10 @@ void WritePng(const std::filesystem::path& path, const ImageU8& image) {
   cv::Mat mat(image.height, image.width, image.channels == 3 ? CV_8UC3 : CV_8UC1,
               const_cast<std::uint8_t*>(image.data.data()));
   cv::Mat bgr;
-  if (image.channels == 3) cv::cvtColor(mat, bgr, cv::COLOR_RGB2BGR);
-  else bgr = mat;
+  if (image.channels == 3)
+    cv::cvtColor(mat, bgr, cv::COLOR_RGB2BGR);
+  else
+    bgr = mat;
   if (!cv::imwrite(path.string(), bgr, {cv::IMWRITE_PNG_COMPRESSION, 3}))
     throw DatabaseError(path.string() + ": cannot write PNG");
 }

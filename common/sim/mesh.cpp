@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 
 namespace nextview::sim {
 namespace {
@@ -20,13 +20,20 @@ struct BoxFaceFrame {
 BoxFaceFrame BoxFace(const Eigen::Vector3d& h, int face) {
   const double a = h.x(), b = h.y(), c = h.z();
   switch (face) {
-    case 0: return {{a, 0, 0}, {0, 2 * b, 0}, {0, 0, -2 * c}, {1, 0, 0}};     // px
-    case 1: return {{-a, 0, 0}, {0, -2 * b, 0}, {0, 0, -2 * c}, {-1, 0, 0}};  // nx
-    case 2: return {{0, b, 0}, {-2 * a, 0, 0}, {0, 0, -2 * c}, {0, 1, 0}};    // py
-    case 3: return {{0, -b, 0}, {2 * a, 0, 0}, {0, 0, -2 * c}, {0, -1, 0}};   // ny
-    case 4: return {{0, 0, c}, {2 * a, 0, 0}, {0, -2 * b, 0}, {0, 0, 1}};     // pz
-    case 5: return {{0, 0, -c}, {2 * a, 0, 0}, {0, 2 * b, 0}, {0, 0, -1}};    // nz
-    default: std::abort();
+    case 0:
+      return {{a, 0, 0}, {0, 2 * b, 0}, {0, 0, -2 * c}, {1, 0, 0}};  // px
+    case 1:
+      return {{-a, 0, 0}, {0, -2 * b, 0}, {0, 0, -2 * c}, {-1, 0, 0}};  // nx
+    case 2:
+      return {{0, b, 0}, {-2 * a, 0, 0}, {0, 0, -2 * c}, {0, 1, 0}};  // py
+    case 3:
+      return {{0, -b, 0}, {2 * a, 0, 0}, {0, 0, -2 * c}, {0, -1, 0}};  // ny
+    case 4:
+      return {{0, 0, c}, {2 * a, 0, 0}, {0, -2 * b, 0}, {0, 0, 1}};  // pz
+    case 5:
+      return {{0, 0, -c}, {2 * a, 0, 0}, {0, 2 * b, 0}, {0, 0, -1}};  // nz
+    default:
+      std::abort();
   }
 }
 
@@ -51,9 +58,8 @@ class MeshBuilder {
     const double u = (f.x_px + s * f.width_px) / c_.texture_width_px;
     const double v = (f.y_px + t * f.height_px) / c_.texture_height_px;
     const float values[Mesh::kFloatsPerVertex] = {
-        static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()),
-        static_cast<float>(n.x()), static_cast<float>(n.y()), static_cast<float>(n.z()),
-        static_cast<float>(u),     static_cast<float>(v)};
+        static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()), static_cast<float>(n.x()),
+        static_cast<float>(n.y()), static_cast<float>(n.z()), static_cast<float>(u),     static_cast<float>(v)};
     mesh_.vertices.insert(mesh_.vertices.end(), values, values + Mesh::kFloatsPerVertex);
     return static_cast<std::uint32_t>(mesh_.vertices.size() / Mesh::kFloatsPerVertex - 1);
   }

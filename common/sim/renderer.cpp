@@ -116,7 +116,8 @@ struct Candidate {
 /// `platform` is surfaceless), then Mesa's surfaceless display (unless it is device).
 std::vector<Candidate> CandidateDisplays(const std::string& platform) {
   const char* client = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
-  if (!client) throw RendererError("EGL has no client extensions (EGL 1.5 / glvnd libEGL missing?): " + std::string(kDriverHint));
+  if (!client)
+    throw RendererError("EGL has no client extensions (EGL 1.5 / glvnd libEGL missing?): " + std::string(kDriverHint));
   const auto get_display = Proc<PFNEGLGETPLATFORMDISPLAYEXTPROC>("eglGetPlatformDisplayEXT");
   if (!get_display) throw RendererError("eglGetPlatformDisplayEXT is missing: " + std::string(kDriverHint));
   std::vector<Candidate> candidates;
@@ -130,7 +131,8 @@ std::vector<Candidate> CandidateDisplays(const std::string& platform) {
         // Mesa lists its software rasteriser as a device too; a GPU is what we look for here.
         if (HasExtension(query_device_string(devices[i], EGL_EXTENSIONS), "EGL_MESA_device_software")) continue;
         EGLDisplay display = get_display(EGL_PLATFORM_DEVICE_EXT, devices[i], nullptr);
-        if (display != EGL_NO_DISPLAY && eglInitialize(display, nullptr, nullptr)) candidates.push_back({display, "device"});
+        if (display != EGL_NO_DISPLAY && eglInitialize(display, nullptr, nullptr))
+          candidates.push_back({display, "device"});
       }
     }
     if (platform == "device" && candidates.empty())
@@ -153,8 +155,10 @@ std::vector<Candidate> CandidateDisplays(const std::string& platform) {
 
 /// An OpenGL ES 3 context on `display`, made current. @throws RendererError.
 EGLContext CreateContext(EGLDisplay display) {
-  if (!eglBindAPI(EGL_OPENGL_ES_API)) throw RendererError("EGL cannot bind OpenGL ES (" + EglErrorText() + "): install libgles2");
-  const EGLint config_attributes[] = {EGL_RENDERABLE_TYPE, EGL_OPENGL_ES3_BIT, EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_NONE};
+  if (!eglBindAPI(EGL_OPENGL_ES_API))
+    throw RendererError("EGL cannot bind OpenGL ES (" + EglErrorText() + "): install libgles2");
+  const EGLint config_attributes[] = {EGL_RENDERABLE_TYPE, EGL_OPENGL_ES3_BIT, EGL_SURFACE_TYPE, EGL_PBUFFER_BIT,
+                                      EGL_NONE};
   EGLConfig egl_config = nullptr;
   EGLint count = 0;
   if (!eglChooseConfig(display, config_attributes, &egl_config, 1, &count) || count < 1) {
@@ -217,7 +221,8 @@ void UploadMesh(GpuMesh& m, const Mesh& mesh, GLenum usage) {
   }
   glBindVertexArray(m.vao);
   glBindBuffer(GL_ARRAY_BUFFER, m.vbo);
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(mesh.vertices.size() * sizeof(float)), mesh.vertices.data(), usage);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(mesh.vertices.size() * sizeof(float)), mesh.vertices.data(),
+               usage);
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.ibo);
   glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(mesh.indices.size() * sizeof(std::uint32_t)),
                mesh.indices.data(), usage);
@@ -287,7 +292,8 @@ struct Renderer::Impl {
     glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, width, height);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_rb);
     if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-      throw RendererError("the off-screen framebuffer is incomplete on " + std::string(reinterpret_cast<const char*>(glGetString(GL_RENDERER))));
+      throw RendererError("the off-screen framebuffer is incomplete on " +
+                          std::string(reinterpret_cast<const char*>(glGetString(GL_RENDERER))));
     fbo_width = width;
     fbo_height = height;
   }
@@ -353,7 +359,8 @@ Renderer::Renderer(const ObjectDatabase& db, const RendererConfig& config) : imp
       errors += (errors.empty() ? "" : "; ") + candidate.platform + ": " + e.what();
     }
   }
-  if (r.context == EGL_NO_CONTEXT) throw RendererError(errors.empty() ? std::string("no EGL display: ") + kDriverHint : errors);
+  if (r.context == EGL_NO_CONTEXT)
+    throw RendererError(errors.empty() ? std::string("no EGL display: ") + kDriverHint : errors);
   ++g_display_users[r.display];
   display_lock.unlock();
 
@@ -440,9 +447,10 @@ RenderedView Renderer::Render(const Scene& scene, const Eigen::Isometry3d& X_wor
   glActiveTexture(GL_TEXTURE0);
   glUniform1f(r.u_noise_sigma, static_cast<float>(camera.noise_sigma));
   glUniform1ui(r.u_seed, static_cast<GLuint>(Mix64(noise_seed) & 0xFFFFFFFFu));
-  const Eigen::Vector3f light(static_cast<float>(std::cos(camera.light_elevation_rad) * std::cos(camera.light_azimuth_rad)),
-                              static_cast<float>(std::cos(camera.light_elevation_rad) * std::sin(camera.light_azimuth_rad)),
-                              static_cast<float>(std::sin(camera.light_elevation_rad)));
+  const Eigen::Vector3f light(
+      static_cast<float>(std::cos(camera.light_elevation_rad) * std::cos(camera.light_azimuth_rad)),
+      static_cast<float>(std::cos(camera.light_elevation_rad) * std::sin(camera.light_azimuth_rad)),
+      static_cast<float>(std::sin(camera.light_elevation_rad)));
   glUniform3f(r.u_light_world, light.x(), light.y(), light.z());
 
   // Background first, without depth writes, with full ambient light and zero depth/id.

@@ -53,9 +53,9 @@ struct RendererConfig {
 
 /// One rendered camera image with its ground truth.
 struct RenderedView {
-  ImageU8 rgb;            ///< width x height x 3, row 0 at the top
-  ImageF32 depth_m;       ///< z in the optical frame (m); 0 where nothing was hit. Empty without ground truth.
-  ImageU32 instance_id;   ///< kNoInstance, kTableInstance or object index + 1. Empty without ground truth.
+  ImageU8 rgb;           ///< width x height x 3, row 0 at the top
+  ImageF32 depth_m;      ///< z in the optical frame (m); 0 where nothing was hit. Empty without ground truth.
+  ImageU32 instance_id;  ///< kNoInstance, kTableInstance or object index + 1. Empty without ground truth.
   Eigen::Isometry3d X_world_camera{Eigen::Isometry3d::Identity()};
   CameraIntrinsics intrinsics;
 };

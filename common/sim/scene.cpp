@@ -45,10 +45,12 @@ std::vector<double> ReadVector(const YAML::Node& node, std::size_t size, const s
   try {
     v = node.as<std::vector<double>>();
   } catch (const YAML::Exception&) {
-    throw SceneError(source, node.Mark().line + 1, std::string("'") + key + "' must be a list of " + std::to_string(size) + " numbers");
+    throw SceneError(source, node.Mark().line + 1,
+                     std::string("'") + key + "' must be a list of " + std::to_string(size) + " numbers");
   }
   if (v.size() != size)
-    throw SceneError(source, node.Mark().line + 1, std::string("'") + key + "' must have " + std::to_string(size) + " numbers");
+    throw SceneError(source, node.Mark().line + 1,
+                     std::string("'") + key + "' must have " + std::to_string(size) + " numbers");
   for (double x : v)
     if (!std::isfinite(x)) throw SceneError(source, node.Mark().line + 1, std::string("'") + key + "' is not finite");
   return v;
@@ -116,7 +118,8 @@ Scene ParseScene(const std::string& text, const std::string& source, const Objec
           throw SceneError(source, key_line, "'yaw_rad' must be a number");
         }
       } else {
-        throw SceneError(source, key_line, "unknown key '" + key + "' (known: class, position_m, rotation_vector, yaw_rad)");
+        throw SceneError(source, key_line,
+                         "unknown key '" + key + "' (known: class, position_m, rotation_vector, yaw_rad)");
       }
     }
     if (!has_class) throw SceneError(source, line, "object without 'class'");
@@ -184,8 +187,8 @@ std::vector<SceneProblem> CheckScene(const Scene& scene, const ObjectDatabase& d
     for (int j = 0; j < i; ++j) {
       const SceneObject& other = scene.objects[static_cast<std::size_t>(j)];
       const ObjectClass* d = db.Find(other.class_id);
-      if (estimation::ShapesIntersect(c->shape, PoseVector(o.X_world_object), d->shape, PoseVector(other.X_world_object),
-                                      tolerance_m))
+      if (estimation::ShapesIntersect(c->shape, PoseVector(o.X_world_object), d->shape,
+                                      PoseVector(other.X_world_object), tolerance_m))
         problems.push_back({i, j, Describe(scene, i) + " intersects " + Describe(scene, j)});
     }
   }
@@ -270,8 +273,10 @@ Scene GenerateScene(const ObjectDatabase& db, const SceneGeneratorConfig& config
       if (!free) continue;
       scene.objects.push_back({c.name, c.id, X, 0});
       poses.push_back(pose);
-      if (c.kind == ShapeKind::kBox) supports.push_back(Support{position.z() + up_half, foot_x, foot_y});
-      else supports.push_back(std::nullopt);
+      if (c.kind == ShapeKind::kBox)
+        supports.push_back(Support{position.z() + up_half, foot_x, foot_y});
+      else
+        supports.push_back(std::nullopt);
       placed = true;
     }
     if (!placed)
@@ -305,7 +310,7 @@ objects:
 }
 
 std::vector<std::string> KitchenFig4ClassNames() {
-  return {"soup_box_blue", "soup_box_green", "jam_tin_strawberry", "salt_box", "soup_can_tomato",
+  return {"soup_box_blue", "soup_box_green", "jam_tin_strawberry", "salt_box",      "soup_can_tomato",
           "ham_tin",       "tea_green",      "tea_black",          "chocolate_milk"};
 }
 

@@ -55,9 +55,9 @@ std::string SceneToYaml(const Scene& scene);
 
 /// One thing wrong with a scene.
 struct SceneProblem {
-  int object{-1};        ///< index of the object at fault
-  int other{-1};         ///< index of the object it intersects, or -1
-  std::string message;   ///< e.g. "object 3 (jam_tin_strawberry) intersects object 1 (salt_box)"
+  int object{-1};       ///< index of the object at fault
+  int other{-1};        ///< index of the object it intersects, or -1
+  std::string message;  ///< e.g. "object 3 (jam_tin_strawberry) intersects object 1 (salt_box)"
 };
 
 /// Intersections (shapes shrunk by `tolerance_m`, so resting contact is allowed), objects
@@ -85,7 +85,8 @@ struct SceneGeneratorConfig {
     v("object_count", object_count, "objects per scene", Range<int>{0, 100});
     v("table_size_x_m", table_size_x_m, "table length (m)", Range<double>{0.2, 10.0});
     v("table_size_y_m", table_size_y_m, "table width (m)", Range<double>{0.2, 10.0});
-    v("placement_radius_m", placement_radius_m, "objects lie within this radius of the centre (m)", Range<double>{0.05, 10.0});
+    v("placement_radius_m", placement_radius_m, "objects lie within this radius of the centre (m)",
+      Range<double>{0.05, 10.0});
     v("stack_probability", stack_probability, "probability of stacking an object on a box", Range<double>{0.0, 1.0});
     v("lying_probability", lying_probability, "probability of a box lying on a side", Range<double>{0.0, 1.0});
     v("max_attempts_per_object", max_attempts_per_object, "placement tries before giving up", Range<int>{1, 100000});

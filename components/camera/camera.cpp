@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "common/convert/msg_convert.hpp"
 #include <cstdlib>
+#include "common/convert/msg_convert.hpp"
 
 namespace nextview::camera {
 namespace {
@@ -30,7 +30,6 @@ std::unique_ptr<CameraSource> MakeSource(const Camera::Config& c) {
   options.noise_seed = c.pixel_noise_seed;
   return MakeSimSource(options);
 }
-
 
 sensor_msgs::msg::CameraInfo MakeCameraInfo(const Calibration& c, bool right) {
   sensor_msgs::msg::CameraInfo info;

@@ -11,7 +11,9 @@ LatencySummary Summarize(std::vector<double> one_way_ms, std::size_t sent) {
   summary.received = one_way_ms.size();
   if (one_way_ms.empty()) return summary;
   std::sort(one_way_ms.begin(), one_way_ms.end());
-  const auto at = [&](double q) { return one_way_ms[static_cast<std::size_t>(q * static_cast<double>(one_way_ms.size() - 1))]; };
+  const auto at = [&](double q) {
+    return one_way_ms[static_cast<std::size_t>(q * static_cast<double>(one_way_ms.size() - 1))];
+  };
   summary.median_ms = at(0.5);
   summary.p90_ms = at(0.9);
   summary.max_ms = one_way_ms.back();
@@ -43,7 +45,8 @@ Ping::Ping(const std::string& name, component::Context& context)
 
 void Ping::Run() {
   using Clock = std::chrono::steady_clock;
-  if (!pings_.WaitForMatched(static_cast<std::size_t>(config_.readers), std::chrono::milliseconds(config_.wait_for_echo_ms)) ||
+  if (!pings_.WaitForMatched(static_cast<std::size_t>(config_.readers),
+                             std::chrono::milliseconds(config_.wait_for_echo_ms)) ||
       !pongs_.WaitForMatched(1, std::chrono::milliseconds(config_.wait_for_echo_ms))) {
     throw std::runtime_error("no echo component answered on " + config_.ping_topic + " within " +
                              std::to_string(config_.wait_for_echo_ms) + " ms");

@@ -61,8 +61,7 @@ class Ping final : public component::Component {
       v("pong_topic", pong_topic, "topic the echoes come back on");
       v("payload_bytes", payload_bytes, "image data bytes per ping", config::Range<int>{0, 64 << 20});
       v("count", count, "pings to send, then stop; 0: until stopped", config::Range<int>{0, 100'000'000});
-      v("timeout_ms", timeout_ms, "a ping without echo after this long counts as lost",
-        config::Range<int>{1, 60'000});
+      v("timeout_ms", timeout_ms, "a ping without echo after this long counts as lost", config::Range<int>{1, 60'000});
       v("wait_for_echo_ms", wait_for_echo_ms, "how long to wait for an echo component to appear",
         config::Range<int>{0, 600'000});
       v("readers", readers, "readers of the ping topic to wait for before starting (echo, recorders, ...)",

@@ -26,7 +26,8 @@ std::vector<Eigen::Vector3d> ModelPoints(const sim::ObjectClass& c, int count) {
     const Eigen::Vector3d h = s.kind == estimation::ObjectShape::Kind::kBox
                                   ? s.half_extents_m
                                   : Eigen::Vector3d(s.radius_m, s.radius_m, 0.5 * s.height_m);
-    for (int i = 0; i < 8; ++i) points.emplace_back(i & 1 ? h.x() : -h.x(), i & 2 ? h.y() : -h.y(), i & 4 ? h.z() : -h.z());
+    for (int i = 0; i < 8; ++i)
+      points.emplace_back(i & 1 ? h.x() : -h.x(), i & 2 ? h.y() : -h.y(), i & 4 ? h.z() : -h.z());
     return points;
   }
   const std::size_t n = c.features.size();
@@ -79,8 +80,8 @@ double AddS(const sim::ObjectClass& object_class, const Eigen::Isometry3d& X_est
   return sum / static_cast<double>(points.size());
 }
 
-SceneResult Evaluate(const estimation::Scene& scene, const std::vector<TrueObject>& truth, const sim::ObjectDatabase& db,
-                     const MetricsConfig& config) {
+SceneResult Evaluate(const estimation::Scene& scene, const std::vector<TrueObject>& truth,
+                     const sim::ObjectDatabase& db, const MetricsConfig& config) {
   SceneResult result;
   result.true_objects = static_cast<int>(truth.size());
   result.hypotheses = static_cast<int>(scene.objects.size());
@@ -94,12 +95,13 @@ SceneResult Evaluate(const estimation::Scene& scene, const std::vector<TrueObjec
   if (rows > 0) {
     // One "unmatched" column per true object, dearer than any allowed pair.
     const double unmatched_cost = 2.0 * config.match_distance_m + 1.0;
-    Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(static_cast<Eigen::Index>(rows),
-                                                     static_cast<Eigen::Index>(cols + rows),
-                                                     std::numeric_limits<double>::infinity());
+    Eigen::MatrixXd cost =
+        Eigen::MatrixXd::Constant(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(cols + rows),
+                                  std::numeric_limits<double>::infinity());
     for (std::size_t i = 0; i < rows; ++i) {
       for (std::size_t j = 0; j < cols; ++j) {
-        const double d = (estimates[j].component.gaussian.mean.head<3>() - truth[i].X_world_object.translation()).norm();
+        const double d =
+            (estimates[j].component.gaussian.mean.head<3>() - truth[i].X_world_object.translation()).norm();
         if (d <= config.match_distance_m) cost(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = d;
       }
       cost(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(cols + i)) = unmatched_cost;
@@ -140,8 +142,8 @@ SceneResult Evaluate(const estimation::Scene& scene, const std::vector<TrueObjec
       estimation::Gaussian6 true_pose;
       true_pose.mean = estimation::MakePose(t.X_world_object.translation(), r_true);
       true_pose.covariance = e.component.gaussian.covariance;
-      const auto aligned = estimation::AlignToWorkingPoint(true_pose, e.component.gaussian.mean.tail<3>(),
-                                                           object_class.shape.symmetry);
+      const auto aligned =
+          estimation::AlignToWorkingPoint(true_pose, e.component.gaussian.mean.tail<3>(), object_class.shape.symmetry);
       const estimation::Vector6d error = aligned.mean - e.component.gaussian.mean;
       r.nees = error.dot(e.component.gaussian.covariance.ldlt().solve(error));
     }

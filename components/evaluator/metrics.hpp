@@ -58,7 +58,7 @@ struct SceneResult {
   int hypotheses{0};
   int detected{0};
   int class_right{0};
-  int recognized{0};      ///< class right and pose accurate
+  int recognized{0};        ///< class right and pose accurate
   int false_hypotheses{0};  ///< hypotheses matched to no true object
   [[nodiscard]] double DetectionRate() const { return true_objects ? double(detected) / true_objects : 0.0; }
   [[nodiscard]] double ClassDetectionRate() const { return true_objects ? double(class_right) / true_objects : 0.0; }

@@ -12,9 +12,9 @@
 namespace nextview::evaluator {
 namespace {
 
-constexpr double kPxPerM = 900.0;       // 0.9 px per mm
-constexpr double kHalfWidthM = 0.45;    // world x range of each panel
-constexpr double kHalfHeightM = 0.35;   // world y (top) range; side view: z in [-0.05, 0.65 * ...]
+constexpr double kPxPerM = 900.0;      // 0.9 px per mm
+constexpr double kHalfWidthM = 0.45;   // world x range of each panel
+constexpr double kHalfHeightM = 0.35;  // world y (top) range; side view: z in [-0.05, 0.65 * ...]
 constexpr int kPanelW = static_cast<int>(2 * kHalfWidthM * kPxPerM);
 constexpr int kPanelH = static_cast<int>(2 * kHalfHeightM * kPxPerM);
 constexpr int kTitleH = 28;
@@ -37,8 +37,8 @@ cv::Point2d ToPixel(const Eigen::Vector3d& p, bool side, int x0) {
   return {u, v};
 }
 
-void DrawEllipse(cv::Mat& image, const Eigen::Vector2d& mean_px, const Eigen::Matrix2d& cov_px, const cv::Scalar& colour,
-                 double alpha) {
+void DrawEllipse(cv::Mat& image, const Eigen::Vector2d& mean_px, const Eigen::Matrix2d& cov_px,
+                 const cv::Scalar& colour, double alpha) {
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov_px);
   const Eigen::Vector2d axes = (eig.eigenvalues().cwiseMax(0.0) * kChi2Two97).cwiseSqrt().cwiseMax(1.0);
   const Eigen::Vector2d major = eig.eigenvectors().col(1);
@@ -103,10 +103,10 @@ void DrawPanel(cv::Mat& image, bool side, int x0, const estimation::Scene& scene
                                      (kHalfHeightM - 0.02) / std::max(std::abs(p.y()), 1e-9)});
       p.head<2>() *= scale;
       const bool current = vp.id == view.current_viewpoint;
-      cv::circle(image, ToPixel(p, false, x0), current ? 7 : 4, current ? cv::Scalar(0, 0, 220) : cv::Scalar(90, 90, 90),
-                 current ? cv::FILLED : 1, cv::LINE_AA);
-      cv::putText(image, std::to_string(vp.id), ToPixel(p, false, x0) + cv::Point2d(8, 4), cv::FONT_HERSHEY_SIMPLEX, 0.4,
-                  cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+      cv::circle(image, ToPixel(p, false, x0), current ? 7 : 4,
+                 current ? cv::Scalar(0, 0, 220) : cv::Scalar(90, 90, 90), current ? cv::FILLED : 1, cv::LINE_AA);
+      cv::putText(image, std::to_string(vp.id), ToPixel(p, false, x0) + cv::Point2d(8, 4), cv::FONT_HERSHEY_SIMPLEX,
+                  0.4, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
     }
   }
   cv::putText(image, side ? "side view (x-z)" : "top view (x-y)", cv::Point(x0 + 6, kTitleH + 16),
@@ -128,8 +128,8 @@ namespace {
 
 constexpr int kChartW = 640, kChartH = 420, kLeft = 70, kRight = 20, kTop = 40, kBottom = 60;
 
-const cv::Scalar kSeriesColours[] = {{200, 90, 30},  {240, 180, 120}, {60, 170, 60},
-                                     {150, 220, 150}, {30, 30, 200},  {140, 140, 240}};
+const cv::Scalar kSeriesColours[] = {{200, 90, 30},   {240, 180, 120}, {60, 170, 60},
+                                     {150, 220, 150}, {30, 30, 200},   {140, 140, 240}};
 constexpr int kColourCount = 6;
 
 struct Axes {
@@ -149,10 +149,11 @@ Axes DrawFrame(cv::Mat& image, const std::string& title, const std::string& y_la
     const double v = y_min + (y_max - y_min) * i / 5.0;
     const int y = axes.Y(v);
     cv::line(image, {kLeft - 4, y}, {kChartW - kRight, y}, cv::Scalar(225, 225, 225), 1);
-    cv::putText(image, cv::format("%.2f", v), cv::Point(6, y + 4), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1,
-                cv::LINE_AA);
+    cv::putText(image, cv::format("%.2f", v), cv::Point(6, y + 4), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0),
+                1, cv::LINE_AA);
   }
-  cv::putText(image, y_label, cv::Point(6, kTop - 8), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(image, y_label, cv::Point(6, kTop - 8), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1,
+              cv::LINE_AA);
   return axes;
 }
 
@@ -176,8 +177,10 @@ void WriteBarChart(const std::filesystem::path& path, const BarChart& chart) {
     const double v = chart.values[static_cast<std::size_t>(i)];
     if (!std::isfinite(v)) continue;
     const int x0 = kLeft + i * slot + slot / 4, x1 = kLeft + (i + 1) * slot - slot / 4;
-    cv::rectangle(image, cv::Point(x0, axes.Y(v)), cv::Point(x1, axes.Y(0.0)), kSeriesColours[i % kColourCount], cv::FILLED);
-    const double hw = static_cast<std::size_t>(i) < chart.half_widths.size() ? chart.half_widths[static_cast<std::size_t>(i)] : 0.0;
+    cv::rectangle(image, cv::Point(x0, axes.Y(v)), cv::Point(x1, axes.Y(0.0)), kSeriesColours[i % kColourCount],
+                  cv::FILLED);
+    const double hw =
+        static_cast<std::size_t>(i) < chart.half_widths.size() ? chart.half_widths[static_cast<std::size_t>(i)] : 0.0;
     if (hw > 0.0) {
       const int xc = (x0 + x1) / 2;
       cv::line(image, {xc, axes.Y(v - hw)}, {xc, axes.Y(v + hw)}, cv::Scalar(0, 0, 0), 2);
@@ -213,14 +216,15 @@ void WriteLineChart(const std::filesystem::path& path, const LineChart& chart) {
   if (!std::isfinite(y_min)) y_min = 0.0, y_max = 1.0;
   const Axes axes = DrawFrame(image, chart.title, chart.y_label, y_min, y_max);
   const auto X = [&](double x) {
-    return kLeft + static_cast<int>(std::lround((x - 1.0) / std::max(x_max - 1.0, 1.0) * (kChartW - kLeft - kRight - 10)));
+    return kLeft +
+           static_cast<int>(std::lround((x - 1.0) / std::max(x_max - 1.0, 1.0) * (kChartW - kLeft - kRight - 10)));
   };
   for (int k = 1; k <= static_cast<int>(x_max); ++k) {
     cv::putText(image, std::to_string(k), cv::Point(X(k) - 4, kChartH - kBottom + 16), cv::FONT_HERSHEY_SIMPLEX, 0.4,
                 cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
-  cv::putText(image, chart.x_label, cv::Point(kChartW - kRight - 70, kChartH - kBottom + 30), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(image, chart.x_label, cv::Point(kChartW - kRight - 70, kChartH - kBottom + 30), cv::FONT_HERSHEY_SIMPLEX,
+              0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   for (std::size_t si = 0; si < chart.series.size(); ++si) {
     const auto& s = chart.series[si];
     const cv::Scalar colour = kSeriesColours[si % kColourCount];
@@ -232,7 +236,8 @@ void WriteLineChart(const std::filesystem::path& path, const LineChart& chart) {
     const int ly = kChartH - 20 + 14 * static_cast<int>(si % 2);
     const int lx = kLeft + static_cast<int>(si / 2) * 190;
     cv::line(image, {lx, ly - 4}, {lx + 20, ly - 4}, colour, 2);
-    cv::putText(image, s.name, cv::Point(lx + 26, ly), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    cv::putText(image, s.name, cv::Point(lx + 26, ly), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1,
+                cv::LINE_AA);
   }
   Save(path, image);
 }

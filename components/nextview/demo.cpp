@@ -82,8 +82,9 @@ std::string StepText(const StepRecord& s, const sim::ObjectDatabase& db) {
     text += fmt::format("  + {} hypotheses that match no true object\n", s.metrics.false_hypotheses);
   }
   text += PlanTable(s.plan);
-  text += s.plan.terminate() ? fmt::format("  -> terminate ({})\n", m.all_satisfied() ? "every object satisfied" : "step limit")
-                             : fmt::format("  -> next viewpoint {}\n", s.plan.chosen_viewpoint());
+  text += s.plan.terminate()
+              ? fmt::format("  -> terminate ({})\n", m.all_satisfied() ? "every object satisfied" : "step limit")
+              : fmt::format("  -> next viewpoint {}\n", s.plan.chosen_viewpoint());
   return text;
 }
 
@@ -101,16 +102,17 @@ std::string StepJson(const StepRecord& s, const sim::ObjectDatabase& db) {
   }
   std::string candidates;
   for (const auto& c : s.plan.candidates()) {
-    candidates += fmt::format("{}{{\"viewpoint\":{},\"status\":{},\"reason\":{},\"cost\":{},\"expected_entropy\":{},"
-                              "\"value\":{},\"reward\":{}}}",
-                              candidates.empty() ? "" : ",", c.viewpoint_id(), c.status(), JsonString(c.reason()),
-                              JsonNumber(c.cost()), JsonNumber(c.expected_entropy()), JsonNumber(c.value()),
-                              JsonNumber(c.reward()));
+    candidates += fmt::format(
+        "{}{{\"viewpoint\":{},\"status\":{},\"reason\":{},\"cost\":{},\"expected_entropy\":{},"
+        "\"value\":{},\"reward\":{}}}",
+        candidates.empty() ? "" : ",", c.viewpoint_id(), c.status(), JsonString(c.reason()), JsonNumber(c.cost()),
+        JsonNumber(c.expected_entropy()), JsonNumber(c.value()), JsonNumber(c.reward()));
   }
   return fmt::format(
       "{{\"step\":{},\"viewpoint\":{},\"movement_cost\":{},\"detections\":{},\"hypotheses\":{},\"total_entropy\":{},"
       "\"all_satisfied\":{},\"class_detection_rate\":{},\"recognition_rate\":{},\"false_hypotheses\":{},"
-      "\"objects\":[{}],\"plan\":{{\"strategy\":{},\"chosen\":{},\"terminate\":{},\"planning_ms\":{},\"candidates\":[{}]}}}}",
+      "\"objects\":[{}],\"plan\":{{\"strategy\":{},\"chosen\":{},\"terminate\":{},\"planning_ms\":{},\"candidates\":[{}"
+      "]}}}}",
       s.step, s.viewpoint_id, JsonNumber(s.movement_cost), s.measurement.detections().size(),
       s.scene_model.objects().size(), JsonNumber(s.scene_model.total_entropy()), s.scene_model.all_satisfied(),
       JsonNumber(s.metrics.ClassDetectionRate()), JsonNumber(s.metrics.RecognitionRate()), s.metrics.false_hypotheses,
@@ -142,13 +144,15 @@ int RunDemo(const DemoOptions& options) {
   std::string database_dir;
   if (options.config_root["camera"] && options.config_root["camera"]["database_dir"])
     database_dir = options.config_root["camera"]["database_dir"].as<std::string>();
-  const auto db = sim::BuildDatabase(sim::kDefaultDatabaseSeed,
-                                     database_dir.empty() ? sim::DefaultDatabaseDir() : std::filesystem::path(database_dir));
+  const auto db =
+      sim::BuildDatabase(sim::kDefaultDatabaseSeed,
+                         database_dir.empty() ? sim::DefaultDatabaseDir() : std::filesystem::path(database_dir));
   sim::ViewpointConfig viewpoint_config;
   const auto viewpoints = sim::MakeViewpoints(viewpoint_config);
 
   if (options.attach) {
-    say(fmt::format("nextview demo: attached to the components running on DDS domain {} (their own configuration "
+    say(
+        fmt::format("nextview demo: attached to the components running on DDS domain {} (their own configuration "
                     "decides scene, strategy and exploration)\n",
                     dds_config.domain_id));
   } else {
@@ -219,35 +223,39 @@ int RunDemo(const DemoOptions& options) {
   const EpisodeResult result = RunEpisode(episode, db, [&](const StepRecord& step, const EpisodeResult& so_far) {
     say(StepText(step, db));
     log << StepJson(step, db) << "\n" << std::flush;
-    tables << fmt::format("## Step {} at viewpoint {}\n\n| viewpoint | status | cost | E[h] (nats) | value | reward |\n"
-                          "|---|---|---|---|---|---|\n",
-                          step.step, step.viewpoint_id);
+    tables << fmt::format(
+        "## Step {} at viewpoint {}\n\n| viewpoint | status | cost | E[h] (nats) | value | reward |\n"
+        "|---|---|---|---|---|---|\n",
+        step.step, step.viewpoint_id);
     for (const auto& c : step.plan.candidates()) {
-      tables << fmt::format("| {}{} | {} | {:.2f} | {:.1f} | {:.1f} | {:.1f} |\n", c.viewpoint_id(),
-                            c.viewpoint_id() == step.plan.chosen_viewpoint() && !step.plan.terminate() ? " (chosen)" : "",
-                            c.status() == 0 ? "ok" : c.reason(), c.cost(), c.expected_entropy(), c.value(), c.reward());
+      tables << fmt::format(
+          "| {}{} | {} | {:.2f} | {:.1f} | {:.1f} | {:.1f} |\n", c.viewpoint_id(),
+          c.viewpoint_id() == step.plan.chosen_viewpoint() && !step.plan.terminate() ? " (chosen)" : "",
+          c.status() == 0 ? "ok" : c.reason(), c.cost(), c.expected_entropy(), c.value(), c.reward());
     }
     tables << "\n";
     const std::string stem = fmt::format("step{:02d}", step.step);
     SaveImage(out / (stem + "_left.png"), step.left_rgb, step.image_width, step.image_height);
     SaveImage(out / (stem + "_right.png"), step.right_rgb, step.image_width, step.image_height);
-    evaluator::PlotView view{viewpoints, step.viewpoint_id,
-                             fmt::format("step {} at viewpoint {}: {} objects, total entropy {:.1f} nats", step.step,
-                                         step.viewpoint_id, step.scene_model.objects().size(),
-                                         step.scene_model.total_entropy())};
+    evaluator::PlotView view{
+        viewpoints, step.viewpoint_id,
+        fmt::format("step {} at viewpoint {}: {} objects, total entropy {:.1f} nats", step.step, step.viewpoint_id,
+                    step.scene_model.objects().size(), step.scene_model.total_entropy())};
     evaluator::WriteCovariancePlot(out / (stem + "_model.png"), convert::FromSceneModelMsg(step.scene_model),
                                    so_far.truth, db, view);
   });
 
   recording.Finish();
   const auto& last = result.steps.empty() ? StepRecord{} : result.steps.back();
-  const bool by_criterion = result.terminated && result.satisfied && static_cast<int>(result.steps.size()) <= options.max_steps;
-  say(fmt::format("\n{} after {} steps in {:.1f} s: movement cost {:.2f}; {} of {} objects recognized (class right and "
-                  "ADD-S under 10% of the diameter), {} with the right class; {} false hypotheses\n",
-                  result.terminated ? (by_criterion ? "terminated, every object satisfied," : "stopped at the step limit")
-                                    : "did NOT terminate",
-                  result.steps.size(), result.wall_s, result.TotalMovementCost(), last.metrics.recognized,
-                  last.metrics.true_objects, last.metrics.class_right, last.metrics.false_hypotheses));
+  const bool by_criterion =
+      result.terminated && result.satisfied && static_cast<int>(result.steps.size()) <= options.max_steps;
+  say(fmt::format(
+      "\n{} after {} steps in {:.1f} s: movement cost {:.2f}; {} of {} objects recognized (class right and "
+      "ADD-S under 10% of the diameter), {} with the right class; {} false hypotheses\n",
+      result.terminated ? (by_criterion ? "terminated, every object satisfied," : "stopped at the step limit")
+                        : "did NOT terminate",
+      result.steps.size(), result.wall_s, result.TotalMovementCost(), last.metrics.recognized,
+      last.metrics.true_objects, last.metrics.class_right, last.metrics.false_hypotheses));
   if (!result.failure.empty()) say("failure: " + result.failure + "\n");
   // Every measurement the recognizer sent reached the scene model: one step per measurement,
   // sequence numbers without a gap, each fused into the model the plan was made from.

@@ -117,16 +117,20 @@ int StartViewpoint(const YAML::Node& config_root) {
 }
 
 void ApplyExplorationDefaults(YAML::Node& config_root) {
-  static const std::pair<const char*, const char*> kDefaults[] = {
-      {"exploration_weight", "2000"},     {"explore_until_m3", "0.003"}, {"exploration_reveal_depth_m", "0.04"},
-      {"value_below_threshold", "false"}, {"exploration_tour", "true"},  {"tour_deep_share", "0.5"},
-      {"tour_hedge", "true"}};
+  static const std::pair<const char*, const char*> kDefaults[] = {{"exploration_weight", "2000"},
+                                                                  {"explore_until_m3", "0.003"},
+                                                                  {"exploration_reveal_depth_m", "0.04"},
+                                                                  {"value_below_threshold", "false"},
+                                                                  {"exploration_tour", "true"},
+                                                                  {"tour_deep_share", "0.5"},
+                                                                  {"tour_hedge", "true"}};
   for (const auto& [key, value] : kDefaults)
     if (!config_root["planner"] || !config_root["planner"][key])
       config::ApplyOverride(config_root, std::string("planner.") + key + "=" + value);
 }
 
-std::vector<evaluator::TrueObject> TrueObjectsFromMsg(const std::vector<nextview_msgs::msg::GroundTruthObject>& objects) {
+std::vector<evaluator::TrueObject> TrueObjectsFromMsg(
+    const std::vector<nextview_msgs::msg::GroundTruthObject>& objects) {
   std::vector<evaluator::TrueObject> truth;
   for (const auto& o : objects) {
     evaluator::TrueObject t;
@@ -168,9 +172,9 @@ EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabas
   std::unique_ptr<dds::Reader<sensor_msgs::msg::Image>> left, right;
   if (options.keep_images) {
     left = std::make_unique<dds::Reader<sensor_msgs::msg::Image>>(participant, "camera/left/image_raw",
-                                                                   dds::Qos::Default().KeepLast(4));
+                                                                  dds::Qos::Default().KeepLast(4));
     right = std::make_unique<dds::Reader<sensor_msgs::msg::Image>>(participant, "camera/right/image_raw",
-                                                                    dds::Qos::Default().KeepLast(4));
+                                                                   dds::Qos::Default().KeepLast(4));
   }
   dds::Writer<nextview_msgs::msg::ViewpointCommand> go_to(participant, "camera/goto");
   auto discovery = std::make_unique<dds::TopicDiscovery>(dds_config);

@@ -100,6 +100,7 @@ void ApplyExplorationDefaults(YAML::Node& config_root);
 int StartViewpoint(const YAML::Node& config_root);
 
 /// Ground truth of the scene as the evaluator reads it.
-std::vector<evaluator::TrueObject> TrueObjectsFromMsg(const std::vector<nextview_msgs::msg::GroundTruthObject>& objects);
+std::vector<evaluator::TrueObject> TrueObjectsFromMsg(
+    const std::vector<nextview_msgs::msg::GroundTruthObject>& objects);
 
 }  // namespace nextview::app

@@ -74,9 +74,9 @@ constexpr const char* kRunHeader =
 // computes exactly what an uninterrupted one does (rounded costs once turned a pair of equal
 // paths into a tie and changed a Wilcoxon n).
 std::string StepLine(const RunRecord& r, const StepRow& s) {
-  return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}", r.strategy, r.index, r.scene, s.step,
-                     s.viewpoint, s.movement_cost, s.cumulative_cost, s.class_detection_rate, s.recognition_rate,
-                     s.total_entropy, s.mean_nees, s.hypotheses);
+  return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}", r.strategy, r.index, r.scene, s.step, s.viewpoint,
+                     s.movement_cost, s.cumulative_cost, s.class_detection_rate, s.recognition_rate, s.total_entropy,
+                     s.mean_nees, s.hypotheses);
 }
 
 std::string ObjectLine(const RunRecord& r, const StepRow& s, const ObjectRow& o) {
@@ -92,8 +92,8 @@ std::string RunLine(const RunRecord& r) {
   std::string failure = r.failure;
   for (char& c : failure)
     if (c == ',' || c == '\n') c = ';';
-  return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}", r.strategy, r.index, r.scene, r.objects,
-                     r.steps, r.movement_cost, r.terminated ? 1 : 0, r.satisfied ? 1 : 0, cdr, rr, r.wall_s, failure);
+  return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}", r.strategy, r.index, r.scene, r.objects, r.steps,
+                     r.movement_cost, r.terminated ? 1 : 0, r.satisfied ? 1 : 0, cdr, rr, r.wall_s, failure);
 }
 
 std::vector<std::string> SplitCsv(const std::string& line) {
@@ -209,7 +209,8 @@ std::optional<RunRecord> LoadRun(const std::filesystem::path& path) {
 
 std::string Duration(double s) {
   const int total = static_cast<int>(std::lround(std::max(s, 0.0)));
-  return total >= 3600 ? fmt::format("{}h{:02d}m", total / 3600, total / 60 % 60) : fmt::format("{}m{:02d}s", total / 60, total % 60);
+  return total >= 3600 ? fmt::format("{}h{:02d}m", total / 3600, total / 60 % 60)
+                       : fmt::format("{}m{:02d}s", total / 60, total % 60);
 }
 
 /// Value of a per-step series at iteration k; runs that stopped earlier keep their last value.
@@ -223,7 +224,8 @@ double AtStep(const RunRecord& r, int k, double StepRow::*field) {
 
 std::string EvalScene(std::uint64_t seed, int index, int max_objects) {
   const std::uint64_t scene_seed = sim::Mix64(seed * 0x9e3779b97f4a7c15ULL + static_cast<std::uint64_t>(index));
-  const int objects = 1 + static_cast<int>(sim::Mix64(scene_seed ^ 0x6f626aULL) % static_cast<std::uint64_t>(max_objects));
+  const int objects =
+      1 + static_cast<int>(sim::Mix64(scene_seed ^ 0x6f626aULL) % static_cast<std::uint64_t>(max_objects));
   return fmt::format("random:{}:{}", scene_seed % 1000000007ULL, objects);
 }
 
@@ -337,17 +339,19 @@ int RunEval(const EvalOptions& options) {
   const std::filesystem::path out = options.out_dir;
   const auto dds_config = config::Load<dds::DdsConfig>(options.config_root, "dds");
   if (dds_config.domain_id + options.jobs > 232) {
-    throw config::ConfigError("dds.domain_id", fmt::format("{} + {} jobs: episodes run on domains {} to {}, above DDS's 232",
-                                                           dds_config.domain_id, options.jobs, dds_config.domain_id + 1,
-                                                           dds_config.domain_id + options.jobs));
+    throw config::ConfigError(
+        "dds.domain_id",
+        fmt::format("{} + {} jobs: episodes run on domains {} to {}, above DDS's 232", dds_config.domain_id,
+                    options.jobs, dds_config.domain_id + 1, dds_config.domain_id + options.jobs));
   }
   std::filesystem::create_directories(out / "runs");
   KeepSettings(out, options);
   std::string database_dir;
   if (options.config_root["camera"] && options.config_root["camera"]["database_dir"])
     database_dir = options.config_root["camera"]["database_dir"].as<std::string>();
-  const auto db = sim::BuildDatabase(sim::kDefaultDatabaseSeed,
-                                     database_dir.empty() ? sim::DefaultDatabaseDir() : std::filesystem::path(database_dir));
+  const auto db =
+      sim::BuildDatabase(sim::kDefaultDatabaseSeed,
+                         database_dir.empty() ? sim::DefaultDatabaseDir() : std::filesystem::path(database_dir));
 
   struct Task {
     std::string strategy;
@@ -365,9 +369,9 @@ int RunEval(const EvalOptions& options) {
     }
   }
   const std::size_t total = static_cast<std::size_t>(options.scenes) * options.strategies.size();
-  std::cerr << fmt::format("nextview eval: {} scenes x {} strategies = {} runs; {} kept from {}, {} to do, {} at once\n",
-                           options.scenes, options.strategies.size(), total, runs.size(), (out / "runs").string(),
-                           todo.size(), options.jobs);
+  std::cerr << fmt::format(
+      "nextview eval: {} scenes x {} strategies = {} runs; {} kept from {}, {} to do, {} at once\n", options.scenes,
+      options.strategies.size(), total, runs.size(), (out / "runs").string(), todo.size(), options.jobs);
   const auto started = std::chrono::steady_clock::now();
   std::mutex mutex;
   std::atomic<std::size_t> next{0};
@@ -410,7 +414,8 @@ int RunEval(const EvalOptions& options) {
         episode.work_dir = out / "work" / fmt::format("job{}", job);
         // Each scene its own seeds for the random policy and the camera's noise, the same
         // for every strategy (paired comparison).
-        const std::string seed = std::to_string(sim::Mix64(options.seed ^ (0x5eedULL + static_cast<std::uint64_t>(task.index))));
+        const std::string seed =
+            std::to_string(sim::Mix64(options.seed ^ (0x5eedULL + static_cast<std::uint64_t>(task.index))));
         config::ApplyOverride(episode.config_root, "planner.seed=" + seed);
         config::ApplyOverride(episode.config_root, "camera.pixel_noise_seed=" + seed);
         config::ApplyOverride(episode.config_root, "camera.motion_noise_seed=" + seed);
@@ -490,8 +495,9 @@ int RunEval(const EvalOptions& options) {
   evaluator::BarChart cost_chart{"Fig. 6b: movement cost (mean, 95% interval)", "cost", {}, {}, {}};
   evaluator::LineChart termination{"Fig. 7a: runs terminated by iteration", "iteration", "fraction", {}, 0.0, 1.0};
   evaluator::LineChart rates{"", "iteration", "rate", {}, 0.0, 1.0};
-  std::string table = "| strategy | runs | mean steps (95% interval) | mean movement cost | termination rate |"
-                      " recognition rate at steps 1 / 2 / 3 / 4 |\n|---|---|---|---|---|---|\n";
+  std::string table =
+      "| strategy | runs | mean steps (95% interval) | mean movement cost | termination rate |"
+      " recognition rate at steps 1 / 2 / 3 / 4 |\n|---|---|---|---|---|---|\n";
   // Per strategy, in scene order: each run's steps, cost, termination, recognition at steps 1-4.
   std::map<std::string, evaluator::StrategyRuns> runs_of;
   for (const auto& strategy : options.strategies) {
@@ -522,8 +528,8 @@ int RunEval(const EvalOptions& options) {
       recognition_at += fmt::format("{}{:.3f}", k > 1 ? " / " : "", rr / n);
     }
     summary << "\n";
-    table += fmt::format("| {} | {} | {:.2f} ± {:.2f} | {:.2f} ± {:.2f} | {:.1f}% | {} |\n", strategy, list.size(), s.mean,
-                         s.half_width_95, c.mean, c.half_width_95, 100.0 * termination_rate, recognition_at);
+    table += fmt::format("| {} | {} | {:.2f} ± {:.2f} | {:.2f} ± {:.2f} | {:.1f}% | {} |\n", strategy, list.size(),
+                         s.mean, s.half_width_95, c.mean, c.half_width_95, 100.0 * termination_rate, recognition_at);
     steps_chart.labels.push_back(strategy);
     steps_chart.values.push_back(s.mean);
     steps_chart.half_widths.push_back(s.half_width_95);
@@ -635,8 +641,8 @@ int RunEval(const EvalOptions& options) {
                  : "\n\n")
          << "![steps](fig6a_steps.png) ![cost](fig6b_cost.png)\n\n![termination](fig7a_termination.png) "
             "![rates](fig7b_rates.png)\n";
-  std::cerr << fmt::format("nextview eval: {} runs ({} failed) in {}; report {}\n", runs.size(), failed, Duration(wall_s),
-                           (out / "report.md").string());
+  std::cerr << fmt::format("nextview eval: {} runs ({} failed) in {}; report {}\n", runs.size(), failed,
+                           Duration(wall_s), (out / "report.md").string());
   std::cout << table << "\n" << tests << "\n" << targets;
   if (missed) std::cerr << fmt::format("nextview eval: {} target(s) missed (report.md, Targets)\n", missed);
   return failed == 0 ? 0 : 1;

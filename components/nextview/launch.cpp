@@ -7,8 +7,8 @@
 
 #include <algorithm>
 #include <fstream>
-#include <map>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <set>
 
@@ -74,7 +74,8 @@ LaunchFile ParseLaunchFile(const YAML::Node& root, const std::string& source) {
   if (!file.config.IsMap()) throw ConfigError(field("config"), "must be a map of config sections");
 
   const YAML::Node hosts = root["hosts"];
-  if (!hosts || !hosts.IsMap() || hosts.size() == 0) throw ConfigError(field("hosts"), "must map host names to their part");
+  if (!hosts || !hosts.IsMap() || hosts.size() == 0)
+    throw ConfigError(field("hosts"), "must map host names to their part");
   std::map<std::string, std::string> host_of_component;
   for (const auto& entry : hosts) {
     LaunchHost host;
@@ -108,8 +109,10 @@ LaunchFile ParseLaunchFile(const YAML::Node& root, const std::string& source) {
     server.address = Scalar<std::string>(ds["address"], field("discovery_server.address"));
     if (ds["port"]) server.port = Scalar<int>(ds["port"], field("discovery_server.port"));
     if (ds["id"]) server.id = Scalar<int>(ds["id"], field("discovery_server.id"));
-    if (ds["command"]) server.command = Scalar<std::vector<std::string>>(ds["command"], field("discovery_server.command"));
-    if (server.port < 1 || server.port > 65535) throw ConfigError(field("discovery_server.port"), "must be in [1, 65535]");
+    if (ds["command"])
+      server.command = Scalar<std::vector<std::string>>(ds["command"], field("discovery_server.command"));
+    if (server.port < 1 || server.port > 65535)
+      throw ConfigError(field("discovery_server.port"), "must be in [1, 65535]");
     if (server.id < 0 || server.id > 255) throw ConfigError(field("discovery_server.id"), "must be in [0, 255]");
     if (server.command.empty()) throw ConfigError(field("discovery_server.command"), "must name a program");
     if (!file.Find(server.host))

@@ -12,8 +12,8 @@
 #include "components/recognizer/calibrate.hpp"
 #include "components/recorder/recorder.hpp"
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include <cstdlib>
 #include <iostream>
@@ -34,7 +34,8 @@ YAML::Node BuildConfig(const std::string& config_file, const std::vector<std::st
 
 void AddConfigOptions(CLI::App& command, std::string& config_file, std::vector<std::string>& overrides) {
   command.add_option("-c,--config", config_file, "YAML config file (sections per component, plus dds: and log:)");
-  command.add_option("-s,--set", overrides, "override one option: section.key=value (repeatable)")->allow_extra_args(false);
+  command.add_option("-s,--set", overrides, "override one option: section.key=value (repeatable)")
+      ->allow_extra_args(false);
 }
 
 std::string ComponentList() {
@@ -93,10 +94,13 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   launch->add_option("--host", launch_options.host, "which host of the file this is")->required();
   launch->add_flag("--dry-run", launch_options.dry_run, "print the processes and their config, start nothing");
-  launch->add_option("-s,--set", launch_options.overrides, "override one option for every component here: section.key=value")
+  launch
+      ->add_option("-s,--set", launch_options.overrides,
+                   "override one option for every component here: section.key=value")
       ->allow_extra_args(false);
   std::string launch_config_dir;
-  launch->add_option("--config-dir", launch_config_dir, "where the children's config files go (default: a temp folder)");
+  launch->add_option("--config-dir", launch_config_dir,
+                     "where the children's config files go (default: a temp folder)");
 
   auto* topics = app.add_subcommand("topics", "list the topics and types on the DDS domain");
   double wait_s = 2.0;
@@ -106,7 +110,8 @@ int main(int argc, char** argv) {
   auto* demo = app.add_subcommand(
       "demo", "the main job: the perception loop (camera, recognizer, scene model, planner) on a simulated table");
   nextview::app::DemoOptions demo_options;
-  demo->add_option("--out", demo_options.out_dir, "report folder (images, Fig. 5 plots, plan tables, steps.jsonl, demo.mcap)");
+  demo->add_option("--out", demo_options.out_dir,
+                   "report folder (images, Fig. 5 plots, plan tables, steps.jsonl, demo.mcap)");
   demo->add_option("--scene", demo_options.scene, "kitchen-fig4, random:<seed>:<objects>, or a scene YAML file");
   demo->add_option("--strategy", demo_options.strategy, "viewpoint planner")
       ->check(CLI::IsMember({"greedy", "random", "incremental", "lookahead"}));
@@ -114,7 +119,8 @@ int main(int argc, char** argv) {
   demo->add_flag("--processes", demo_options.processes, "each component in its own process (default: threads of one)");
   demo->add_flag("--attach", demo_options.attach,
                  "start no components: drive and report a loop already running on the domain (nextview launch)");
-  demo->add_option("--attach-timeout-s", demo_options.attach_timeout_s, "with --attach: longest wait for the components")
+  demo->add_option("--attach-timeout-s", demo_options.attach_timeout_s,
+                   "with --attach: longest wait for the components")
       ->check(CLI::Range(1, 3600));
   demo->add_flag("!--no-record", demo_options.record, "do not record the run into <out>/demo.mcap");
   demo->add_flag("!--no-explore", demo_options.explore,
@@ -130,7 +136,8 @@ int main(int argc, char** argv) {
       ->delimiter(',')
       ->check(CLI::IsMember({"greedy", "random", "incremental", "lookahead"}));
   eval->add_option("--out", eval_options.out_dir, "output folder (finished runs in it are kept: resumable)");
-  eval->add_option("--jobs", eval_options.jobs, "episodes at once, each on its own DDS domain")->check(CLI::Range(1, 32));
+  eval->add_option("--jobs", eval_options.jobs, "episodes at once, each on its own DDS domain")
+      ->check(CLI::Range(1, 32));
   eval->add_option("--max-steps", eval_options.max_steps, "step limit per run")->check(CLI::Range(1, 100));
   eval->add_flag("!--no-explore", eval_options.explore,
                  "the paper's planner only: no exploration of occluded space (beyond the paper, on by default)");
@@ -139,9 +146,11 @@ int main(int argc, char** argv) {
   auto* calibrate = app.add_subcommand(
       "calibrate", "fit the recognizer's measurement model from rendered views at known poses (paper V.B, Fig. 3)");
   nextview::recognizer::CalibrateOptions calibrate_options;
-  std::string calibrate_model = calibrate_options.model_out.string(), calibrate_plot = calibrate_options.plot_out.string();
+  std::string calibrate_model = calibrate_options.model_out.string(),
+              calibrate_plot = calibrate_options.plot_out.string();
   std::string calibrate_db;
-  calibrate->add_option("--views", calibrate_options.views, "rendered views (at least 260)")->check(CLI::Range(260, 100000));
+  calibrate->add_option("--views", calibrate_options.views, "rendered views (at least 260)")
+      ->check(CLI::Range(260, 100000));
   calibrate->add_option("--seed", calibrate_options.seed, "seed of the random views");
   calibrate->add_option("--model", calibrate_model, "model file to write (the recognizer's and planner's model_file)");
   calibrate->add_option("--plot", calibrate_plot, "PNG of the error cloud with its 97% ellipse (Fig. 3)");
@@ -173,12 +182,15 @@ int main(int argc, char** argv) {
   replay->add_option("--topics", replay_options.topics, "only these ROS topics (repeatable)")->allow_extra_args(false);
   replay->add_option("--start-offset-s", replay_options.start_offset_s, "skip this much of the recording's start")
       ->check(CLI::NonNegativeNumber);
-  replay->add_option("--wait-for-readers-s", replay_options.wait_for_readers_s,
-                     "wait up to this long for readers before playing")->check(CLI::NonNegativeNumber);
+  replay
+      ->add_option("--wait-for-readers-s", replay_options.wait_for_readers_s,
+                   "wait up to this long for readers before playing")
+      ->check(CLI::NonNegativeNumber);
   AddConfigOptions(*replay, config_file, overrides);
 
   auto* db = app.add_subcommand("db", "the object database of the simulated world");
-  auto* db_build = db->add_subcommand("build", "build the 100-class database (or find it cached) and say what it holds");
+  auto* db_build =
+      db->add_subcommand("build", "build the 100-class database (or find it cached) and say what it holds");
   db->require_subcommand(1);
   std::string db_dir;
   std::uint64_t db_seed = nextview::sim::kDefaultDatabaseSeed;
@@ -262,7 +274,8 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*db_build) {
-      const std::filesystem::path dir = db_dir.empty() ? nextview::sim::DefaultDatabaseDir() : std::filesystem::path(db_dir);
+      const std::filesystem::path dir =
+          db_dir.empty() ? nextview::sim::DefaultDatabaseDir() : std::filesystem::path(db_dir);
       bool cached = false;
       const auto start = std::chrono::steady_clock::now();
       const auto database = nextview::sim::BuildDatabase(db_seed, dir, {}, &cached);

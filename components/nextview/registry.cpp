@@ -2,9 +2,9 @@
 
 #include "components/camera/camera.hpp"
 #include "components/diagnostics/link_check.hpp"
+#include "components/planner/planner_node.hpp"
 #include "components/recognizer/recognizer_node.hpp"
 #include "components/scene_model/node.hpp"
-#include "components/planner/planner_node.hpp"
 
 namespace nextview::app {
 

@@ -47,7 +47,8 @@ class PointOccupancyMap final : public OccupancyMap {
   [[nodiscard]] bool SegmentOccupied(const Eigen::Vector3d& from_world, const Eigen::Vector3d& to_world) const override;
   [[nodiscard]] bool Unknown(const Eigen::Vector3d& p_world) const override;
   [[nodiscard]] bool Free(const Eigen::Vector3d& p_world) const override;
-  [[nodiscard]] SightLine FirstNonFree(const Eigen::Vector3d& from_world, const Eigen::Vector3d& to_world) const override;
+  [[nodiscard]] SightLine FirstNonFree(const Eigen::Vector3d& from_world,
+                                       const Eigen::Vector3d& to_world) const override;
   /// The points of a step_m grid from min_world where `occupied` holds.
   [[nodiscard]] std::vector<Eigen::Vector3d> OccupiedCells(const Eigen::Vector3d& min_world,
                                                            const Eigen::Vector3d& max_world) const override;

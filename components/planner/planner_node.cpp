@@ -172,8 +172,8 @@ void PlannerNode::PlanWhenMapIsReady() {
   // the images'; planning before the map holds the view just measured would make the plan
   // depend on timing (it would count as unknown what that view has seen).
   const bool map_ready = !octomap_ || !have_octomap_ || octomap_stamp_ns_ >= pose_stamp_ns_;
-  const bool waited_enough = std::chrono::steady_clock::now() - pending_since_ >=
-                             std::chrono::duration<double>(config_.octomap_wait_s);
+  const bool waited_enough =
+      std::chrono::steady_clock::now() - pending_since_ >= std::chrono::duration<double>(config_.octomap_wait_s);
   if (!map_ready && !waited_enough) return;
   if (!map_ready) plans_with_older_map_.fetch_add(1);
   const nextview_msgs::msg::SceneModel scene = std::move(*pending_scene_);

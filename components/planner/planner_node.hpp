@@ -74,7 +74,8 @@ class PlannerNode final : public component::Component {
         "a plan waits this long for the OctoMap holding the view just measured, then uses the map it has (s)",
         Range<double>{0.0, 60.0});
       v("command_repeat_s", command_repeat_s,
-        "a command no new measurement follows within this long is sent again (s; 0: never)", Range<double>{0.0, 3600.0});
+        "a command no new measurement follows within this long is sent again (s; 0: never)",
+        Range<double>{0.0, 3600.0});
       v("entropy_threshold", entropy_threshold, "an object is satisfied under this Eq. 13 bound (nats; as scene_model)",
         Range<double>{-100.0, 100.0});
       v("motion_sigma_xy_m", motion_sigma_xy_m, "transition noise per move, world x and y (m; paper V.C)",

@@ -147,8 +147,10 @@ std::pair<double, double> DrawErrorPlot(const std::vector<perception::Calibratio
   extent = std::min(extent, 4.0 * std::max(major, 1.0));
   const double scale = (size / 2.0 - margin) / extent;
   const cv::Point2d centre(size / 2.0, size / 2.0);
-  auto to_px = [&](const Eigen::Vector2d& e) { return cv::Point(cv::saturate_cast<int>(centre.x + scale * e.x()),
-                                                                cv::saturate_cast<int>(centre.y - scale * e.y())); };
+  auto to_px = [&](const Eigen::Vector2d& e) {
+    return cv::Point(cv::saturate_cast<int>(centre.x + scale * e.x()),
+                     cv::saturate_cast<int>(centre.y - scale * e.y()));
+  };
   // grid every 1, 2, 5, 10 ... mm
   double step = 1.0;
   while (extent / step > 8) step *= (std::fmod(std::log10(step), 1.0) == 0.0 ? 2.0 : 2.5);
@@ -280,8 +282,8 @@ CalibrationReport Calibrate(const CalibrateOptions& options) {
   if (options.model_out.has_parent_path()) std::filesystem::create_directories(options.model_out.parent_path());
   report.model.Save(options.model_out);
   report.plot_path = options.plot_out;
-  std::tie(report.ellipse_major_mm, report.ellipse_minor_mm) = DrawErrorPlot(report.samples_used, report.model,
-                                                                             options.plot_out);
+  std::tie(report.ellipse_major_mm, report.ellipse_minor_mm) =
+      DrawErrorPlot(report.samples_used, report.model, options.plot_out);
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
 }

@@ -26,9 +26,9 @@ namespace nextview::recognizer {
 struct RandomViewConfig {
   int min_objects{3};
   int max_objects{8};
-  double min_radius_m{0.5};   ///< horizontal distance of the camera from the table centre
+  double min_radius_m{0.5};  ///< horizontal distance of the camera from the table centre
   double max_radius_m{0.9};
-  double min_height_m{0.4};   ///< above the table top
+  double min_height_m{0.4};  ///< above the table top
   double max_height_m{0.7};
   double target_jitter_m{0.08};
 };
@@ -71,9 +71,9 @@ inline constexpr double kGrossRotationError_rad = 0.26;  // 15 degrees
 bool IsGrossError(const perception::CalibrationSample& sample);
 
 struct CalibrateOptions {
-  std::filesystem::path database_dir;           ///< empty: sim::DefaultDatabaseDir()
+  std::filesystem::path database_dir;  ///< empty: sim::DefaultDatabaseDir()
   std::uint64_t database_seed{sim::kDefaultDatabaseSeed};
-  int views{300};                               ///< at least 260 (paper V.B)
+  int views{300};  ///< at least 260 (paper V.B)
   std::uint64_t seed{5};
   std::filesystem::path model_out{"out/calibration/measurement_model.yaml"};
   std::filesystem::path plot_out{"out/calibration/fig3_errors.png"};
@@ -91,8 +91,8 @@ struct CalibrateOptions {
 
 struct CalibrationReport {
   int views{0};
-  int samples{0};     ///< ground-truth objects with at least one expected visible feature
-  int detections{0};  ///< of those, detected
+  int samples{0};       ///< ground-truth objects with at least one expected visible feature
+  int detections{0};    ///< of those, detected
   int gross_errors{0};  ///< detections left out of the fit (IsGrossError)
   perception::MeasurementModel model;
   std::filesystem::path model_path, plot_path;

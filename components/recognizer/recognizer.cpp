@@ -8,12 +8,12 @@
 
 #include <algorithm>
 #include <array>
-#include <cstring>
-#include <fstream>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -167,7 +167,6 @@ bool PatchChroma(const sim::ImageU8& rgb, double x, double y, Eigen::Vector2d& c
   return true;
 }
 
-
 /// Where one feature of the recognizer's model sits on its object, and its colour.
 struct ModelPoint {
   Eigen::Vector3f p_object_m{0, 0, 0};
@@ -257,15 +256,16 @@ std::vector<std::vector<ModelFeature>> BuildViewModel(const sim::ObjectDatabase&
             y1 = std::max(y1, y);
           }
       if (x1 < 0) continue;
-      const cv::Rect box = cv::Rect(cv::Point(x0 - 16, y0 - 16), cv::Point(x1 + 17, y1 + 17)) &
-                           cv::Rect(0, 0, K.width, K.height);
+      const cv::Rect box =
+          cv::Rect(cv::Point(x0 - 16, y0 - 16), cv::Point(x1 + 17, y1 + 17)) & cv::Rect(0, 0, K.width, K.height);
       std::vector<cv::KeyPoint> keypoints;
       cv::Mat descriptors;
       sift.detectAndCompute(Wrap(grey)(box), cv::noArray(), keypoints, descriptors);
       for (auto& kp : keypoints) kp.pt += cv::Point2f(static_cast<float>(box.x), static_cast<float>(box.y));
       const Eigen::Isometry3d X_object_camera = scene.objects[0].X_world_object.inverse() * X_world_camera;
       for (std::size_t k = 0; k < keypoints.size(); ++k) {
-        const int x = static_cast<int>(std::lround(keypoints[k].pt.x)), y = static_cast<int>(std::lround(keypoints[k].pt.y));
+        const int x = static_cast<int>(std::lround(keypoints[k].pt.x)),
+                  y = static_cast<int>(std::lround(keypoints[k].pt.y));
         // well inside the silhouette: the descriptor holds no background
         const int margin = std::max(2, static_cast<int>(keypoints[k].size * 0.5));
         bool inside = true;
@@ -277,8 +277,8 @@ std::vector<std::vector<ModelFeature>> BuildViewModel(const sim::ObjectDatabase&
         if (!inside) continue;
         const double depth = view.depth_m.at(x, y);
         if (!(depth > 0)) continue;
-        const Eigen::Vector3d p_camera((keypoints[k].pt.x - K.cx) * depth / K.fx, (keypoints[k].pt.y - K.cy) * depth / K.fy,
-                                       depth);
+        const Eigen::Vector3d p_camera((keypoints[k].pt.x - K.cx) * depth / K.fx,
+                                       (keypoints[k].pt.y - K.cy) * depth / K.fy, depth);
         const Eigen::Vector3d p_object = X_object_camera * p_camera;
         ModelFeature f;
         f.point.p_object_m = p_object.cast<float>();
@@ -290,7 +290,8 @@ std::vector<std::vector<ModelFeature>> BuildViewModel(const sim::ObjectDatabase&
         if (PatchChroma(view.rgb, keypoints[k].pt.x, keypoints[k].pt.y, chroma)) f.point.chroma = chroma.cast<float>();
         const float* row = descriptors.ptr<float>(static_cast<int>(k));
         for (int j = 0; j < 128; ++j)
-          f.descriptor[static_cast<std::size_t>(j)] = static_cast<std::uint8_t>(std::clamp(std::lround(row[j]), 0L, 255L));
+          f.descriptor[static_cast<std::size_t>(j)] =
+              static_cast<std::uint8_t>(std::clamp(std::lround(row[j]), 0L, 255L));
         model[c].push_back(f);
       }
     }
@@ -382,12 +383,12 @@ std::filesystem::path DefaultModelPath() { return NEXTVIEW_RECOGNIZER_DEFAULT_MO
 
 struct Recognizer::Impl {
   cv::Ptr<cv::SIFT> sift;
-  cv::Mat descriptors;  // all database features, float, one row each
-  std::vector<int> row_class;    // row -> class index
-  std::vector<int> row_feature;  // row -> feature index in that class
-  std::vector<int> class_group;  // class index -> print group (family, or the class alone)
+  cv::Mat descriptors;                          // all database features, float, one row each
+  std::vector<int> row_class;                   // row -> class index
+  std::vector<int> row_feature;                 // row -> feature index in that class
+  std::vector<int> class_group;                 // class index -> print group (family, or the class alone)
   std::vector<std::vector<int>> group_members;  // print group -> class indices
-  std::vector<std::vector<ModelPoint>> model;  // per class, learnt from rendered views (descriptors: rows above)
+  std::vector<std::vector<ModelPoint>> model;   // per class, learnt from rendered views (descriptors: rows above)
   std::unique_ptr<cv::flann::Index> index;
   bool cached{false};
 };
@@ -788,14 +789,17 @@ std::vector<RecognizedObject> Recognizer::Recognize(const sim::ImageU8& left_gre
       const double diameter = 2.0 * cls.shape.BoundingRadius() + 0.01;
       auto compatible = [&](const Correspondence& a, const Correspondence& b) {
         if (a.point == b.point || a.feature == b.feature) return false;
-        if (!points[static_cast<std::size_t>(a.point)].has_depth || !points[static_cast<std::size_t>(b.point)].has_depth)
+        if (!points[static_cast<std::size_t>(a.point)].has_depth ||
+            !points[static_cast<std::size_t>(b.point)].has_depth)
           return false;
         const Eigen::Vector3d& pa = points[static_cast<std::size_t>(a.point)].p_camera_m;
         const Eigen::Vector3d& pb = points[static_cast<std::size_t>(b.point)].p_camera_m;
         const double ds = (pa - pb).norm();
         if (ds < 0.008 || ds > diameter) return false;
         const double dm = (feats[static_cast<std::size_t>(a.feature)].p_object_m -
-                           feats[static_cast<std::size_t>(b.feature)].p_object_m).cast<double>().norm();
+                           feats[static_cast<std::size_t>(b.feature)].p_object_m)
+                              .cast<double>()
+                              .norm();
         const double z = std::max(pa.z(), pb.z());
         return std::abs(dm - ds) < 0.003 + 1.5 * z * z / fb;
       };
@@ -879,8 +883,7 @@ std::vector<RecognizedObject> Recognizer::Recognize(const sim::ImageU8& left_gre
       const auto& p = candidates[g.primary];
       std::size_t shared = 0;
       for (int x : pts) shared += g.points.count(x);
-      const bool same_place =
-          (p.X_camera_object.translation() - c.X_camera_object.translation()).norm() < 0.03;
+      const bool same_place = (p.X_camera_object.translation() - c.X_camera_object.translation()).norm() < 0.03;
       const bool same_print = impl_->class_group[static_cast<std::size_t>(p.class_index)] ==
                               impl_->class_group[static_cast<std::size_t>(c.class_index)];
       // Solid objects do not interpenetrate: a weaker fit whose shape overlaps a stronger
@@ -888,8 +891,8 @@ std::vector<RecognizedObject> Recognizer::Recognize(const sim::ImageU8& left_gre
       // (a second instance on the print's repeated patches) or a confusion with it.
       const auto& shape_p = classes[static_cast<std::size_t>(p.class_index)].shape;
       const auto& shape_c = classes[static_cast<std::size_t>(c.class_index)].shape;
-      const bool overlaps = estimation::ShapesIntersect(
-          shape_p, PoseVector(p.X_camera_object), shape_c, PoseVector(c.X_camera_object), config_.overlap_shrink_m);
+      const bool overlaps = estimation::ShapesIntersect(shape_p, PoseVector(p.X_camera_object), shape_c,
+                                                        PoseVector(c.X_camera_object), config_.overlap_shrink_m);
       if ((same_print && same_place) || overlaps || shared * 10 >= 3 * std::min(pts.size(), g.points.size())) {
         absorbed = true;  // a look-alike of this group, it lost the shared matches, or overlaps
         break;
@@ -914,7 +917,8 @@ std::vector<RecognizedObject> Recognizer::Recognize(const sim::ImageU8& left_gre
 
     // Class likelihoods: look-alike members by the chromaticity at the inlier features
     // (the grey print, all SIFT sees, is the same for every member).
-    std::vector<int> members = impl_->group_members[static_cast<std::size_t>(impl_->class_group[static_cast<std::size_t>(c.class_index)])];
+    std::vector<int> members =
+        impl_->group_members[static_cast<std::size_t>(impl_->class_group[static_cast<std::size_t>(c.class_index)])];
     std::vector<double> log_likelihood(members.size(), 0.0);
     if (members.size() > 1) {
       std::vector<std::pair<int, Eigen::Vector2d>> observed;  // inlier index, chroma
@@ -933,7 +937,10 @@ std::vector<RecognizedObject> Recognizer::Recognize(const sim::ImageU8& left_gre
           int n = 0;
           for (const auto& [k, chroma] : observed) {
             const Eigen::Vector3f p =
-                impl_->model[static_cast<std::size_t>(c.class_index)][static_cast<std::size_t>(c.inliers[static_cast<std::size_t>(k)].feature)].p_object_m;
+                impl_
+                    ->model[static_cast<std::size_t>(c.class_index)]
+                           [static_cast<std::size_t>(c.inliers[static_cast<std::size_t>(k)].feature)]
+                    .p_object_m;
             double best = 0.004 * 0.004;
             Eigen::Vector2f expected(-1, -1);
             for (const auto& f : member_features) {

@@ -42,38 +42,40 @@ struct RecognizerConfig {
   /// A database-matched left keypoint without a right partner gets its depth from a patch
   /// search along its row in the right image (normalised cross-correlation): 0 turns it off.
   int patch_half_size_px{5};
-  double patch_min_ncc{0.9};     ///< the best correlation must reach this
+  double patch_min_ncc{0.9};         ///< the best correlation must reach this
   double patch_unique_margin{0.05};  ///< and beat the best one 2 px away or more by this
   int flann_trees{4};
   int flann_checks{128};
-  int knn{20};                          ///< database neighbours per query (look-alike copies)
+  int knn{20};  ///< database neighbours per query (look-alike copies)
   int ransac_iterations{1000};
-  int ransac_stall_iterations{200};     ///< stop after this many samples without a better fit
+  int ransac_stall_iterations{200};  ///< stop after this many samples without a better fit
   std::uint64_t ransac_seed{1};
-  double inlier_px{2.5};                ///< reprojection tolerance in u and v
-  double inlier_disparity_px{1.5};      ///< tolerance in disparity
+  double inlier_px{2.5};            ///< reprojection tolerance in u and v
+  double inlier_disparity_px{1.5};  ///< tolerance in disparity
   int min_inliers{6};
   int max_instances_per_class{4};
-  double overlap_shrink_m{0.01};        ///< fits whose shapes overlap by more are one object
+  double overlap_shrink_m{0.01};  ///< fits whose shapes overlap by more are one object
   /// Objects rest on a face: a fit whose nearest object axis is within this of the world's
   /// vertical is refitted with that axis vertical (position and yaw free); 0 turns it off.
   double resting_max_tilt_rad{0.8};
   /// The resting refit replaces the free fit when it keeps at least this share of its inliers.
   double resting_min_inlier_share{0.6};
-  double colour_sigma{0.03};            ///< chromaticity noise of one feature's colour
-  int colour_max_points{6};             ///< effective number of independent colour samples
-  double min_class_probability{0.02};   ///< look-alike members below are dropped
+  double colour_sigma{0.03};           ///< chromaticity noise of one feature's colour
+  int colour_max_points{6};            ///< effective number of independent colour samples
+  double min_class_probability{0.02};  ///< look-alike members below are dropped
   double max_range_m{3.0};
-  double max_view_angle_rad{1.3};       ///< features seen more obliquely are not expected visible
-  double min_feature_size_px{2.0};      ///< nor those projecting smaller than this
-  double sift_contrast_threshold{0.02}; ///< OpenCV SIFT's contrastThreshold (its default: 0.04)
-  int training_views{128};              ///< rendered views per class the feature model is learnt from
-  bool cache_index{true};               ///< keep the FLANN index in <db dir>/flann-<hash>.bin
+  double max_view_angle_rad{1.3};        ///< features seen more obliquely are not expected visible
+  double min_feature_size_px{2.0};       ///< nor those projecting smaller than this
+  double sift_contrast_threshold{0.02};  ///< OpenCV SIFT's contrastThreshold (its default: 0.04)
+  int training_views{128};               ///< rendered views per class the feature model is learnt from
+  bool cache_index{true};                ///< keep the FLANN index in <db dir>/flann-<hash>.bin
 
   template <class V>
   void Visit(V& v) {
     using config::Range;
-    v("match_ratio", match_ratio, "ratio test against the nearest feature of another print (1: off; RANSAC sorts the matches)", Range<double>{0.1, 1.0});
+    v("match_ratio", match_ratio,
+      "ratio test against the nearest feature of another print (1: off; RANSAC sorts the matches)",
+      Range<double>{0.1, 1.0});
     v("max_descriptor_distance", max_descriptor_distance, "database neighbours further away (SIFT L2) are ignored",
       Range<double>{1.0, 2000.0});
     v("stereo_ratio", stereo_ratio, "ratio test of left-right matches", Range<double>{0.1, 1.0});
@@ -108,8 +110,7 @@ struct RecognizerConfig {
       "the resting refit is kept when it keeps this share of the free fit's inliers", Range<double>{0.0, 1.0});
     v("colour_sigma", colour_sigma, "chromaticity noise per feature", Range<double>{1e-4, 1.0});
     v("colour_max_points", colour_max_points, "colour samples counted as independent", Range<int>{1, 1000});
-    v("min_class_probability", min_class_probability, "look-alike classes below are dropped",
-      Range<double>{0.0, 0.5});
+    v("min_class_probability", min_class_probability, "look-alike classes below are dropped", Range<double>{0.0, 0.5});
     v("max_range_m", max_range_m, "features further away are not expected visible (m)", Range<double>{0.1, 100.0});
     v("max_view_angle_rad", max_view_angle_rad, "features seen more obliquely are not expected visible",
       Range<double>{0.1, 1.5708});

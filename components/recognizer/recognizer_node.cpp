@@ -15,19 +15,23 @@ std::string StampText(const builtin_interfaces::msg::Time& t) {
 }
 
 /// Decodes an image message into grey (and RGB when it has colour). @return a problem, or "".
-std::string DecodeImage(const sensor_msgs::msg::Image& msg, const sensor_msgs::msg::CameraInfo& info,
-                        const char* side, sim::ImageU8& grey, sim::ImageU8* rgb) {
+std::string DecodeImage(const sensor_msgs::msg::Image& msg, const sensor_msgs::msg::CameraInfo& info, const char* side,
+                        sim::ImageU8& grey, sim::ImageU8* rgb) {
   const std::string where = std::string(side) + " image at " + StampText(msg.header().stamp());
   if (msg.width() == 0 || msg.height() == 0 || msg.data().empty()) return "empty:" + where + " is empty";
   if (msg.width() != info.width() || msg.height() != info.height())
     return "size_mismatch:" + where + " is " + std::to_string(msg.width()) + "x" + std::to_string(msg.height()) +
            ", its camera_info says " + std::to_string(info.width()) + "x" + std::to_string(info.height());
   int channels = 0;
-  if (msg.encoding() == "rgb8" || msg.encoding() == "bgr8") channels = 3;
-  else if (msg.encoding() == "mono8") channels = 1;
-  else return "bad_encoding:" + where + " has encoding '" + msg.encoding() + "' (rgb8, bgr8 or mono8 expected)";
+  if (msg.encoding() == "rgb8" || msg.encoding() == "bgr8")
+    channels = 3;
+  else if (msg.encoding() == "mono8")
+    channels = 1;
+  else
+    return "bad_encoding:" + where + " has encoding '" + msg.encoding() + "' (rgb8, bgr8 or mono8 expected)";
   const std::uint64_t row = static_cast<std::uint64_t>(msg.width()) * static_cast<std::uint64_t>(channels);
-  if (msg.step() < row || static_cast<std::uint64_t>(msg.data().size()) < static_cast<std::uint64_t>(msg.step()) * msg.height())
+  if (msg.step() < row ||
+      static_cast<std::uint64_t>(msg.data().size()) < static_cast<std::uint64_t>(msg.step()) * msg.height())
     return "size_mismatch:" + where + " has step " + std::to_string(msg.step()) + " and " +
            std::to_string(msg.data().size()) + " bytes, too few for " + std::to_string(msg.width()) + "x" +
            std::to_string(msg.height()) + " " + msg.encoding();
@@ -68,8 +72,8 @@ std::string CalibrationOf(const sensor_msgs::msg::CameraInfo& left, const sensor
   if (!(baseline > 0)) return "bad_camera_info:right camera_info P gives baseline " + std::to_string(baseline) + " m";
   if (left.width() != right.width() || left.height() != right.height())
     return "bad_camera_info:left and right camera_info sizes differ";
-  out.intrinsics = sim::CameraIntrinsics{static_cast<int>(left.width()), static_cast<int>(left.height()), k[0], k[4],
-                                         k[2], k[5]};
+  out.intrinsics =
+      sim::CameraIntrinsics{static_cast<int>(left.width()), static_cast<int>(left.height()), k[0], k[4], k[2], k[5]};
   out.baseline_m = baseline;
   return "";
 }
@@ -102,7 +106,8 @@ std::unique_ptr<Recognizer> MakeRecognizer(const std::string& name, const Recogn
 void RecognizerNode::Config::Validate() const {
   recognizer.Validate();
   viewpoints.Validate();
-  if (cloud.min_range_m >= cloud.max_range_m) throw config::ConfigError("cloud_min_range_m", "must be below cloud_max_range_m");
+  if (cloud.min_range_m >= cloud.max_range_m)
+    throw config::ConfigError("cloud_min_range_m", "must be below cloud_max_range_m");
 }
 
 void RecognizerNode::PrepareCaches(const YAML::Node& root, const std::string& name) {
@@ -196,8 +201,8 @@ void RecognizerNode::ProcessReady() {
       continue;
     }
     if (!frame.left || !frame.right)
-      status().Reject("unpaired", std::string(frame.left ? "left" : "right") + " image at " + stamp +
-                                      " has no " + (frame.left ? "right" : "left") + " image of the same stamp after " +
+      status().Reject("unpaired", std::string(frame.left ? "left" : "right") + " image at " + stamp + " has no " +
+                                      (frame.left ? "right" : "left") + " image of the same stamp after " +
                                       std::to_string(config_.pair_timeout_s) + " s");
     else if (!left_info_ || !right_info_)
       status().Reject("missing_camera_info", std::string("no ") + (!left_info_ ? "left" : "right") +

@@ -38,8 +38,8 @@ class RecognizerNode final : public component::Component {
     bool publish_cloud{true};
     double pair_timeout_s{1.0};
     int max_pending_frames{8};
-    RecognizerConfig recognizer;   ///< options without prefix
-    StereoCloudConfig cloud;       ///< cloud_* options
+    RecognizerConfig recognizer;      ///< options without prefix
+    StereoCloudConfig cloud;          ///< cloud_* options
     sim::ViewpointConfig viewpoints;  ///< viewpoint_* options: must match the camera's
 
     template <class V>

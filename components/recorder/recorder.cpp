@@ -26,15 +26,17 @@ std::uint64_t ToNs(const eprosima::fastrtps::rtps::Time_t& t) {
   return static_cast<std::uint64_t>(t.seconds()) * 1'000'000'000ull + t.nanosec();
 }
 
-std::string NormalizeRosTopic(const std::string& topic) { return topic.empty() || topic[0] == '/' ? topic : "/" + topic; }
+std::string NormalizeRosTopic(const std::string& topic) {
+  return topic.empty() || topic[0] == '/' ? topic : "/" + topic;
+}
 
 /// One writer's QoS as rosbag2 writes it in `offered_qos_profiles` (rmw enum values:
 /// reliability 1 reliable / 2 best effort, durability 1 transient local / 2 volatile).
 std::string OfferedQosYaml(const std::vector<std::pair<bool, bool>>& writers_reliable_transient) {
   std::ostringstream y;
   for (const auto& [reliable, transient_local] : writers_reliable_transient) {
-    y << "- history: 3\n  depth: 0\n  reliability: " << (reliable ? 1 : 2) << "\n  durability: "
-      << (transient_local ? 1 : 2)
+    y << "- history: 3\n  depth: 0\n  reliability: " << (reliable ? 1 : 2)
+      << "\n  durability: " << (transient_local ? 1 : 2)
       << "\n  deadline:\n    sec: 2147483647\n    nsec: 4294967295\n  lifespan:\n    sec: 2147483647\n"
          "    nsec: 4294967295\n  liveliness: 1\n  liveliness_lease_duration:\n    sec: 2147483647\n"
          "    nsec: 4294967295\n  avoid_ros_namespace_conventions: false\n";
@@ -139,7 +141,8 @@ class Recorder::Impl : public fdds::DomainParticipantListener {
       const std::string ros_type = dds::ToRosTypeName(topic_offers.front().dds_type);
       const auto definition = Ros2MessageDefinition(ros_type);
       if (!definition) {
-        if (!warned_types_.count(ros_type)) log_->warn("{}: type {} is unknown to nextview, not recorded", ros_topic, ros_type);
+        if (!warned_types_.count(ros_type))
+          log_->warn("{}: type {} is unknown to nextview, not recorded", ros_topic, ros_type);
         warned_types_.insert(ros_type);
         continue;
       }
@@ -234,9 +237,9 @@ ReplayStats Replay(const dds::DdsConfig& dds_config, const ReplayOptions& option
   std::map<std::uint16_t, McapSchema> schemas;
   std::map<std::uint16_t, McapChannel> channels;
   std::vector<McapMessage> messages;
-  const bool complete = reader.ReadAll([&](const McapSchema& s) { schemas[s.id] = s; },
-                                       [&](const McapChannel& c) { channels[c.id] = c; },
-                                       [&](const McapMessage& m) { messages.push_back(m); });
+  const bool complete =
+      reader.ReadAll([&](const McapSchema& s) { schemas[s.id] = s; }, [&](const McapChannel& c) { channels[c.id] = c; },
+                     [&](const McapMessage& m) { messages.push_back(m); });
   if (!complete) log->warn("{} was cut short; replaying its {} complete messages", options.input_path, messages.size());
   std::stable_sort(messages.begin(), messages.end(),
                    [](const McapMessage& a, const McapMessage& b) { return a.log_time_ns < b.log_time_ns; });
@@ -264,7 +267,8 @@ ReplayStats Replay(const dds::DdsConfig& dds_config, const ReplayOptions& option
   }
   ReplayStats stats;
   if (messages.empty() || writers.empty()) return stats;
-  const std::uint64_t first_ns = messages.front().log_time_ns + static_cast<std::uint64_t>(options.start_offset_s * 1e9);
+  const std::uint64_t first_ns =
+      messages.front().log_time_ns + static_cast<std::uint64_t>(options.start_offset_s * 1e9);
   const auto started = std::chrono::steady_clock::now();
   do {
     const auto pass_start = std::chrono::steady_clock::now();

@@ -59,10 +59,10 @@ class Recorder {
 
 struct ReplayOptions {
   std::string input_path;
-  double rate{1.0};            ///< 2.0 plays twice as fast
+  double rate{1.0};  ///< 2.0 plays twice as fast
   bool loop{false};
   std::vector<std::string> topics;  ///< ROS names; empty: all
-  double start_offset_s{0.0};  ///< skip this much from the start of the recording
+  double start_offset_s{0.0};       ///< skip this much from the start of the recording
   /// Before playing, wait up to this long for every writer to match a reader (0: don't wait).
   double wait_for_readers_s{2.0};
 };

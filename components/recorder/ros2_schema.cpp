@@ -10,9 +10,9 @@ namespace nextview::recorder {
 namespace {
 
 const std::set<std::string>& Primitives() {
-  static const std::set<std::string> primitives = {"bool",   "byte",   "char",  "float32", "float64", "int8",
-                                                   "uint8",  "int16",  "uint16", "int32",  "uint32",  "int64",
-                                                   "uint64", "string", "wstring"};
+  static const std::set<std::string> primitives = {"bool",   "byte",  "char",   "float32", "float64",
+                                                   "int8",   "uint8", "int16",  "uint16",  "int32",
+                                                   "uint32", "int64", "uint64", "string",  "wstring"};
   return primitives;
 }
 
@@ -62,7 +62,8 @@ std::optional<std::string> Ros2MessageDefinition(const std::string& ros_type) {
     const auto it = definitions.find(dependency);
     if (it == definitions.end()) continue;
     // "MSG: pkg/Name", the form the fields refer to (std_msgs/Header), as ROS 2 tools read it.
-    const std::string short_name = dependency.substr(0, dependency.find('/')) + dependency.substr(dependency.rfind('/'));
+    const std::string short_name =
+        dependency.substr(0, dependency.find('/')) + dependency.substr(dependency.rfind('/'));
     text += "\n" + std::string(80, '=') + "\nMSG: " + short_name + "\n" + it->second;
   }
   return text;

@@ -194,9 +194,9 @@ void SceneModelNode::HandleMeasurement(const nextview_msgs::msg::Measurement& ms
   if (result.transition_applied) transitions_.fetch_add(1);
   if (result.registration.applied) {
     registrations_.fetch_add(1);
-    log().debug("measurement {}: registered with {} pairs: shift ({:.4f}, {:.4f}, {:.4f}) m, yaw {:.4f} rad", msg.sequence_number(),
-                result.registration.pairs, result.registration.shift_m.x(), result.registration.shift_m.y(),
-                result.registration.shift_m.z(), result.registration.yaw_rad);
+    log().debug("measurement {}: registered with {} pairs: shift ({:.4f}, {:.4f}, {:.4f}) m, yaw {:.4f} rad",
+                msg.sequence_number(), result.registration.pairs, result.registration.shift_m.x(),
+                result.registration.shift_m.y(), result.registration.shift_m.z(), result.registration.yaw_rad);
   }
   for (const auto id : result.instance_of_detection)
     if (id != 0) detections_fused_.fetch_add(1);
@@ -248,7 +248,8 @@ void SceneModelNode::HandleCloud(const sensor_msgs::msg::PointCloud2& msg) {
     return;
   }
   server_.InsertCloud(points, X_world_sensor->translation());
-  if (convert::ToNanoseconds(msg.header().stamp()) > convert::ToNanoseconds(map_stamp_)) map_stamp_ = msg.header().stamp();
+  if (convert::ToNanoseconds(msg.header().stamp()) > convert::ToNanoseconds(map_stamp_))
+    map_stamp_ = msg.header().stamp();
   cloud_count_.fetch_add(1);
   Snapshot(true);
   PublishMap();

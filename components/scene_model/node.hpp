@@ -6,8 +6,8 @@
 /// scene_model/markers (MarkerArray). The Bayes filter, the map and persistence are the core's
 /// (server.hpp); this class converts messages and counts rejections on the status topic.
 
-#include <memory>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 

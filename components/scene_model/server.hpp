@@ -18,8 +18,8 @@
 
 #include "common/estimation/scene.hpp"
 #include "components/scene_model/config.hpp"
-#include "components/scene_model/registration.hpp"
 #include "components/scene_model/occupancy_map.hpp"
+#include "components/scene_model/registration.hpp"
 
 namespace nextview::scene_model {
 

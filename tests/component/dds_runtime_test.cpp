@@ -46,10 +46,10 @@ TEST(DdsRuntime, MalformedSamplesAreCountedAndTheReaderRunsOn) {
 
   const std::vector<std::uint8_t> valid = Serialize(SmallImage("good"));
   std::vector<std::vector<std::uint8_t>> bad;
-  bad.push_back({0x12, 0x34, 0x00, 0x00, 1, 2, 3, 4});            // unknown encapsulation
-  bad.push_back({0x00, 0x03, 0x00, 0x00, 1, 2, 3, 4});            // PL_CDR_LE: not plain CDR
-  bad.push_back({0x00, 0x01, 0x00, 0x00, 1, 2, 3});               // truncated header fields
-  bad.push_back({0x00, 0x01});                                    // shorter than the header
+  bad.push_back({0x12, 0x34, 0x00, 0x00, 1, 2, 3, 4});  // unknown encapsulation
+  bad.push_back({0x00, 0x03, 0x00, 0x00, 1, 2, 3, 4});  // PL_CDR_LE: not plain CDR
+  bad.push_back({0x00, 0x01, 0x00, 0x00, 1, 2, 3});     // truncated header fields
+  bad.push_back({0x00, 0x01});                          // shorter than the header
   auto huge_string = std::vector<std::uint8_t>(valid.begin(), valid.begin() + 12);
   huge_string.insert(huge_string.end(), {0xf0, 0xff, 0xff, 0xff});  // frame_id length 4 GiB
   bad.push_back(huge_string);

@@ -150,17 +150,18 @@ TEST_F(Loop, ReplayIntoAFreshSceneModelServerGivesTheLiveModel) {
   const auto live = DecodeSceneModel(recording.last_scene_model);
 
   const std::string snapshot = out_ + "/replay.snapshot";
-  Process server({kNextview, "run", "scene_model", "--set", Domain(178), "--set",
-                  "scene_model.snapshot_file=" + snapshot});
+  Process server(
+      {kNextview, "run", "scene_model", "--set", Domain(178), "--set", "scene_model.snapshot_file=" + snapshot});
   dds::Participant participant(test::DomainConfig(178), "replay_check");
-  dds::Reader<nextview_msgs::msg::SceneModel> models(participant, "scene_model/objects", dds::Qos::Latched().KeepLast(50));
-  Process replay({kNextview, "replay", out_ + "/demo.mcap", "--set", Domain(178), "--topics",
-                  "/recognizer/measurement", "--topics", "/recognizer/points", "--topics", "/camera/pose",
-                  "--wait-for-readers-s", "20"});
+  dds::Reader<nextview_msgs::msg::SceneModel> models(participant, "scene_model/objects",
+                                                     dds::Qos::Latched().KeepLast(50));
+  Process replay({kNextview, "replay", out_ + "/demo.mcap", "--set", Domain(178), "--topics", "/recognizer/measurement",
+                  "--topics", "/recognizer/points", "--topics", "/camera/pose", "--wait-for-readers-s", "20"});
   ASSERT_EQ(replay.Wait(std::chrono::seconds(120)), 0) << replay.Stdout() << replay.Stderr();
   nextview_msgs::msg::SceneModel replayed;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  while (replayed.measurement_sequence() != live.measurement_sequence() && std::chrono::steady_clock::now() < deadline) {
+  while (replayed.measurement_sequence() != live.measurement_sequence() &&
+         std::chrono::steady_clock::now() < deadline) {
     models.WaitTakeOne(replayed, std::chrono::milliseconds(200));
   }
   ASSERT_EQ(replayed.measurement_sequence(), live.measurement_sequence()) << server.Stderr();
@@ -266,12 +267,13 @@ TEST(Eval, StartsWhereTheCameraIsConfiguredToStart) {
 
 TEST(Eval, ThreeScenesWriteEveryOutputAndResume) {
   const std::string out = ::testing::TempDir() + "/eval_" + std::to_string(getpid());
-  Process eval({kNextview, "eval", "--scenes", "3", "--max-objects", "3", "--jobs", "2", "--out", out, "--set",
-                Domain(179)});
+  Process eval(
+      {kNextview, "eval", "--scenes", "3", "--max-objects", "3", "--jobs", "2", "--out", out, "--set", Domain(179)});
   ASSERT_EQ(eval.Wait(std::chrono::seconds(600)), 0) << eval.Stdout() << eval.Stderr();
   const auto summary = Lines(ReadText(out + "/summary.csv"));
   ASSERT_EQ(summary.size(), 4u);
-  EXPECT_EQ(summary[0].rfind("strategy,runs,failed_runs,mean_steps,steps_ci95,mean_cost,cost_ci95,termination_rate", 0), 0u)
+  EXPECT_EQ(summary[0].rfind("strategy,runs,failed_runs,mean_steps,steps_ci95,mean_cost,cost_ci95,termination_rate", 0),
+            0u)
       << summary[0];
   EXPECT_EQ(summary[1].rfind("greedy,3,0,", 0), 0u) << summary[1];
   const auto runs = Lines(ReadText(out + "/runs.csv"));
@@ -306,7 +308,8 @@ TEST(Eval, ThreeScenesWriteEveryOutputAndResume) {
       EXPECT_NEAR(std::stod(f[8]), double(it->second.second) / it->second.first, 1e-9) << steps[i];
     }
   }
-  for (const char* file : {"fig6a_steps.png", "fig6b_cost.png", "fig7a_termination.png", "fig7b_rates.png", "report.md"})
+  for (const char* file :
+       {"fig6a_steps.png", "fig6b_cost.png", "fig7a_termination.png", "fig7b_rates.png", "report.md"})
     EXPECT_TRUE(std::filesystem::exists(out + "/" + file)) << file;
   EXPECT_NE(ReadText(out + "/report.md").find("Wilcoxon"), std::string::npos);
   {  // Issue 8's targets, each judged: met or missed, with the paired figures.

@@ -34,7 +34,8 @@ std::string RunNode(const std::vector<std::string>& args, int* exit_code) {
 /// Waits until the recorder has subscribed (it logs each topic it records).
 void WaitForRecording(Process& recorder, const std::string& topic) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  while (recorder.Stderr().find("recording " + topic) == std::string::npos && std::chrono::steady_clock::now() < deadline)
+  while (recorder.Stderr().find("recording " + topic) == std::string::npos &&
+         std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
 }
 
@@ -151,7 +152,8 @@ TEST(Recorder, ReplayRepublishesTheSameBytesWithTheOriginalTiming) {
   EXPECT_LT(span, 1.7);  // at rate 1 it would be 1.9 s
 
   // --start-offset-s skips the recording's first second (frames 0..9 were logged in it).
-  Process later({kNextview, "replay", file, "--set", Domain(222), "--wait-for-readers-s", "20", "--rate", "4", "--start-offset-s", "1.0"});
+  Process later({kNextview, "replay", file, "--set", Domain(222), "--wait-for-readers-s", "20", "--rate", "4",
+                 "--start-offset-s", "1.0"});
   EXPECT_EQ(later.Wait(std::chrono::seconds(20)), 0) << later.Stderr();
   std::vector<std::uint32_t> frames;
   while (reader.WaitTakeOne(image, std::chrono::milliseconds(300)))

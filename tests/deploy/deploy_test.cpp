@@ -12,10 +12,10 @@
 #include <sstream>
 
 #include "common/config/config.hpp"
+#include "common/dds/discovery_servers.hpp"
 #include "common/dds/endpoint.hpp"
 #include "common/dds/participant.hpp"
 #include "common/dds/qos.hpp"
-#include "common/dds/discovery_servers.hpp"
 #include "common/dds/security.hpp"
 #include "components/nextview/launch.hpp"
 #include "geometry_msgs/msg/PoseStamped.h"
@@ -51,15 +51,17 @@ TEST(LaunchFile, TheShippedThreeHostFilePlansEveryHost) {
   const auto perception = app::PlanLaunch(file, "perception", {}, "/run/x", "/bin/nextview");
   ASSERT_EQ(perception.size(), 3u);  // the discovery server, recognizer, scene_model
   EXPECT_EQ(perception[0].name, "discovery_server");
-  EXPECT_EQ(perception[0].argv, (std::vector<std::string>{"fastdds", "discovery", "-i", "0", "-l", "10.77.0.2", "-p", "11811"}));
-  EXPECT_EQ(perception[1].argv, (std::vector<std::string>{"/bin/nextview", "run", "recognizer", "--config", "/run/x/recognizer.yaml"}));
+  EXPECT_EQ(perception[0].argv,
+            (std::vector<std::string>{"fastdds", "discovery", "-i", "0", "-l", "10.77.0.2", "-p", "11811"}));
+  EXPECT_EQ(perception[1].argv,
+            (std::vector<std::string>{"/bin/nextview", "run", "recognizer", "--config", "/run/x/recognizer.yaml"}));
   EXPECT_EQ(perception[2].name, "scene_model");
   EXPECT_EQ(perception[1].config["dds"]["discovery_servers"].as<std::string>(), "10.77.0.2:11811");
   EXPECT_FALSE(perception[1].config["camera"]["capture_at_start"].as<bool>());
 
   const auto planning = app::PlanLaunch(file, "planning", {"planner.workers=1", "dds.domain_id=7"}, "/run/x", "nv");
-  ASSERT_EQ(planning.size(), 1u);  // no server here
-  EXPECT_EQ(planning[0].config["planner"]["workers"].as<int>(), 1);  // --set beats the host's config
+  ASSERT_EQ(planning.size(), 1u);                                                    // no server here
+  EXPECT_EQ(planning[0].config["planner"]["workers"].as<int>(), 1);                  // --set beats the host's config
   EXPECT_EQ(planning[0].config["planner"]["strategy"].as<std::string>(), "greedy");  // the file's common config stays
   EXPECT_EQ(planning[0].config["dds"]["domain_id"].as<int>(), 7);
 }
@@ -75,7 +77,8 @@ hosts:
   const auto a = app::PlanLaunch(file, "a", {}, "/c", "nv");
   ASSERT_EQ(a.size(), 2u);
   EXPECT_EQ(a[1].name, "recognizer+scene_model");
-  EXPECT_EQ(a[1].argv, (std::vector<std::string>{"nv", "run", "recognizer", "scene_model", "--config", "/c/recognizer+scene_model.yaml"}));
+  EXPECT_EQ(a[1].argv, (std::vector<std::string>{"nv", "run", "recognizer", "scene_model", "--config",
+                                                 "/c/recognizer+scene_model.yaml"}));
   EXPECT_EQ(a[1].config["dds"]["discovery_servers"].as<std::string>(), ";;127.0.0.1:12000");
   // A host's own discovery_servers is kept.
   EXPECT_EQ(app::PlanLaunch(file, "b", {}, "/c", "nv")[0].config["dds"]["discovery_servers"].as<std::string>(),
@@ -83,13 +86,24 @@ hosts:
 }
 
 TEST(LaunchFile, MistakesNameTheField) {
-  EXPECT_NE(ParseError("hosts: {a: {components: [camera, nosuch]}}").find("test.yaml: hosts.a.components[1]: unknown component 'nosuch'"), std::string::npos);
-  EXPECT_NE(ParseError("hosts: {a: {components: [camera]}, b: {components: [camera]}}").find("'camera' already runs on host a"), std::string::npos);
-  EXPECT_NE(ParseError("hosts: {a: {components: [camera], extra: 1}}").find("hosts.a.extra: unknown key"), std::string::npos);
-  EXPECT_NE(ParseError("hosts: {a: {components: []}}").find("hosts.a.components: must list at least one component"), std::string::npos);
-  EXPECT_NE(ParseError("discovery_server: {host: z, address: 1.2.3.4}\nhosts: {a: {components: [camera]}}").find("discovery_server.host: 'z' is not one of the hosts"), std::string::npos);
-  EXPECT_NE(ParseError("discovery_server: {host: a, address: 1.2.3.4, port: 0}\nhosts: {a: {components: [camera]}}").find("discovery_server.port"), std::string::npos);
-  EXPECT_NE(ParseError("hosts: {a: {components: [camera], compose: maybe}}").find("hosts.a.compose"), std::string::npos);
+  EXPECT_NE(ParseError("hosts: {a: {components: [camera, nosuch]}}")
+                .find("test.yaml: hosts.a.components[1]: unknown component 'nosuch'"),
+            std::string::npos);
+  EXPECT_NE(ParseError("hosts: {a: {components: [camera]}, b: {components: [camera]}}")
+                .find("'camera' already runs on host a"),
+            std::string::npos);
+  EXPECT_NE(ParseError("hosts: {a: {components: [camera], extra: 1}}").find("hosts.a.extra: unknown key"),
+            std::string::npos);
+  EXPECT_NE(ParseError("hosts: {a: {components: []}}").find("hosts.a.components: must list at least one component"),
+            std::string::npos);
+  EXPECT_NE(ParseError("discovery_server: {host: z, address: 1.2.3.4}\nhosts: {a: {components: [camera]}}")
+                .find("discovery_server.host: 'z' is not one of the hosts"),
+            std::string::npos);
+  EXPECT_NE(ParseError("discovery_server: {host: a, address: 1.2.3.4, port: 0}\nhosts: {a: {components: [camera]}}")
+                .find("discovery_server.port"),
+            std::string::npos);
+  EXPECT_NE(ParseError("hosts: {a: {components: [camera], compose: maybe}}").find("hosts.a.compose"),
+            std::string::npos);
   EXPECT_NE(ParseError("hosts: 3").find("hosts: must map host names"), std::string::npos);
   EXPECT_NE(ParseError("- a").find("a launch file is a YAML map"), std::string::npos);
 
@@ -122,7 +136,8 @@ TEST(LaunchCli, DryRunPrintsTheProcessesAndAWrongHostExits2) {
   EXPECT_NE(dry.Stdout().find("discovery_server: fastdds discovery -i 0 -l 10.77.0.2 -p 11811"), std::string::npos)
       << dry.Stdout();
   EXPECT_NE(dry.Stdout().find("scene_model: "), std::string::npos);
-  test::Process wrong({NEXTVIEW_BINARY, "launch", (kSource / "deploy/launch/three-hosts.yaml").string(), "--host", "moon"});
+  test::Process wrong(
+      {NEXTVIEW_BINARY, "launch", (kSource / "deploy/launch/three-hosts.yaml").string(), "--host", "moon"});
   EXPECT_EQ(wrong.Wait(seconds(30)), 2);
   EXPECT_NE(wrong.Stderr().find("'moon' is not a host"), std::string::npos) << wrong.Stderr();
 }
@@ -207,10 +222,11 @@ class Security : public ::testing::Test {
   static void SetUpTestSuite() {
     root_ = fs::temp_directory_path() / ("nextview_pki_" + std::to_string(getpid()));
     fs::remove_all(root_);
-    for (const auto& [dir, extra] : {std::pair<std::string, std::string>{"good", "--identity limited::rt/nextview/status"},
-                                     {"foreign", ""}}) {
+    for (const auto& [dir, extra] :
+         {std::pair<std::string, std::string>{"good", "--identity limited::rt/nextview/status"}, {"foreign", ""}}) {
       const std::string command = "bash " + (kSource / "deploy/security/make-pki.sh").string() + " " +
-                                  (root_ / dir).string() + " " + extra + " > " + (root_ / (dir + ".log")).string() + " 2>&1";
+                                  (root_ / dir).string() + " " + extra + " > " + (root_ / (dir + ".log")).string() +
+                                  " 2>&1";
       fs::create_directories(root_);
       ASSERT_EQ(std::system(command.c_str()), 0) << command;
     }
@@ -244,8 +260,8 @@ class Security : public ::testing::Test {
 };
 
 TEST_F(Security, ScriptMaterialVerifiesAndEveryComponentHasAnIdentity) {
-  for (const auto* id : {"camera", "recognizer", "scene_model", "planner", "observer", "recorder", "replay", "loop",
-                         "limited"}) {
+  for (const auto* id :
+       {"camera", "recognizer", "scene_model", "planner", "observer", "recorder", "replay", "loop", "limited"}) {
     EXPECT_EQ(VerifyError(dds::SecurityFilesFor(root_ / "good", id)), "") << id;
   }
   EXPECT_EQ(dds::DefaultSecurityIdentity("nextview_camera"), "camera");
@@ -258,7 +274,8 @@ TEST_F(Security, TamperedForeignOrMissingFilesAreNamed) {
     const auto dir = Copy("tampered");
     ASSERT_TRUE(ReplaceInFile(dir / "identities/camera/permissions.p7s", "DENY", "ALLO"));
     const auto error = VerifyError(dds::SecurityFilesFor(dir, "camera"));
-    EXPECT_NE(error.find("identities/camera/permissions.p7s: its signature does not verify"), std::string::npos) << error;
+    EXPECT_NE(error.find("identities/camera/permissions.p7s: its signature does not verify"), std::string::npos)
+        << error;
   }
   {
     auto files = dds::SecurityFilesFor(root_ / "good", "camera");
@@ -284,8 +301,8 @@ TEST_F(Security, TamperedForeignOrMissingFilesAreNamed) {
 TEST_F(Security, ComponentWithTamperedPermissionsRefusesToStart) {
   const auto dir = Copy("tampered_cli");
   ASSERT_TRUE(ReplaceInFile(dir / "identities/camera/permissions.p7s", "rt/camera/goto", "rt/camera/gone"));
-  test::Process camera({NEXTVIEW_BINARY, "run", "camera", "--set", "dds.domain_id=203", "--set",
-                        "dds.security_dir=" + dir.string()});
+  test::Process camera(
+      {NEXTVIEW_BINARY, "run", "camera", "--set", "dds.domain_id=203", "--set", "dds.security_dir=" + dir.string()});
   const auto status = camera.Wait(seconds(60));
   ASSERT_TRUE(status);
   EXPECT_EQ(*status, 1);
@@ -320,7 +337,8 @@ TEST_F(Security, OnlyAuthenticatedAndPermittedParticipantsSeeData) {
   bool limited_refused = false;
   std::unique_ptr<dds::Reader<geometry_msgs::msg::PoseStamped>> limited_reader;
   try {
-    limited_reader = std::make_unique<dds::Reader<geometry_msgs::msg::PoseStamped>>(limited, "camera/pose", dds::Qos::Latched());
+    limited_reader =
+        std::make_unique<dds::Reader<geometry_msgs::msg::PoseStamped>>(limited, "camera/pose", dds::Qos::Latched());
   } catch (const dds::DdsError&) {
     limited_refused = true;  // access control refuses the reader outright
   }

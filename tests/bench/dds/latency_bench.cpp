@@ -9,14 +9,14 @@
 #include "common/dds/endpoint.hpp"
 #include "common/dds/waitset_loop.hpp"
 
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/dds/publisher/DataWriter.hpp>
-#include <fastdds/dds/subscriber/DataReader.hpp>
-#include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fmt/format.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -121,8 +121,8 @@ void StampSend(Image& image) {
   image.header().stamp().nanosec(static_cast<std::uint32_t>(ns % 1'000'000'000));
 }
 std::int64_t ArrivalNs(const Image& image) {
-  const auto sent = static_cast<std::int64_t>(image.header().stamp().sec()) * 1'000'000'000 +
-                    image.header().stamp().nanosec();
+  const auto sent =
+      static_cast<std::int64_t>(image.header().stamp().sec()) * 1'000'000'000 + image.header().stamp().nanosec();
   return MonotonicNs() - sent;
 }
 void MarkArrival(Image& image, std::int64_t arrival_ns) { image.header().frame_id(std::to_string(arrival_ns)); }
@@ -183,8 +183,10 @@ int main(int argc, char** argv) {
   std::size_t echo_size = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    if (arg == "--iterations" && i + 1 < argc) iterations = std::max(10, std::atoi(argv[++i]));
-    else if (arg == "--profile" && i + 1 < argc) profile = argv[++i];
+    if (arg == "--iterations" && i + 1 < argc)
+      iterations = std::max(10, std::atoi(argv[++i]));
+    else if (arg == "--profile" && i + 1 < argc)
+      profile = argv[++i];
     else if (arg == "--echo" && i + 2 < argc) {
       echo_impl = argv[++i];
       echo_size = std::stoul(argv[++i]);
@@ -225,9 +227,9 @@ int main(int argc, char** argv) {
   std::map<std::size_t, std::unique_ptr<Plain>> plain;
   for (const auto size : sizes) {
     ours[size].writer = std::make_unique<nextview::dds::Writer<Image>>(participant, PingTopic("nextview", size),
-                                                                        nextview::dds::Qos::Default().KeepLast(2));
+                                                                       nextview::dds::Qos::Default().KeepLast(2));
     ours[size].reader = std::make_unique<nextview::dds::Reader<Image>>(participant, PongTopic("nextview", size),
-                                                                        nextview::dds::Qos::Default().KeepLast(2));
+                                                                       nextview::dds::Qos::Default().KeepLast(2));
     plain[size] = std::make_unique<Plain>(profile, PingTopic("plain", size), PongTopic("plain", size));
   }
   for (const auto size : sizes) {
@@ -282,7 +284,9 @@ int main(int argc, char** argv) {
   for (const pid_t pid : children) kill(pid, SIGTERM);
   for (const pid_t pid : children) waitpid(pid, nullptr, 0);
 
-  const auto mib_s = [](std::size_t bytes, double ms) { return ms > 0 ? static_cast<double>(bytes) / (1 << 20) / (ms / 1000) : 0; };
+  const auto mib_s = [](std::size_t bytes, double ms) {
+    return ms > 0 ? static_cast<double>(bytes) / (1 << 20) / (ms / 1000) : 0;
+  };
   std::cout << fmt::format("{} samples per size and implementation, interleaved in {} rounds, medians (p90)\n",
                            iterations, rounds);
   std::cout << "one-way: send to the echo's take, on the host's shared monotonic clock; rt/2: round trip / 2\n";
@@ -295,7 +299,8 @@ int main(int argc, char** argv) {
     const auto& p = one_way_ms[{"plain", size}];
     const double om = Median(o), pm = Median(p), mm = Median(memcpy_ms[size]);
     std::cout << fmt::format(
-        "{:>8} | {:>8.3f} ({:>6.3f}) {:>7.0f} {:>7.3f} | {:>8.3f} ({:>6.3f}) {:>7.0f} {:>7.3f} | {:>10.3f} | {:>7.4f} {:>6.1f}\n",
+        "{:>8} | {:>8.3f} ({:>6.3f}) {:>7.0f} {:>7.3f} | {:>8.3f} ({:>6.3f}) {:>7.0f} {:>7.3f} | {:>10.3f} | {:>7.4f} "
+        "{:>6.1f}\n",
         size, om, P90(o), mib_s(size, om), Median(half_round_trip_ms[{"nextview", size}]), pm, P90(p), mib_s(size, pm),
         Median(half_round_trip_ms[{"plain", size}]), pm > 0 ? om / pm : 0, mm, mib_s(size, mm) / 1024);
     if (size == sizes.back()) target_met = om < 1.0;

@@ -144,8 +144,9 @@ class TableReporter : public benchmark::ConsoleReporter {
   }
 
   void PrintTable() const {
-    std::printf("\nMedian full-update time [ms], %d detections, association included (rows: objects, columns: components)\n",
-                kDetections);
+    std::printf(
+        "\nMedian full-update time [ms], %d detections, association included (rows: objects, columns: components)\n",
+        kDetections);
     std::printf("%8s", "objects");
     for (int k : {1, 2, 4, 5, 8}) std::printf("%10d", k);
     std::printf("\n");

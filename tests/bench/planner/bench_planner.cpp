@@ -76,8 +76,7 @@ int main(int argc, char** argv) {
       only_strategy = argv[++i];
       only_candidates = std::max(1, std::atoi(argv[++i]));
       only_workers = std::max(1, std::atoi(argv[++i]));
-    }
-    else {
+    } else {
       std::fprintf(stderr, "usage: %s [--reps N] [--quick] [--case STRATEGY CANDIDATES WORKERS]\n", argv[0]);
       return 2;
     }
@@ -115,7 +114,8 @@ int main(int argc, char** argv) {
   }
   std::printf("\n## kitchen-fig4 belief (11 objects), greedy, from viewpoint 6\n\n");
   std::printf(
-      "| candidates | 1 worker (ms) | 2 workers (ms) | speed-up (median of 21 rounds' ratios) | target | chosen |\n|---|---|---|---|---|---|\n");
+      "| candidates | 1 worker (ms) | 2 workers (ms) | speed-up (median of 21 rounds' ratios) | target | chosen "
+      "|\n|---|---|---|---|---|---|\n");
   for (int n : {8, 64}) {
     const auto candidates = Candidates(RingConfig(n));
     auto one = MakePlanner(db, 1);
@@ -125,8 +125,8 @@ int main(int argc, char** argv) {
     // other processes on this shared machine comes and goes, and hits the two of one round
     // alike more than it hits rounds apart. Each timing spans >= ~50 ms of plans (a 0.5 ms
     // plan timed 15 times would be one scheduler tick).
-    const int round_reps = quick ? reps
-                                 : std::clamp(static_cast<int>(50.0 / TimePlan(one, kitchen, candidates, reps)), reps, 1000);
+    const int round_reps =
+        quick ? reps : std::clamp(static_cast<int>(50.0 / TimePlan(one, kitchen, candidates, reps)), reps, 1000);
     std::vector<double> t1, t2, ratios;
     for (int round = 0; round < (quick ? 1 : 21); ++round) {
       t1.push_back(TimePlan(one, kitchen, candidates, round_reps, &chosen1));

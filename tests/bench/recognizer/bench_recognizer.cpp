@@ -52,7 +52,8 @@ int main(int argc, char** argv) {
   std::size_t detections = 0;
   for (int f = 0; f < frames; ++f) {
     const auto& vp = viewpoints[static_cast<std::size_t>(f) % viewpoints.size()];
-    const auto frame = renderer.RenderStereo(scene, vp.X_world_camera, camera, 1 + static_cast<std::uint64_t>(f), false);
+    const auto frame =
+        renderer.RenderStereo(scene, vp.X_world_camera, camera, 1 + static_cast<std::uint64_t>(f), false);
     const auto left = recognizer::ToGrey(frame.left.rgb), right = recognizer::ToGrey(frame.right.rgb);
     // bare OpenCV SIFT on the same two images, before the recognizer on even frames and
     // after it on odd ones (whichever runs first pays for cold caches)

@@ -116,14 +116,14 @@ int main(int argc, char** argv) {
   for (std::uint32_t s = 0; s < 8; ++s) images.push_back(Image(s));
   const std::string stem = dir + "/nextview_bench_recorder_" + std::to_string(::getpid());
   const Result disk = WriteRaw(stem + ".raw", images, messages);
-  std::printf("%d images of 640x480 RGB (%.0f MB), fsync at the end; in %s\n", messages, disk.bytes_in / 1e6, dir.c_str());
+  std::printf("%d images of 640x480 RGB (%.0f MB), fsync at the end; in %s\n", messages, disk.bytes_in / 1e6,
+              dir.c_str());
   std::printf("%-22s %10s %10s %12s %10s\n", "", "MB/s in", "msg/s", "file MB", "vs disk");
   std::printf("%-22s %10.0f %10.0f %12.0f %10s\n", "disk (plain writes)", disk.bytes_in / 1e6 / disk.seconds,
               messages / disk.seconds, disk.bytes_out / 1e6, "1.00");
-  for (const auto& [name, compression] :
-       {std::pair{"mcap, uncompressed", nextview::recorder::Compression::kNone},
-        std::pair{"mcap, lz4", nextview::recorder::Compression::kLz4},
-        std::pair{"mcap, zstd", nextview::recorder::Compression::kZstd}}) {
+  for (const auto& [name, compression] : {std::pair{"mcap, uncompressed", nextview::recorder::Compression::kNone},
+                                          std::pair{"mcap, lz4", nextview::recorder::Compression::kLz4},
+                                          std::pair{"mcap, zstd", nextview::recorder::Compression::kZstd}}) {
     const Result r = WriteMcap(stem + ".mcap", compression, images, messages);
     std::printf("%-22s %10.0f %10.0f %12.0f %10.2f\n", name, r.bytes_in / 1e6 / r.seconds, messages / r.seconds,
                 r.bytes_out / 1e6, (r.bytes_in / r.seconds) / (disk.bytes_in / disk.seconds));

@@ -56,12 +56,18 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--db") db_dir = next();
-    else if (a == "--fresh") fresh = true;
-    else if (a == "--frames") frames = std::stoi(next());
-    else if (a == "--width") camera.width = std::stoi(next());
-    else if (a == "--height") camera.height = std::stoi(next());
-    else if (a == "--out") out_dir = next();
+    if (a == "--db")
+      db_dir = next();
+    else if (a == "--fresh")
+      fresh = true;
+    else if (a == "--frames")
+      frames = std::stoi(next());
+    else if (a == "--width")
+      camera.width = std::stoi(next());
+    else if (a == "--height")
+      camera.height = std::stoi(next());
+    else if (a == "--out")
+      out_dir = next();
     else {
       std::fprintf(stderr, "usage: bench_sim [--db DIR] [--fresh] [--frames N] [--width W --height H] [--out DIR]\n");
       return 2;

@@ -220,7 +220,7 @@ TEST(PlannerNodeTest, ExplorationRemembersTheViewsTaken) {
   const auto& six = second->candidates()[5];
   ASSERT_EQ(six.status(), nextview_msgs::msg::ViewpointEvaluation_Constants::STATUS_OK);
   EXPECT_NEAR(unknown_m3(six), 0.0, 1e-9);
-  EXPECT_GT(unknown_m3(first->candidates()[6]), 0.001);  // viewpoint 7 before it was taken
+  EXPECT_GT(unknown_m3(first->candidates()[6]), 0.001);   // viewpoint 7 before it was taken
   EXPECT_GT(unknown_m3(second->candidates()[2]), 0.001);  // viewpoint 3: not taken
 }
 

@@ -1,6 +1,6 @@
-// The recognizer node over real DDS domains 190-192 (the assigned 240-249 are above Fast DDS's limit of 232): rendered stereo pairs in, a
-// Measurement and a point cloud out; every bad-input case skipped, counted by reason, and
-// the node carries on. In-process: one participant, the node's Run() on a thread.
+// The recognizer node over real DDS domains 190-192 (the assigned 240-249 are above Fast DDS's limit of 232): rendered
+// stereo pairs in, a Measurement and a point cloud out; every bad-input case skipped, counted by reason, and the node
+// carries on. In-process: one participant, the node's Run() on a thread.
 #include "components/recognizer/recognizer_node.hpp"
 
 #include <gtest/gtest.h>
@@ -80,8 +80,8 @@ const Frame& KitchenFrame() {
       info->width(640);
       info->height(480);
       info->k({camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1});
-      info->p({camera.fx, 0, camera.cx, right ? -camera.fx * camera.baseline_m : 0.0, 0, camera.fy, camera.cy, 0, 0, 0, 1,
-               0});
+      info->p({camera.fx, 0, camera.cx, right ? -camera.fx * camera.baseline_m : 0.0, 0, camera.fy, camera.cy, 0, 0, 0,
+               1, 0});
     }
     f.pose.header().frame_id("world");
     f.pose.pose(convert::ToPoseMsg(viewpoint.X_world_camera));
@@ -137,8 +137,8 @@ struct Rig {
   void Send(std::int32_t sec, Frame f, bool send_left = true, bool send_right = true, bool send_info = true) {
     builtin_interfaces::msg::Time stamp;
     stamp.sec(sec);
-    for (auto* h : {&f.left.header(), &f.right.header(), &f.left_info.header(), &f.right_info.header(),
-                    &f.pose.header()})
+    for (auto* h :
+         {&f.left.header(), &f.right.header(), &f.left_info.header(), &f.right_info.header(), &f.pose.header()})
       h->stamp(stamp);
     if (send_left) left.Write(f.left);
     if (send_info) left_info.Write(f.left_info);

@@ -41,7 +41,8 @@ TEST(Config, MissingSectionGivesDocumentedDefaults) {
 }
 
 TEST(Config, ReadsGivenValues) {
-  const auto c = Load<CameraLikeConfig>(Yaml("camera: {fps: 10, baseline_m: 0.2, source: v4l2, noise: false}"), "camera");
+  const auto c =
+      Load<CameraLikeConfig>(Yaml("camera: {fps: 10, baseline_m: 0.2, source: v4l2, noise: false}"), "camera");
   EXPECT_EQ(c.fps, 10);
   EXPECT_DOUBLE_EQ(c.baseline_m, 0.2);
   EXPECT_EQ(c.source, "v4l2");
@@ -118,9 +119,7 @@ TEST(Config, DescribeListsEveryOptionWithDefaultAndRange) {
   EXPECT_NE(text.find("frames per second"), std::string::npos);
 }
 
-TEST(Config, MissingFileIsAConfigError) {
-  EXPECT_THROW(LoadFile("/nonexistent/nextview.yaml"), ConfigError);
-}
+TEST(Config, MissingFileIsAConfigError) { EXPECT_THROW(LoadFile("/nonexistent/nextview.yaml"), ConfigError); }
 
 }  // namespace
 }  // namespace nextview::config

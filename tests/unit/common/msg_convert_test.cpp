@@ -126,7 +126,8 @@ TEST(MsgConvert, SceneModelRoundTrip) {
   ASSERT_EQ(back.objects.size(), 2u);
   EXPECT_EQ(back.next_instance_id, 10u);
   EXPECT_EQ(back.objects[1].observations, 9u);
-  EXPECT_EQ(back.objects[1].belief.components[1].gaussian.covariance, scene.objects[1].belief.components[1].gaussian.covariance);
+  EXPECT_EQ(back.objects[1].belief.components[1].gaussian.covariance,
+            scene.objects[1].belief.components[1].gaussian.covariance);
 
   msg.objects()[1].instance_id(4);
   EXPECT_THROW((void)FromSceneModelMsg(msg), InvalidInput);

@@ -36,7 +36,8 @@ TEST(AssignmentTest, FindsTheOptimumOfRandomRectangularTablesWithForbiddenPairs)
     const int cols = rows + extra(rng);  // at most 7 columns: 5040 permutations
     Eigen::MatrixXd cost(rows, cols);
     for (int i = 0; i < rows; ++i) {
-      for (int j = 0; j < cols; ++j) cost(i, j) = unit(rng) < 0.3 ? std::numeric_limits<double>::infinity() : value(rng);
+      for (int j = 0; j < cols; ++j)
+        cost(i, j) = unit(rng) < 0.3 ? std::numeric_limits<double>::infinity() : value(rng);
     }
     const double best = BruteForce(cost);
     const auto result = SolveAssignment(cost);

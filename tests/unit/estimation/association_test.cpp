@@ -21,14 +21,10 @@ using testing::SingleComponent;
 // four-fold symmetric box (3) and a rotationally symmetric can (5).
 std::vector<ObjectShape> EightClasses() {
   return {
-      ObjectShape::Box({0.05, 0.03, 0.08}),
-      ObjectShape::Box({0.04, 0.02, 0.06}),
-      ObjectShape::Box({0.04, 0.02, 0.06}),
-      ObjectShape::Box({0.03, 0.03, 0.05}, Symmetry::DiscreteZ(4)),
-      ObjectShape::Cylinder(0.035, 0.10),
-      ObjectShape::Cylinder(0.04, 0.08, Symmetry::ContinuousZ()),
-      ObjectShape::Box({0.06, 0.04, 0.03}),
-      ObjectShape::Cylinder(0.03, 0.12),
+      ObjectShape::Box({0.05, 0.03, 0.08}), ObjectShape::Box({0.04, 0.02, 0.06}),
+      ObjectShape::Box({0.04, 0.02, 0.06}), ObjectShape::Box({0.03, 0.03, 0.05}, Symmetry::DiscreteZ(4)),
+      ObjectShape::Cylinder(0.035, 0.10),   ObjectShape::Cylinder(0.04, 0.08, Symmetry::ContinuousZ()),
+      ObjectShape::Box({0.06, 0.04, 0.03}), ObjectShape::Cylinder(0.03, 0.12),
   };
 }
 
@@ -164,7 +160,8 @@ TEST(AssociationTest, MahalanobisCutoffSkipsOnlyPairsThatCannotBeatIt) {
   for (int i = 0; i < 500; ++i) {
     GaussianMixture h;
     GaussianMixture d;
-    for (int k = 0; k < 3; ++k) h.components.push_back({1.0 / 3, testing::RandomGaussian(rng, 0.02, 0.1, 3.0), ClassId(k % 2)});
+    for (int k = 0; k < 3; ++k)
+      h.components.push_back({1.0 / 3, testing::RandomGaussian(rng, 0.02, 0.1, 3.0), ClassId(k % 2)});
     for (int k = 0; k < 2; ++k) d.components.push_back({0.5, testing::RandomGaussian(rng, 0.02, 0.1, 3.0), ClassId(k)});
     const double exact = MahalanobisSquared(h, d);
     for (double cutoff : {5.0, 50.0, 500.0, 5000.0}) {
@@ -240,7 +237,8 @@ TEST_F(TwoBoxes, GnnChoosesTheGloballyBestPairingNotTheGreedyOne) {
     scene.objects.push_back({scene.next_instance_id++, SingleComponent(g, 0), 1});
   }
   std::vector<Detection> detections{At(0.010, 0.0, 0), At(-0.003, 0.0, 0)};
-  for (Detection& d : detections) d.likelihood.components[0].gaussian.covariance = DiagonalCovariance(0.0070710678, 0.03);
+  for (Detection& d : detections)
+    d.likelihood.components[0].gaussian.covariance = DiagonalCovariance(0.0070710678, 0.03);
   // Greedy by detection: d0 -> h0 (1.0), then d1 -> h1 (6.25). Optimal: d0 -> h1 (1.44), d1 -> h0 (0.09).
   const auto associations = Associate(scene.objects, detections, lookup, config, rng);
   EXPECT_EQ(associations[0].hypothesis_index, 1u);

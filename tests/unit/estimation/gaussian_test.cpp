@@ -82,7 +82,8 @@ TEST(GaussianTest, MomentsOfComponentsStraddlingPiAreNotAveragedAcrossTheBoundar
 TEST(GaussianTest, ClassHistogramAndConditioningFollowEquationTwo) {
   std::mt19937_64 rng(22);
   GaussianMixture m;
-  m.components = {{0.2, RandomGaussian(rng, 0.01, 0.1), 7}, {0.5, RandomGaussian(rng, 0.01, 0.1), 3},
+  m.components = {{0.2, RandomGaussian(rng, 0.01, 0.1), 7},
+                  {0.5, RandomGaussian(rng, 0.01, 0.1), 3},
                   {0.3, RandomGaussian(rng, 0.01, 0.1), 7}};
   const auto histogram = ClassHistogram(m);
   ASSERT_EQ(histogram.size(), 2u);

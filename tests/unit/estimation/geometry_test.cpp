@@ -120,8 +120,12 @@ TEST(GeometryTest, IntersectionProbabilityIsZeroApartAndOneOnTopOfEachOther) {
   Gaussian6 b = a;
   b.mean(0) = 0.5;
   std::mt19937_64 rng(63);
-  EXPECT_EQ(IntersectionProbability(testing::SingleComponent(a, 1), testing::SingleComponent(b, 1), shapes, 64, 0.002, rng), 0.0);
-  EXPECT_EQ(IntersectionProbability(testing::SingleComponent(a, 1), testing::SingleComponent(a, 1), shapes, 64, 0.002, rng), 1.0);
+  EXPECT_EQ(
+      IntersectionProbability(testing::SingleComponent(a, 1), testing::SingleComponent(b, 1), shapes, 64, 0.002, rng),
+      0.0);
+  EXPECT_EQ(
+      IntersectionProbability(testing::SingleComponent(a, 1), testing::SingleComponent(a, 1), shapes, 64, 0.002, rng),
+      1.0);
   try {
     IntersectionProbability(testing::SingleComponent(a, 1), testing::SingleComponent(a, 2), shapes, 64, 0.002, rng);
     ADD_FAILURE() << "no throw";

@@ -36,8 +36,8 @@ TEST(PoseTest, RoundTripOfAnAngleAbovePiReturnsItsDual) {
 
 TEST(PoseTest, MatrixRoundTripIsExactNearZeroAndNearPi) {
   std::mt19937_64 rng(3);
-  for (double theta : {0.0, 1e-300, 1e-15, 1e-10, 1e-7, 1e-5, 1e-4, 1e-3, 0.5, 2.0, kPi - 1e-4, kPi - 1e-7,
-                       kPi - 1e-10}) {
+  for (double theta :
+       {0.0, 1e-300, 1e-15, 1e-10, 1e-7, 1e-5, 1e-4, 1e-3, 0.5, 2.0, kPi - 1e-4, kPi - 1e-7, kPi - 1e-10}) {
     for (int i = 0; i < 50; ++i) {
       const Eigen::Vector3d r = theta * RandomUnitVector(rng);
       const Eigen::Vector3d back = RotationVectorFromRotationMatrix(Exp(r));

@@ -89,7 +89,8 @@ TEST(ReductionTest, MoreClassesThanSlotsKeepsTheHeaviest) {
   std::mt19937_64 rng(44);
   GaussianMixture m;
   const double weights[] = {0.1, 0.4, 0.2, 0.3};
-  for (int c = 0; c < 4; ++c) m.components.push_back({weights[c], testing::RandomGaussian(rng, 0.01, 0.05), ClassId(c)});
+  for (int c = 0; c < 4; ++c)
+    m.components.push_back({weights[c], testing::RandomGaussian(rng, 0.01, 0.05), ClassId(c)});
   EstimationConfig config;
   config.max_components = 2;
   const GaussianMixture reduced = ReduceMixture(m, config);
@@ -102,7 +103,8 @@ TEST(ReductionTest, MoreClassesThanSlotsKeepsTheHeaviest) {
 TEST(ReductionTest, PrunesTinyWeightsAndRenormalises) {
   std::mt19937_64 rng(45);
   GaussianMixture m;
-  m.components = {{0.6, testing::RandomGaussian(rng, 0.01, 0.05), 0}, {0.4 - 1e-7, testing::RandomGaussian(rng, 0.01, 0.05), 1},
+  m.components = {{0.6, testing::RandomGaussian(rng, 0.01, 0.05), 0},
+                  {0.4 - 1e-7, testing::RandomGaussian(rng, 0.01, 0.05), 1},
                   {1e-7, testing::RandomGaussian(rng, 0.01, 0.05), 0}};
   const GaussianMixture reduced = ReduceMixture(m, EstimationConfig{});
   ASSERT_EQ(reduced.components.size(), 2u);

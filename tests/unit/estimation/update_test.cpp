@@ -107,8 +107,9 @@ TEST(UpdateTest, MeasurementWrittenWithTheDualRotationGivesTheSamePosterior) {
       prior_g.mean.tail<3>() = angle * testing::RandomUnitVector(rng);
       Gaussian6 meas = prior_g;
       meas.mean.head<3>() += Eigen::Vector3d(0.005, -0.003, 0.002);
-      meas.mean.tail<3>() = RotationVectorFromRotationMatrix(RotationMatrixFromRotationVector(prior_g.mean.tail<3>()) *
-                                                             RotationMatrixFromRotationVector(Eigen::Vector3d(0.02, 0.01, -0.03)));
+      meas.mean.tail<3>() =
+          RotationVectorFromRotationMatrix(RotationMatrixFromRotationVector(prior_g.mean.tail<3>()) *
+                                           RotationMatrixFromRotationVector(Eigen::Vector3d(0.02, 0.01, -0.03)));
       meas.covariance = RandomCovariance(rng, 0.01, 0.05);
       const GaussianMixture prior = SingleComponent(prior_g, 2);
       const GaussianMixture plain = BayesUpdate(prior, SingleComponent(meas, 2), config);
@@ -269,13 +270,15 @@ TEST(UpdateTest, TransitionAddsThePaperNoiseAboutWorldZ) {
 
   // At a tilted orientation the rotation noise is still about world z.
   g.mean.tail<3>() = Eigen::Vector3d(1.0, 0.5, -0.7);
-  const Matrix6d added_tilted = TransitionUpdate(SingleComponent(g), model).components[0].gaussian.covariance -
-                                g.covariance;
+  const Matrix6d added_tilted =
+      TransitionUpdate(SingleComponent(g), model).components[0].gaussian.covariance - g.covariance;
   const double d = 1e-7;
   const Eigen::Vector3d r = g.mean.tail<3>();
   const Eigen::Vector3d column =
       (RotationVectorFromRotationMatrix(RotationMatrixFromRotationVector(d * Eigen::Vector3d::UnitZ()) *
-                                        RotationMatrixFromRotationVector(r)) - r) / d;
+                                        RotationMatrixFromRotationVector(r)) -
+       r) /
+      d;
   const Eigen::Matrix3d expected_rot = 0.019 * 0.019 * column * column.transpose();
   EXPECT_LT((added_tilted.bottomRightCorner<3, 3>() - expected_rot).norm(), 1e-6 * expected_rot.norm());
 }
@@ -337,7 +340,9 @@ void ExpectInsideNeesInterval(double mean_nees) {
 }
 
 TEST(UpdateTest, RepeatedFusionIsConsistentAwayFromPi) { ExpectInsideNeesInterval(AverageNees(1.2, 37, true)); }
-TEST(UpdateTest, RepeatedFusionIsConsistentNearPiWithDualFlips) { ExpectInsideNeesInterval(AverageNees(3.1, 100, true)); }
+TEST(UpdateTest, RepeatedFusionIsConsistentNearPiWithDualFlips) {
+  ExpectInsideNeesInterval(AverageNees(3.1, 100, true));
+}
 
 // Paired check, far more sensitive than the interval: the same draws near pi, reported in
 // the truth's chart (no flips, so exactly linear) or canonicalised (flips). The flips'

@@ -15,14 +15,15 @@ namespace {
 
 using sim::testing::TestDatabase;
 
-estimation::ObjectHypothesis Hypothesis(estimation::InstanceId id, const sim::ObjectClass& c, const Eigen::Isometry3d& X,
-                                        double sigma_m = 0.003) {
+estimation::ObjectHypothesis Hypothesis(estimation::InstanceId id, const sim::ObjectClass& c,
+                                        const Eigen::Isometry3d& X, double sigma_m = 0.003) {
   estimation::ObjectHypothesis h;
   h.instance_id = id;
   estimation::MixtureComponent component;
   component.class_id = c.id;
   component.weight = 1.0;
-  component.gaussian.mean = estimation::MakePose(X.translation(), estimation::RotationVectorFromRotationMatrix(X.rotation()));
+  component.gaussian.mean =
+      estimation::MakePose(X.translation(), estimation::RotationVectorFromRotationMatrix(X.rotation()));
   component.gaussian.covariance = estimation::Matrix6d::Identity() * sigma_m * sigma_m;
   component.gaussian.covariance.bottomRightCorner<3, 3>() *= 100.0;
   h.belief.components.push_back(component);
@@ -180,7 +181,8 @@ TEST(Charts, BarAndLineChartsAreWritten) {
   const auto dir = std::filesystem::temp_directory_path() / ("nv-charts-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   WriteBarChart(dir / "bars.png", {"steps", "steps", {"greedy", "random"}, {1.7, 3.2}, {0.2, 0.4}});
-  LineChart lines{"rates", "iteration", "rate", {{"greedy", {1, 2, 3}, {0.5, 0.9, 1.0}}, {"random", {1, 2}, {0.4, 0.6}}}, 0.0, 1.0};
+  LineChart lines{
+      "rates", "iteration", "rate", {{"greedy", {1, 2, 3}, {0.5, 0.9, 1.0}}, {"random", {1, 2}, {0.4, 0.6}}}, 0.0, 1.0};
   WriteLineChart(dir / "lines.png", lines);
   EXPECT_GT(std::filesystem::file_size(dir / "bars.png"), 1000u);
   EXPECT_GT(std::filesystem::file_size(dir / "lines.png"), 1000u);

@@ -29,7 +29,7 @@ const TargetCheck& Find(const std::vector<TargetCheck>& checks, const std::strin
 TEST(Targets, EachIsJudgedOnItsPairedFigures) {
   std::map<std::string, StrategyRuns> runs{
       {"greedy", Runs(2.0, 1.0, 0.9)}, {"incremental", Runs(3.0, 2.0, 0.9)}, {"random", Runs(3.0, 0.5, 0.9, 9)}};
-  runs["random"].recognition[2][4] = 1.0;  // random recognises one object more at step 3
+  runs["random"].recognition[2][4] = 1.0;               // random recognises one object more at step 3
   const auto checks = CheckIssueTargets(runs, 3500.0);  // 58 min 20.0 s
   ASSERT_EQ(checks.size(), 8u);
   // One step fewer in every scene: the exact test's p is 2 / 2^10.

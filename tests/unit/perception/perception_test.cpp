@@ -1,11 +1,11 @@
 // common/perception: measurement model (fit, files, frames), feature visibility, ray tests.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <Eigen/Eigenvalues>
 #include <filesystem>
 #include <fstream>
 #include <random>
-#include <unistd.h>
 
 #include "common/perception/measurement_model.hpp"
 #include "common/perception/visibility.hpp"
@@ -40,8 +40,8 @@ TEST(RayHitsShape, Cylinder) {
   EXPECT_TRUE(RayHitsShape({-1, 0.03, 0}, {1, 0.03, 0}, can, At(0, 0, 0)));
   EXPECT_FALSE(RayHitsShape({-1, 0.045, 0}, {1, 0.045, 0}, can, At(0, 0, 0)));
   EXPECT_FALSE(RayHitsShape({-1, 0, 0.06}, {1, 0, 0.06}, can, At(0, 0, 0)));  // above the lid
-  EXPECT_TRUE(RayHitsShape({0, 0, 1}, {0, 0, -1}, can, At(0, 0, 0)));        // down the axis
-  EXPECT_FALSE(RayHitsShape({-1, 0, 0}, {-0.5, 0, 0}, can, At(0, 0, 0)));    // stops short
+  EXPECT_TRUE(RayHitsShape({0, 0, 1}, {0, 0, -1}, can, At(0, 0, 0)));         // down the axis
+  EXPECT_FALSE(RayHitsShape({-1, 0, 0}, {-0.5, 0, 0}, can, At(0, 0, 0)));     // stops short
 }
 
 sim::ObjectClass TwoSidedPlate() {
@@ -164,9 +164,11 @@ TEST(MeasurementModel, FitRecoversTheGeneratingModel) {
   EXPECT_NEAR(fit.feature_exponent, 0.5, 0.051);
   EXPECT_NEAR(fit.consistency_scale, 1.0, 0.02);
   for (int k = 0; k < 6; ++k) {
-    EXPECT_NEAR(fit.normalized_covariance(k, k), truth.normalized_covariance(k, k), 0.12 * truth.normalized_covariance(k, k));
+    EXPECT_NEAR(fit.normalized_covariance(k, k), truth.normalized_covariance(k, k),
+                0.12 * truth.normalized_covariance(k, k));
   }
-  EXPECT_NEAR(fit.normalized_covariance(0, 2), truth.normalized_covariance(0, 2), 0.3 * truth.normalized_covariance(0, 2));
+  EXPECT_NEAR(fit.normalized_covariance(0, 2), truth.normalized_covariance(0, 2),
+              0.3 * truth.normalized_covariance(0, 2));
   EXPECT_NEAR(fit.detection_n50, truth.detection_n50, 6.0);
   EXPECT_NEAR(fit.match_ratio, 0.3, 0.1);
   EXPECT_THROW((void)FitMeasurementModel(std::span(samples).first(5)), ModelError);

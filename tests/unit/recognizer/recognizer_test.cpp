@@ -10,8 +10,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <string>
 #include <memory>
+#include <string>
 
 #include "common/estimation/errors.hpp"
 #include "common/sim/renderer.hpp"
@@ -84,9 +84,9 @@ double TranslationError(const RecognizedObject& o, const sim::SceneObject& t) {
   return (o.X_world_object.translation() - t.X_world_object.translation()).norm();
 }
 double RotationError(const sim::ObjectDatabase& db, const RecognizedObject& o, const sim::SceneObject& t) {
-  return estimation::SymmetricAngularDistance(
-      estimation::RotationVectorFromRotationMatrix(t.X_world_object.rotation()),
-      estimation::RotationVectorFromRotationMatrix(o.X_world_object.rotation()), db.Find(t.class_id)->shape.symmetry);
+  return estimation::SymmetricAngularDistance(estimation::RotationVectorFromRotationMatrix(t.X_world_object.rotation()),
+                                              estimation::RotationVectorFromRotationMatrix(o.X_world_object.rotation()),
+                                              db.Find(t.class_id)->shape.symmetry);
 }
 
 TEST(Recognizer, RecognisesKitchenFig4FromViewpoint6WithRightClassesAndPoses) {
@@ -95,9 +95,10 @@ TEST(Recognizer, RecognisesKitchenFig4FromViewpoint6WithRightClassesAndPoses) {
   const auto viewpoints = sim::MakeViewpoints({});
   RecognizeTiming timing;
   const auto result = RecogniseView(scene, viewpoints[5].X_world_camera, 11, &timing);
-  std::printf("  keypoints %d / %d, triangulated %d, database matches %d, %zu detections; %.0f + %.0f + %.0f + %.0f ms\n",
-              timing.left_keypoints, timing.right_keypoints, timing.triangulated, timing.database_matches,
-              result.objects.size(), timing.features_ms, timing.stereo_ms, timing.matching_ms, timing.pose_ms);
+  std::printf(
+      "  keypoints %d / %d, triangulated %d, database matches %d, %zu detections; %.0f + %.0f + %.0f + %.0f ms\n",
+      timing.left_keypoints, timing.right_keypoints, timing.triangulated, timing.database_matches,
+      result.objects.size(), timing.features_ms, timing.stereo_ms, timing.matching_ms, timing.pose_ms);
   int found = 0;
   for (std::size_t i = 0; i < scene.objects.size(); ++i) {
     const auto& truth = scene.objects[i];
@@ -127,7 +128,8 @@ TEST(Recognizer, RecognisesKitchenFig4FromViewpoint6WithRightClassesAndPoses) {
   for (const auto& o : result.objects) {  // nothing that is not there
     bool real = false;
     for (const auto& truth : scene.objects)
-      real |= PrintGroup(*db.Find(o.top_class)) == PrintGroup(*db.Find(truth.class_id)) && TranslationError(o, truth) < 0.05;
+      real |= PrintGroup(*db.Find(o.top_class)) == PrintGroup(*db.Find(truth.class_id)) &&
+              TranslationError(o, truth) < 0.05;
     EXPECT_TRUE(real) << "false detection of " << db.Find(o.top_class)->name;
   }
 }
@@ -220,8 +222,8 @@ TEST(Recognizer, IsDeterministicAndCachesItsIndex) {
   const auto a = RecogniseView(scene, X, 5);
   Recognizer second(db, Model());
   EXPECT_TRUE(second.index_was_cached());
-  const auto b = second.Recognize(ToGrey(a.frame.left.rgb), ToGrey(a.frame.right.rgb), &a.frame.left.rgb,
-                                  Calibration(), X);
+  const auto b =
+      second.Recognize(ToGrey(a.frame.left.rgb), ToGrey(a.frame.right.rgb), &a.frame.left.rgb, Calibration(), X);
   ASSERT_EQ(a.objects.size(), b.size());
   for (std::size_t i = 0; i < b.size(); ++i) {
     EXPECT_EQ(a.objects[i].top_class, b[i].top_class);
@@ -334,8 +336,8 @@ TEST(RecognizerQuality, HundredRandomViews) {
     for (std::size_t i = 0; i < view.scene.objects.size(); ++i) {
       const auto& truth = view.scene.objects[i];
       const auto& cls = *db.Find(truth.class_id);
-      const auto vis = ComputeVisibility(cls, truth.X_world_object, static_cast<std::uint32_t>(i + 1), result.frame.left,
-                                         TheRecognizer().config());
+      const auto vis = ComputeVisibility(cls, truth.X_world_object, static_cast<std::uint32_t>(i + 1),
+                                         result.frame.left, TheRecognizer().config());
       const int m = MatchDetection(db, result.objects, view.scene.objects, i);
       if (vis.visible_fraction() >= 0.3 && vis.facing_features > 0) {
         ++recall_total;
@@ -389,8 +391,8 @@ TEST(RecognizerQuality, HundredRandomViews) {
           if (d < nearest) nearest = d, nearest_name = t.class_name;
         }
         std::printf("  FALSE view %d %-22s inliers %u expected %u; nearest truth %s at %.3f m\n", v,
-                    Db().Find(o.top_class)->name.c_str(), o.matched_features, o.expected_features,
-                    nearest_name.c_str(), nearest);
+                    Db().Find(o.top_class)->name.c_str(), o.matched_features, o.expected_features, nearest_name.c_str(),
+                    nearest);
       }
     }
   }

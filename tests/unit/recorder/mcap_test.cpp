@@ -30,7 +30,8 @@ std::vector<McapMessage> SomeMessages(int n) {
 void WriteFile(const std::string& path, Compression compression, const std::vector<McapMessage>& messages,
                std::size_t chunk_size = 2000) {
   McapWriter writer(path, {compression, chunk_size, "ros2", "test"});
-  const auto schema = writer.AddSchema("sensor_msgs/msg/Image", "ros2msg", *Ros2MessageDefinition("sensor_msgs/msg/Image"));
+  const auto schema =
+      writer.AddSchema("sensor_msgs/msg/Image", "ros2msg", *Ros2MessageDefinition("sensor_msgs/msg/Image"));
   writer.AddChannel(schema, "/a", "cdr", {{"offered_qos_profiles", "- reliability: 1\n"}});
   writer.AddChannel(schema, "/b", "cdr", {});
   for (const auto& m : messages) writer.Write(m);
@@ -64,7 +65,10 @@ TEST_P(McapRoundTrip, ReaderGetsBackEverythingWritten) {
 
 INSTANTIATE_TEST_SUITE_P(Compressions, McapRoundTrip,
                          ::testing::Values(Compression::kNone, Compression::kZstd, Compression::kLz4),
-                         [](const auto& param_info) { return std::string(param_info.param == Compression::kNone ? "none" : CompressionName(param_info.param)); });
+                         [](const auto& param_info) {
+                           return std::string(
+                               param_info.param == Compression::kNone ? "none" : CompressionName(param_info.param));
+                         });
 
 TEST(Mcap, FileCutShortGivesItsCompleteChunks) {
   const auto path = TempPath("cut");
@@ -73,7 +77,8 @@ TEST(Mcap, FileCutShortGivesItsCompleteChunks) {
   std::filesystem::resize_file(path, size / 2);
   std::vector<McapMessage> read;
   McapReader reader(path);
-  EXPECT_FALSE(reader.ReadAll([](const auto&) {}, [](const auto&) {}, [&](const McapMessage& m) { read.push_back(m); }));
+  EXPECT_FALSE(
+      reader.ReadAll([](const auto&) {}, [](const auto&) {}, [&](const McapMessage& m) { read.push_back(m); }));
   EXPECT_GT(read.size(), 10u);
   EXPECT_LT(read.size(), 100u);
   for (std::size_t i = 0; i < read.size(); ++i) EXPECT_EQ(read[i].data.size(), 100 + i);  // a prefix, in order
@@ -113,8 +118,9 @@ TEST(Mcap, NotAnMcapFileIsRejectedWithItsName) {
 TEST(Ros2Schema, FullDefinitionIncludesEveryDependencyOnce) {
   const auto text = Ros2MessageDefinition("visualization_msgs/msg/MarkerArray");
   ASSERT_TRUE(text.has_value());
-  for (const char* dependency : {"MSG: visualization_msgs/Marker\n", "MSG: std_msgs/Header\n", "MSG: builtin_interfaces/Time\n",
-                                 "MSG: sensor_msgs/CompressedImage\n", "MSG: geometry_msgs/Pose\n"}) {
+  for (const char* dependency :
+       {"MSG: visualization_msgs/Marker\n", "MSG: std_msgs/Header\n", "MSG: builtin_interfaces/Time\n",
+        "MSG: sensor_msgs/CompressedImage\n", "MSG: geometry_msgs/Pose\n"}) {
     const auto first = text->find(dependency);
     EXPECT_NE(first, std::string::npos) << dependency;
     EXPECT_EQ(text->find(dependency, first + 1), std::string::npos) << dependency;

@@ -33,11 +33,13 @@ TEST(SimConfig, DefaultsAreTheDocumentedOnes) {
 TEST(SimConfig, BadValuesNameTheField) {
   EXPECT_NE(LoadError<StereoCameraConfig>("camera: {fx: -3}", "camera").find("camera.fx"), std::string::npos);
   EXPECT_NE(LoadError<StereoCameraConfig>("camera: {near_m: 2, far_m: 1}", "camera").find("far_m"), std::string::npos);
-  EXPECT_NE(LoadError<RendererConfig>("renderer: {platform: x11}", "renderer").find("renderer.platform"), std::string::npos);
+  EXPECT_NE(LoadError<RendererConfig>("renderer: {platform: x11}", "renderer").find("renderer.platform"),
+            std::string::npos);
   EXPECT_NE(LoadError<ViewpointConfig>("viewpoints: {start_viewpoint: 9}", "viewpoints").find("start_viewpoint"),
             std::string::npos);
-  EXPECT_NE(LoadError<SceneGeneratorConfig>("scenes: {stack_probability: 2}", "scenes").find("scenes.stack_probability"),
-            std::string::npos);
+  EXPECT_NE(
+      LoadError<SceneGeneratorConfig>("scenes: {stack_probability: 2}", "scenes").find("scenes.stack_probability"),
+      std::string::npos);
 }
 
 }  // namespace

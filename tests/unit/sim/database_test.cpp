@@ -108,12 +108,13 @@ TEST(Database, FeaturesLieOnTheObjectSurfaceWithUnitOutwardNormals) {
         ASSERT_LE(q.maxCoeff(), 1.0 + 1e-5) << c.name;
         int axis = 0;
         q.maxCoeff(&axis);
-        ASSERT_NEAR(q[axis], 1.0, 1e-5) << c.name;       // on a face...
+        ASSERT_NEAR(q[axis], 1.0, 1e-5) << c.name;            // on a face...
         ASSERT_NEAR(std::abs(n[axis]), 1.0, 1e-6) << c.name;  // ...with that face's normal
-        ASSERT_GT(n[axis] * p[axis], 0) << c.name;          // pointing out
+        ASSERT_GT(n[axis] * p[axis], 0) << c.name;            // pointing out
       } else if (c.kind == ShapeKind::kCylinder) {
         const double r = std::hypot(p.x(), p.y());
-        const bool on_side = std::abs(r - c.shape.radius_m) < 1e-5, on_cap = std::abs(std::abs(p.z()) - c.shape.height_m / 2) < 1e-5;
+        const bool on_side = std::abs(r - c.shape.radius_m) < 1e-5,
+                   on_cap = std::abs(std::abs(p.z()) - c.shape.height_m / 2) < 1e-5;
         ASSERT_TRUE(on_side || on_cap) << c.name;
         ASSERT_GT(n.dot(p), 0) << c.name;
       } else {
@@ -188,7 +189,8 @@ TEST(Database, LookAlikesDifferInColourButNotInGrey) {
 std::vector<int> FaceGrey(const ImageU8& atlas, const Face& f) {
   std::vector<int> g;
   for (int y = f.y_px; y < f.y_px + f.height_px; ++y)
-    for (int x = f.x_px; x < f.x_px + f.width_px; ++x) g.push_back(GreyOf(atlas.at(x, y, 0), atlas.at(x, y, 1), atlas.at(x, y, 2)));
+    for (int x = f.x_px; x < f.x_px + f.width_px; ++x)
+      g.push_back(GreyOf(atlas.at(x, y, 0), atlas.at(x, y, 1), atlas.at(x, y, 2)));
   return g;
 }
 
@@ -228,7 +230,8 @@ TEST(Database, SymmetricClassesLookTheSameAfterTheirSymmetryRotation) {
     const Face& side = c.faces[0];
     int differing = 0;
     for (int y = side.y_px; y < side.y_px + side.height_px; ++y)
-      for (int x = side.x_px + 1; x < side.x_px + side.width_px; ++x) differing += atlas.at(x, y, 1) != atlas.at(side.x_px, y, 1);
+      for (int x = side.x_px + 1; x < side.x_px + side.width_px; ++x)
+        differing += atlas.at(x, y, 1) != atlas.at(side.x_px, y, 1);
     EXPECT_EQ(differing, 0);
   }
   {  // and an asymmetric box is not symmetric

@@ -36,7 +36,9 @@ Scene OneObject(const std::string& class_name, const Eigen::Vector3d& position, 
 }
 
 /// Ray through pixel (u, v) in the optical frame (z = 1).
-Eigen::Vector3d Ray(const CameraIntrinsics& k, double u, double v) { return {(u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0}; }
+Eigen::Vector3d Ray(const CameraIntrinsics& k, double u, double v) {
+  return {(u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0};
+}
 
 /// Distance along a ray (origin o, direction d, object frame) to a box of half sizes h.
 std::optional<double> HitBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& h) {
@@ -51,7 +53,8 @@ std::optional<double> HitBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
 }
 
 std::vector<Eigen::Vector2d> ConvexHull(std::vector<Eigen::Vector2d> p) {
-  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  std::sort(p.begin(), p.end(),
+            [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
   std::vector<Eigen::Vector2d> hull(2 * p.size());
   std::size_t k = 0;
   const auto cross = [](const auto& o, const auto& a, const auto& b) {
@@ -88,7 +91,8 @@ double SignedDistance(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vec
 TEST(Renderer, ProjectionMatrixReproducesThePinholeModel) {
   const CameraIntrinsics k{640, 480, 520.5, 530.25, 322.3, 236.9};
   const Eigen::Matrix4d P = ProjectionFromIntrinsics(k, 0.1, 10.0);
-  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.1, -0.2, 1.0), Eigen::Vector3d(-0.5, 0.3, 2.5), Eigen::Vector3d(0, 0, 0.1)}) {
+  for (const Eigen::Vector3d& p :
+       {Eigen::Vector3d(0.1, -0.2, 1.0), Eigen::Vector3d(-0.5, 0.3, 2.5), Eigen::Vector3d(0, 0, 0.1)}) {
     const Eigen::Vector4d clip = P * p.homogeneous();
     const Eigen::Vector2d ndc = clip.head<2>() / clip.w();
     const Eigen::Vector2d pixel((ndc.x() + 1) / 2 * k.width - 0.5, (ndc.y() + 1) / 2 * k.height - 0.5);
@@ -195,7 +199,9 @@ TEST(Renderer, StereoDisparityOfAFrontoParallelPlaneIsFocalTimesBaselineOverDept
   const double Z = 0.6, disparity = camera.fx * camera.baseline_m / Z;  // 70 px
   const Eigen::Vector3d eye(-0.04, -0.03 - Z, 0.095);
   const StereoFrame frame = TestRenderer().RenderStereo(scene, LookAt(eye, eye + Eigen::Vector3d::UnitY()), camera, 1);
-  const auto grey = [](const ImageU8& im, int x, int y) { return GreyOf(im.at(x, y, 0), im.at(x, y, 1), im.at(x, y, 2)); };
+  const auto grey = [](const ImageU8& im, int x, int y) {
+    return GreyOf(im.at(x, y, 0), im.at(x, y, 1), im.at(x, y, 2));
+  };
   const auto mean_difference = [&](int shift) {
     double sum = 0;
     int n = 0;
@@ -206,7 +212,8 @@ TEST(Renderer, StereoDisparityOfAFrontoParallelPlaneIsFocalTimesBaselineOverDept
         bool interior = true;
         for (int dy = -3; dy <= 3 && interior; ++dy)
           for (int dx = -3; dx <= 3 && interior; ++dx)
-            interior = frame.left.instance_id.at(std::clamp(x + dx, 0, camera.width - 1), std::clamp(y + dy, 0, camera.height - 1)) == 1;
+            interior = frame.left.instance_id.at(std::clamp(x + dx, 0, camera.width - 1),
+                                                 std::clamp(y + dy, 0, camera.height - 1)) == 1;
         if (!interior) continue;
         EXPECT_NEAR(frame.left.depth_m.at(x, y), Z, 0.001);
         sum += std::abs(grey(frame.left.rgb, x, y) - grey(frame.right.rgb, x - shift, y));

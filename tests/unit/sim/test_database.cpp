@@ -16,7 +16,8 @@ const ObjectDatabase& TestDatabase() {
                              "tissue_box_square", "cookie_tin", "spice_tin_triple", "rice_box", "coffee_tin"})
       options.only_classes.push_back(name);
     const std::filesystem::path dir = NEXTVIEW_SIM_TEST_CACHE;
-    if (auto cached = LoadCachedDatabase(kTestSeed, dir, options)) return std::make_unique<ObjectDatabase>(std::move(*cached));
+    if (auto cached = LoadCachedDatabase(kTestSeed, dir, options))
+      return std::make_unique<ObjectDatabase>(std::move(*cached));
     // ctest may run several test processes at once: build aside, then move into place.
     const std::filesystem::path temp = dir.string() + ".tmp" + std::to_string(::getpid());
     std::filesystem::remove_all(temp);
@@ -27,7 +28,8 @@ const ObjectDatabase& TestDatabase() {
     if (ec) {  // another process won the race; use its build
       std::filesystem::remove_all(temp, ec);
     }
-    if (auto cached = LoadCachedDatabase(kTestSeed, dir, options)) return std::make_unique<ObjectDatabase>(std::move(*cached));
+    if (auto cached = LoadCachedDatabase(kTestSeed, dir, options))
+      return std::make_unique<ObjectDatabase>(std::move(*cached));
     return std::make_unique<ObjectDatabase>(BuildDatabase(kTestSeed, dir, options));
   }();
   return *db;
