@@ -18,6 +18,7 @@ const std::string& DefaultProfilesXml() {
 add_library(nextview_dds STATIC
   discovery.cpp discovery.hpp
   discovery_servers.cpp discovery_servers.hpp
+  duration.hpp
   endpoint.cpp endpoint.hpp
   guarded_type.hpp
   participant.cpp participant.hpp

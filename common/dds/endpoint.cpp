@@ -46,9 +46,7 @@ std::size_t WriterBase::Matched() const {
 }
 
 bool WriterBase::WaitForAcknowledgments(std::chrono::milliseconds timeout) const {
-  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout).count();
-  return writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(
-             static_cast<std::int32_t>(ns / 1'000'000'000), static_cast<std::uint32_t>(ns % 1'000'000'000))) ==
+  return writer_->wait_for_acknowledgments(ToDdsDuration(timeout)) ==
          eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
 }
 

@@ -3,6 +3,7 @@
 /// Typed writers and readers (RAII). Readers are drained on a thread the component owns
 /// (see WaitSetLoop), never in listener callbacks.
 
+#include "common/dds/duration.hpp"
 #include "common/dds/participant.hpp"
 #include "common/dds/qos.hpp"
 
@@ -127,8 +128,7 @@ class SampleReader : public ReaderBase {
       if (TakeOne(out)) return true;
       if (now >= deadline) return false;
       const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - now).count();
-      reader_->wait_for_unread_message(eprosima::fastrtps::Duration_t(
-          static_cast<std::int32_t>(left / 1'000'000'000), static_cast<std::uint32_t>(left % 1'000'000'000)));
+      reader_->wait_for_unread_message(ToDdsDuration(std::chrono::nanoseconds(left)));
     }
   }
 

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "common/dds/duration.hpp"
+
 namespace nextview::dds {
 namespace fdds = eprosima::fastdds::dds;
 
@@ -34,8 +36,7 @@ void WaitSetLoop::Run() {
       timeout = std::min(timeout, std::chrono::duration_cast<std::chrono::nanoseconds>(timer.next - now));
     if (timeout.count() < 0) timeout = std::chrono::nanoseconds(0);
     active.clear();
-    waitset_.wait(active, eprosima::fastrtps::Duration_t(static_cast<std::int32_t>(timeout.count() / 1'000'000'000),
-                                                         static_cast<std::uint32_t>(timeout.count() % 1'000'000'000)));
+    waitset_.wait(active, ToDdsDuration(timeout));
     if (stop_.load()) break;
     for (fdds::Condition* condition : active) {
       for (auto& [attached, handler] : handlers_) {

@@ -12,8 +12,7 @@
 namespace nextview::estimation {
 namespace {
 
-constexpr double kLog2PiE = 2.8378770664093454836;  // log(2 pi e)
-constexpr double kLog2Pi = 1.8378770664093454836;
+constexpr double kLog2PiE = 2.8378770664093454836;  // log(2 pi e) = kLog2Pi + 1
 
 double LogDetOrThrow(const Matrix6d& covariance) {
   const Eigen::LLT<Matrix6d> llt(covariance);

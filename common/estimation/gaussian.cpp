@@ -13,8 +13,6 @@
 namespace nextview::estimation {
 namespace {
 
-constexpr double kLog2Pi = 1.8378770664093454836;
-
 Eigen::LLT<Matrix6d> CholeskyOrThrow(const Matrix6d& covariance) {
   Eigen::LLT<Matrix6d> llt(covariance);
   if (llt.info() != Eigen::Success || !(llt.matrixLLT().diagonal().minCoeff() > 0.0)) {

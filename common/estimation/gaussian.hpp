@@ -102,6 +102,9 @@ Gaussian6 DualGaussian(const Gaussian6& gaussian);
 /// and for producers of measurements; stored states use KeepNearWorkingPoint.
 Gaussian6 Canonicalize(const Gaussian6& gaussian);
 
+/// log(2 pi), the constant of every Gaussian log-density.
+inline constexpr double kLog2Pi = 1.8378770664093454836;
+
 /// Largest rotation angle a stored state keeps before it is flipped to its dual. Above pi
 /// on purpose: a state near theta = pi keeps its working point instead of flipping back
 /// and forth across pi (each flip re-linearises its covariance, which made the filter

@@ -38,6 +38,17 @@ Vector6d MakePose(const Eigen::Vector3d& p_world_object_m, const Eigen::Vector3d
   return pose;
 }
 
+Eigen::Isometry3d IsometryFromPose(const Vector6d& pose) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = RotationMatrixFromRotationVector(pose.tail<3>());
+  X.translation() = pose.head<3>();
+  return X;
+}
+
+Vector6d PoseFromIsometry(const Eigen::Isometry3d& X) {
+  return MakePose(X.translation(), RotationVectorFromRotationMatrix(X.linear()));
+}
+
 Eigen::Quaterniond QuaternionFromRotationVector(const Eigen::Vector3d& r) {
   const double theta = r.norm();
   const double half = 0.5 * theta;

@@ -15,6 +15,11 @@ using Matrix6d = Eigen::Matrix<double, 6, 6>;
 inline constexpr double kPi = 3.14159265358979323846;
 inline constexpr double kTwoPi = 2.0 * kPi;
 
+/// The rigid transform a pose vector stands for (X_a_b from the pose of b in a).
+Eigen::Isometry3d IsometryFromPose(const Vector6d& pose);
+/// The pose vector of a rigid transform (its rotation vector in [0, pi]).
+Vector6d PoseFromIsometry(const Eigen::Isometry3d& X);
+
 /// Pose vector from a translation (m) and a rotation vector (rad).
 Vector6d MakePose(const Eigen::Vector3d& p_world_object_m, const Eigen::Vector3d& r_world_object);
 

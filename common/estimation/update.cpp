@@ -13,8 +13,6 @@
 namespace nextview::estimation {
 namespace {
 
-constexpr double kLog2Pi = 1.8378770664093454836;
-
 bool HasClass(const GaussianMixture& mixture, ClassId class_id) {
   return std::any_of(mixture.components.begin(), mixture.components.end(),
                      [class_id](const MixtureComponent& c) { return c.class_id == class_id && c.weight > 0.0; });

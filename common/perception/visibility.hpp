@@ -26,6 +26,20 @@ struct ViewGeometry {
   double border_px{8.0};
 };
 
+/// The view from X_world_camera with a component's visibility limits: any config with
+/// max_range_m, min_feature_size_px and max_view_angle_rad (recognizer, planner, calibration).
+template <class VisibilityConfig>
+ViewGeometry MakeViewGeometry(const sim::CameraIntrinsics& intrinsics, const Eigen::Isometry3d& X_world_camera,
+                              const VisibilityConfig& config) {
+  ViewGeometry view;
+  view.intrinsics = intrinsics;
+  view.X_world_camera = X_world_camera;
+  view.max_range_m = config.max_range_m;
+  view.min_feature_size_px = config.min_feature_size_px;
+  view.max_view_angle_rad = config.max_view_angle_rad;
+  return view;
+}
+
 /// Indices into object_class.features of the features inside the image and range, facing
 /// the camera within max_view_angle_rad, whose projected size (foreshortened) is at least
 /// min_feature_size_px. Self-occlusion of convex shapes is covered by the facing test;

@@ -5,11 +5,23 @@
 
 namespace nextview::sim {
 
-std::uint64_t Mix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
+namespace {
+
+constexpr std::uint64_t kGoldenGamma = 0x9E3779B97F4A7C15ull;  // splitmix64's increment, 2^64 / phi
+
+/// splitmix64's output function.
+std::uint64_t Finalize(std::uint64_t x) {
   x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
   x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
   return x ^ (x >> 31);
+}
+
+}  // namespace
+
+std::uint64_t Mix64(std::uint64_t x) { return Finalize(x + kGoldenGamma); }
+
+std::uint64_t CombineSeeds(std::uint64_t a, std::uint64_t b) {
+  return Finalize(a ^ (b + kGoldenGamma + (a << 6) + (a >> 2)));
 }
 
 std::uint64_t DeriveSeed(std::uint64_t seed, std::string_view name) {

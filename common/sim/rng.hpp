@@ -10,6 +10,9 @@ namespace nextview::sim {
 
 /// splitmix64 step: a good 64-bit mix, used to derive independent seeds.
 std::uint64_t Mix64(std::uint64_t x);
+/// A well-spread seed from two values (a seed and a step, an id): their hash combination,
+/// mixed by the splitmix64 finaliser. Not symmetric in a and b.
+std::uint64_t CombineSeeds(std::uint64_t a, std::uint64_t b);
 /// A seed derived from a parent seed and a name (e.g. a class name), stable across runs.
 std::uint64_t DeriveSeed(std::uint64_t seed, std::string_view name);
 

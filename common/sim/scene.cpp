@@ -21,10 +21,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-estimation::Vector6d PoseVector(const Eigen::Isometry3d& X) {
-  return estimation::MakePose(X.translation(), estimation::RotationVectorFromRotationMatrix(X.linear()));
-}
-
 std::string Describe(const Scene& s, int i) {
   return "object " + std::to_string(i + 1) + " (" + s.objects[static_cast<std::size_t>(i)].class_name + ")";
 }
@@ -187,8 +183,8 @@ std::vector<SceneProblem> CheckScene(const Scene& scene, const ObjectDatabase& d
     for (int j = 0; j < i; ++j) {
       const SceneObject& other = scene.objects[static_cast<std::size_t>(j)];
       const ObjectClass* d = db.Find(other.class_id);
-      if (estimation::ShapesIntersect(c->shape, PoseVector(o.X_world_object), d->shape,
-                                      PoseVector(other.X_world_object), tolerance_m))
+      if (estimation::ShapesIntersect(c->shape, estimation::PoseFromIsometry(o.X_world_object), d->shape,
+                                      estimation::PoseFromIsometry(other.X_world_object), tolerance_m))
         problems.push_back({i, j, Describe(scene, i) + " intersects " + Describe(scene, j)});
     }
   }
@@ -266,7 +262,7 @@ Scene GenerateScene(const ObjectDatabase& db, const SceneGeneratorConfig& config
       Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
       X.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R_rest;
       X.translation() = position;
-      const estimation::Vector6d pose = PoseVector(X);
+      const estimation::Vector6d pose = estimation::PoseFromIsometry(X);
       bool free = true;
       for (std::size_t k = 0; k < poses.size() && free; ++k)
         free = !estimation::ShapesIntersect(c.shape, pose, db.Find(scene.objects[k].class_id)->shape, poses[k], 0.001);

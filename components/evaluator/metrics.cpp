@@ -12,13 +12,6 @@
 namespace nextview::evaluator {
 namespace {
 
-Eigen::Isometry3d PoseOf(const estimation::Vector6d& mean) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.translation() = mean.head<3>();
-  X.linear() = estimation::RotationMatrixFromRotationVector(mean.tail<3>());
-  return X;
-}
-
 std::vector<Eigen::Vector3d> ModelPoints(const sim::ObjectClass& c, int count) {
   std::vector<Eigen::Vector3d> points;
   if (c.features.empty()) {  // a class without features: its shape's corners / rim
@@ -131,7 +124,7 @@ SceneResult Evaluate(const estimation::Scene& scene, const std::vector<TrueObjec
       r.components = static_cast<int>(scene.objects[j].belief.components.size());
       r.detected = true;
       r.class_right = e.class_id == t.class_id;
-      const Eigen::Isometry3d X_estimated = PoseOf(e.component.gaussian.mean);
+      const Eigen::Isometry3d X_estimated = estimation::IsometryFromPose(e.component.gaussian.mean);
       r.position_error_m = (X_estimated.translation() - t.X_world_object.translation()).norm();
       const Eigen::Vector3d r_true = estimation::RotationVectorFromRotationMatrix(t.X_world_object.rotation());
       r.angle_error_rad = estimation::SymmetricAngularDistance(r_true, e.component.gaussian.mean.tail<3>(),

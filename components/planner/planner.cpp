@@ -17,6 +17,7 @@
 #include "common/estimation/gaussian.hpp"
 #include "common/estimation/pose.hpp"
 #include "common/estimation/update.hpp"
+#include "common/sim/rng.hpp"
 #include "components/planner/worker_pool.hpp"
 
 namespace nextview::planner {
@@ -273,21 +274,6 @@ namespace {
 // ---------------------------------------------------------------------------------------
 // Small helpers
 
-std::uint64_t Mix(std::uint64_t a, std::uint64_t b) {
-  // splitmix64 over a combination: well-spread seeds from (seed, step, id).
-  std::uint64_t z = a ^ (b + 0x9E3779B97F4A7C15ull + (a << 6) + (a >> 2));
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
-Eigen::Isometry3d PoseOf(const Vector6d& x) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = estimation::RotationMatrixFromRotationVector(x.tail<3>());
-  X.translation() = x.head<3>();
-  return X;
-}
-
 bool IsFinite(const Eigen::Isometry3d& X) { return X.matrix().allFinite(); }
 
 bool SamePose(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
@@ -487,7 +473,7 @@ struct Planner::Impl {
       comp.class_id = c.class_id;
       comp.object_class = planner.database_.Find(c.class_id);
       comp.mean = c.gaussian.mean;
-      comp.X_world_object = PoseOf(c.gaussian.mean);
+      comp.X_world_object = estimation::IsometryFromPose(c.gaussian.mean);
       comp.enumerated = c.weight >= config().min_outcome_weight;
       o.components.push_back(comp);
       if (std::find(o.classes.begin(), o.classes.end(), c.class_id) == o.classes.end()) o.classes.push_back(c.class_id);
@@ -924,13 +910,7 @@ struct Planner::Impl {
   /// Scores one (already reachable) candidate on `belief`. @throws on a numerical failure
   /// (the caller reports the candidate failed).
   perception::ViewGeometry ViewFrom(const Candidate& candidate) const {
-    perception::ViewGeometry view;
-    view.intrinsics = intrinsics;
-    view.X_world_camera = candidate.X_world_camera;
-    view.max_range_m = config().max_range_m;
-    view.min_feature_size_px = config().min_feature_size_px;
-    view.max_view_angle_rad = config().max_view_angle_rad;
-    return view;
+    return perception::MakeViewGeometry(intrinsics, candidate.X_world_camera, config());
   }
 
   /// Object `i`'s predicted observation from `view` (the candidate moves the camera or not).
@@ -1122,7 +1102,8 @@ Plan Planner::MakePlan(const PlanInput& input) {
       if (!unavailable[i].empty()) return;
       const Candidate& candidate = input.candidates[i];
       try {
-        std::mt19937_64 rng(Mix(Mix(config_.seed, static_cast<std::uint64_t>(input.step)), candidate.viewpoint_id));
+        std::mt19937_64 rng(sim::CombineSeeds(sim::CombineSeeds(config_.seed, static_cast<std::uint64_t>(input.step)),
+                                              candidate.viewpoint_id));
         impl.Q(belief, candidate, X_world_from, input, config_.lookahead_horizon, rng, &plan.candidates[i]);
         plan.candidates[i].status = CandidateStatus::kOk;
       } catch (const std::exception& e) {
@@ -1222,7 +1203,7 @@ Plan Planner::MakePlan(const PlanInput& input) {
         if (better) chosen = i;
       }
     } else if (strategy_ == Strategy::kRandom) {
-      std::mt19937_64 rng(Mix(config_.seed, static_cast<std::uint64_t>(input.step)));
+      std::mt19937_64 rng(sim::CombineSeeds(config_.seed, static_cast<std::uint64_t>(input.step)));
       std::uniform_int_distribution<std::size_t> pick(0, ok.size() - 1);
       chosen = ok[pick(rng)];
     } else {

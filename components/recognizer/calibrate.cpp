@@ -77,12 +77,7 @@ ObjectVisibility ComputeVisibility(const sim::ObjectClass& object_class, const E
     ++out.facing_features;
     if (seen(p)) ++out.visible_features;
   }
-  perception::ViewGeometry view;
-  view.intrinsics = K;
-  view.X_world_camera = left.X_world_camera;
-  view.max_range_m = config.max_range_m;
-  view.min_feature_size_px = config.min_feature_size_px;
-  view.max_view_angle_rad = config.max_view_angle_rad;
+  const perception::ViewGeometry view = perception::MakeViewGeometry(K, left.X_world_camera, config);
   for (std::uint32_t i : perception::VisibleFeatureIndices(object_class, X_world_object, view))
     if (seen(X_camera_object * object_class.features[i].p_object_m.cast<double>())) ++out.expected_features;
   return out;

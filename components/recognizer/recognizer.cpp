@@ -205,10 +205,6 @@ Eigen::Vector3f NormalAt(const estimation::ObjectShape& shape, const Eigen::Vect
   return Eigen::Vector3f(static_cast<float>(p.x() / radial.norm()), static_cast<float>(p.y() / radial.norm()), 0.f);
 }
 
-estimation::Vector6d PoseVector(const Eigen::Isometry3d& X) {
-  return estimation::MakePose(X.translation(), estimation::RotationVectorFromRotationMatrix(X.rotation()));
-}
-
 /// Bumped whenever BuildViewModel changes what it produces (part of the cache file name).
 constexpr int kViewModelVersion = 3;
 constexpr char kViewModelMagic[8] = {'N', 'V', 'R', 'V', 'I', 'E', 'W', '2'};
@@ -891,8 +887,9 @@ std::vector<RecognizedObject> Recognizer::Recognize(const sim::ImageU8& left_gre
       // (a second instance on the print's repeated patches) or a confusion with it.
       const auto& shape_p = classes[static_cast<std::size_t>(p.class_index)].shape;
       const auto& shape_c = classes[static_cast<std::size_t>(c.class_index)].shape;
-      const bool overlaps = estimation::ShapesIntersect(shape_p, PoseVector(p.X_camera_object), shape_c,
-                                                        PoseVector(c.X_camera_object), config_.overlap_shrink_m);
+      const bool overlaps =
+          estimation::ShapesIntersect(shape_p, estimation::PoseFromIsometry(p.X_camera_object), shape_c,
+                                      estimation::PoseFromIsometry(c.X_camera_object), config_.overlap_shrink_m);
       if ((same_print && same_place) || overlaps || shared * 10 >= 3 * std::min(pts.size(), g.points.size())) {
         absorbed = true;  // a look-alike of this group, it lost the shared matches, or overlaps
         break;
@@ -903,12 +900,7 @@ std::vector<RecognizedObject> Recognizer::Recognize(const sim::ImageU8& left_gre
 
   // --- detections
   std::vector<RecognizedObject> objects;
-  perception::ViewGeometry view;
-  view.intrinsics = K;
-  view.X_world_camera = X_world_camera;
-  view.max_range_m = config_.max_range_m;
-  view.min_feature_size_px = config_.min_feature_size_px;
-  view.max_view_angle_rad = config_.max_view_angle_rad;
+  const perception::ViewGeometry view = perception::MakeViewGeometry(K, X_world_camera, config_);
   for (const auto& g : groups) {
     const Candidate& c = candidates[g.primary];
     const auto& primary = classes[static_cast<std::size_t>(c.class_index)];

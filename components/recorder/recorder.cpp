@@ -1,5 +1,6 @@
 #include "components/recorder/recorder.hpp"
 
+#include "common/dds/duration.hpp"
 #include "common/dds/raw_type.hpp"
 #include "common/log/log.hpp"
 #include "components/recorder/ros2_schema.hpp"
@@ -20,6 +21,9 @@ namespace fdds = eprosima::fastdds::dds;
 namespace rtps = eprosima::fastrtps::rtps;
 
 namespace {
+
+/// How long the recording thread waits for data before it checks for new writers and a stop.
+constexpr std::chrono::milliseconds kStopCheckInterval{200};
 
 std::uint64_t ToNs(const eprosima::fastrtps::rtps::Time_t& t) {
   if (t.seconds() < 0) return 0;
@@ -90,7 +94,7 @@ class Recorder::Impl : public fdds::DomainParticipantListener {
     while (!stop_.load()) {
       AdoptOffers();
       active.clear();
-      waitset_.wait(active, eprosima::fastrtps::Duration_t(0, 200'000'000));
+      waitset_.wait(active, dds::ToDdsDuration(kStopCheckInterval));
       wake_.set_trigger_value(false);
       for (auto& s : subscriptions_) Drain(s, stats);
     }

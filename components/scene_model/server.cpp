@@ -15,6 +15,7 @@
 #include "common/estimation/errors.hpp"
 #include "common/perception/visibility.hpp"
 #include "common/sim/database.hpp"
+#include "common/sim/rng.hpp"
 
 namespace nextview::scene_model {
 namespace {
@@ -26,13 +27,6 @@ using estimation::ObjectHypothesis;
 
 std::string KindName(InvalidInputKind kind) { return std::string(estimation::InvalidInputKindName(kind)); }
 
-std::uint64_t SplitMix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
-
 /// The component that stands for the object in visibility tests: the heaviest one.
 const estimation::MixtureComponent& Heaviest(const ObjectHypothesis& object) {
   const auto& c = object.belief.components;
@@ -40,13 +34,6 @@ const estimation::MixtureComponent& Heaviest(const ObjectHypothesis& object) {
   for (std::size_t k = 1; k < c.size(); ++k)
     if (c[k].weight > c[best].weight) best = k;
   return c[best];
-}
-
-Eigen::Isometry3d PoseOf(const estimation::Vector6d& x) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = estimation::RotationMatrixFromRotationVector(x.tail<3>());
-  X.translation() = x.head<3>();
-  return X;
 }
 
 void CheckFinitePose(const Eigen::Isometry3d& X) {
@@ -180,7 +167,7 @@ ApplyResult SceneModelServer::Apply(const Observation& observation) {
       if (config_.register_views) result.registration = RegisterToModel(next.scene, accepted, RegistrationConfig{});
     }
   }
-  std::mt19937_64 rng(SplitMix64(config_.seed ^ SplitMix64(observation.sequence)));
+  std::mt19937_64 rng(sim::Mix64(config_.seed ^ sim::Mix64(observation.sequence)));
   estimation::SceneUpdateReport report;
   try {
     report = estimation::UpdateScene(next.scene, accepted, shapes_, config_.estimation, rng);
@@ -247,7 +234,8 @@ bool SceneModelServer::VisibleAmong(const estimation::Scene& scene, const Object
     const auto& c = Heaviest(other);
     const estimation::ObjectShape* shape = shapes_(c.class_id);
     if (shape != nullptr &&
-        perception::RayHitsShape(p_camera_world, p_world, *shape, PoseOf(c.gaussian.mean), config_.occlusion_shrink_m))
+        perception::RayHitsShape(p_camera_world, p_world, *shape, estimation::IsometryFromPose(c.gaussian.mean),
+                                 config_.occlusion_shrink_m))
       return false;
   }
   // Occupied voxels in front of the object (its own surface excluded) occlude it too.

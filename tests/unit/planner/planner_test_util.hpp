@@ -42,13 +42,6 @@ inline const sim::ObjectDatabase& TestDatabase(const std::filesystem::path& dir)
   return db;
 }
 
-inline estimation::Vector6d PoseVector(const Eigen::Isometry3d& X) {
-  estimation::Vector6d v;
-  v.head<3>() = X.translation();
-  v.tail<3>() = estimation::RotationVectorFromRotationMatrix(X.linear());
-  return v;
-}
-
 inline Eigen::Isometry3d Placed(const Eigen::Vector3d& p, double yaw_rad,
                                 const Eigen::Vector3d& r = Eigen::Vector3d::Zero()) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
@@ -69,7 +62,7 @@ inline estimation::ObjectHypothesis Hypothesis(estimation::InstanceId id, const 
     estimation::MixtureComponent c;
     c.weight = weight;
     c.class_id = class_id;
-    c.gaussian.mean = PoseVector(X);
+    c.gaussian.mean = estimation::PoseFromIsometry(X);
     c.gaussian.covariance.setZero();
     c.gaussian.covariance.diagonal() << sigma_m * sigma_m, sigma_m * sigma_m, sigma_m * sigma_m, sigma_rad * sigma_rad,
         sigma_rad * sigma_rad, sigma_rad * sigma_rad;
