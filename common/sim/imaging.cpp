@@ -46,12 +46,9 @@ void FitText(cv::Mat& g, const std::string& text, int font, cv::Rect box, int le
   cv::putText(g, text, origin, font, scale, cv::Scalar(level), t, cv::LINE_AA);
 }
 
-/// Fills a grey panel with a feature-rich print.
-void DrawPanel(cv::Mat& g, Rng& rng, const std::string& brand, bool with_text) {
+/// A background pattern (stripes, dots, a checker band, waves or confetti) at `pattern_level`.
+void DrawPattern(cv::Mat& g, Rng& rng, int pattern_level) {
   const int w = g.cols, h = g.rows;
-  const int bg = rng.Bernoulli(0.7) ? rng.Int(160, 235) : rng.Int(25, 80);
-  g.setTo(cv::Scalar(bg));
-  const int pattern_level = Contrast(rng, bg) / 2 + bg / 2;  // softer than the text
   switch (rng.Int(5)) {
     case 0: {  // diagonal stripes
       const int spacing = rng.Int(10, 24), thick = rng.Int(2, 5);
@@ -97,47 +94,53 @@ void DrawPanel(cv::Mat& g, Rng& rng, const std::string& brand, bool with_text) {
       }
     }
   }
-  if (!with_text || w < 24 || h < 24) return;
-  // An "illustration": a collage of random polygons and ellipses, unique to the print, so
-  // that a class has features no other class shares (letters and patterns recur across
-  // classes, as on real packaging).
-  {
-    const int iw = std::max(12, w * rng.Int(35, 60) / 100), ih = std::max(12, h * rng.Int(30, 50) / 100);
-    const cv::Rect area(rng.Int(0, w - iw), rng.Int(0, h - ih), iw, ih);
-    cv::Mat picture = g(area);
-    picture.setTo(cv::Scalar(rng.Int(40, 220)));
-    const int shapes = std::max(6, iw * ih / 250);
-    for (int i = 0; i < shapes; ++i) {
-      const cv::Scalar level(rng.Int(0, 255));
-      const cv::Point c(rng.Int(0, iw), rng.Int(0, ih));
-      const int r = rng.Int(3, std::max(4, std::min(iw, ih) / 3));
-      if (rng.Bernoulli(0.5)) {
-        std::vector<cv::Point> poly;
-        for (int k = rng.Int(3, 6); k > 0; --k) poly.emplace_back(c.x + rng.Int(-r, r), c.y + rng.Int(-r, r));
-        cv::fillPoly(picture, std::vector<std::vector<cv::Point>>{poly}, level, cv::LINE_AA);
-      } else {
-        cv::ellipse(picture, c, {r, rng.Int(2, r)}, rng.Uniform(0, 180), 0, 360, level, -1, cv::LINE_AA);
-      }
+}
+
+/// An "illustration": a collage of random polygons and ellipses, unique to the print, so
+/// that a class has features no other class shares (letters and patterns recur across
+/// classes, as on real packaging).
+void DrawIllustration(cv::Mat& g, Rng& rng, int bg) {
+  const int w = g.cols, h = g.rows;
+  const int iw = std::max(12, w * rng.Int(35, 60) / 100), ih = std::max(12, h * rng.Int(30, 50) / 100);
+  const cv::Rect area(rng.Int(0, w - iw), rng.Int(0, h - ih), iw, ih);
+  cv::Mat picture = g(area);
+  picture.setTo(cv::Scalar(rng.Int(40, 220)));
+  const int shapes = std::max(6, iw * ih / 250);
+  for (int i = 0; i < shapes; ++i) {
+    const cv::Scalar level(rng.Int(0, 255));
+    const cv::Point c(rng.Int(0, iw), rng.Int(0, ih));
+    const int r = rng.Int(3, std::max(4, std::min(iw, ih) / 3));
+    if (rng.Bernoulli(0.5)) {
+      std::vector<cv::Point> poly;
+      for (int k = rng.Int(3, 6); k > 0; --k) poly.emplace_back(c.x + rng.Int(-r, r), c.y + rng.Int(-r, r));
+      cv::fillPoly(picture, std::vector<std::vector<cv::Point>>{poly}, level, cv::LINE_AA);
+    } else {
+      cv::ellipse(picture, c, {r, rng.Int(2, r)}, rng.Uniform(0, 180), 0, 360, level, -1, cv::LINE_AA);
     }
-    cv::rectangle(g, area, cv::Scalar(Contrast(rng, bg)), 2);
   }
-  const int ink = Contrast(rng, bg);
-  // Logo: a star with a ring and an initial.
-  {
-    const int r = std::max(6, std::min(w, h) / rng.Int(5, 8));
-    const cv::Point c(rng.Int(r, std::max(r, w - r)), rng.Int(r, std::max(r, h / 2)));
-    const int spikes = rng.Int(5, 8);
-    std::vector<cv::Point> star;
-    for (int k = 0; k < 2 * spikes; ++k) {
-      const double a = k * 3.14159265 / spikes + rng.Uniform(-0.1, 0.1), rr = (k % 2 ? 0.45 : 1.0) * r;
-      star.emplace_back(c.x + static_cast<int>(rr * std::cos(a)), c.y + static_cast<int>(rr * std::sin(a)));
-    }
-    cv::fillPoly(g, std::vector<std::vector<cv::Point>>{star}, cv::Scalar(ink), cv::LINE_AA);
-    cv::circle(g, c, r + 3, cv::Scalar(ink), 2, cv::LINE_AA);
-    FitText(g, std::string(1, static_cast<char>(std::toupper(brand[0]))), cv::FONT_HERSHEY_DUPLEX,
-            cv::Rect(c.x - r / 3, c.y - r / 3, 2 * r / 3, 2 * r / 3), bg, 2);
+  cv::rectangle(g, area, cv::Scalar(Contrast(rng, bg)), 2);
+}
+
+/// Logo: a star with a ring and the brand's initial, in `ink` on `bg`.
+void DrawLogo(cv::Mat& g, Rng& rng, const std::string& brand, int bg, int ink) {
+  const int w = g.cols, h = g.rows;
+  const int r = std::max(6, std::min(w, h) / rng.Int(5, 8));
+  const cv::Point c(rng.Int(r, std::max(r, w - r)), rng.Int(r, std::max(r, h / 2)));
+  const int spikes = rng.Int(5, 8);
+  std::vector<cv::Point> star;
+  for (int k = 0; k < 2 * spikes; ++k) {
+    const double a = k * 3.14159265 / spikes + rng.Uniform(-0.1, 0.1), rr = (k % 2 ? 0.45 : 1.0) * r;
+    star.emplace_back(c.x + static_cast<int>(rr * std::cos(a)), c.y + static_cast<int>(rr * std::sin(a)));
   }
-  // Brand on a banner.
+  cv::fillPoly(g, std::vector<std::vector<cv::Point>>{star}, cv::Scalar(ink), cv::LINE_AA);
+  cv::circle(g, c, r + 3, cv::Scalar(ink), 2, cv::LINE_AA);
+  FitText(g, std::string(1, static_cast<char>(std::toupper(brand[0]))), cv::FONT_HERSHEY_DUPLEX,
+          cv::Rect(c.x - r / 3, c.y - r / 3, 2 * r / 3, 2 * r / 3), bg, 2);
+}
+
+/// The brand on a banner, and lines of small print below it.
+void DrawBrand(cv::Mat& g, Rng& rng, const std::string& brand, int bg, int ink) {
+  const int w = g.cols, h = g.rows;
   static const int kFonts[] = {cv::FONT_HERSHEY_SIMPLEX, cv::FONT_HERSHEY_DUPLEX, cv::FONT_HERSHEY_COMPLEX,
                                cv::FONT_HERSHEY_TRIPLEX, cv::FONT_HERSHEY_SCRIPT_SIMPLEX};
   const int font = kFonts[rng.Int(5)];
@@ -155,7 +158,11 @@ void DrawPanel(cv::Mat& g, Rng& rng, const std::string& brand, bool with_text) {
     std::string text = RandomWord(rng, 1, 3) + " " + RandomWord(rng, 1, 3) + " " + std::to_string(rng.Int(1, 999));
     FitText(g, text, cv::FONT_HERSHEY_SIMPLEX, cv::Rect(w / 10, y, w - w / 5, line_h - 2), ink, 1);
   }
-  // Barcode.
+}
+
+/// A barcode, on a third of the panels that are large enough.
+void DrawBarcode(cv::Mat& g, Rng& rng) {
+  const int w = g.cols, h = g.rows;
   if (rng.Bernoulli(0.35) && w > 60 && h > 60) {
     const int bw = w / 3, bh = h / 6, x0 = rng.Int(2, w - bw - 2), y0 = rng.Int(2, h - bh - 2);
     cv::rectangle(g, cv::Rect(x0 - 2, y0 - 2, bw + 4, bh + 4), cv::Scalar(255), -1);
@@ -165,6 +172,21 @@ void DrawPanel(cv::Mat& g, Rng& rng, const std::string& brand, bool with_text) {
       x += bar;
     }
   }
+}
+
+/// Fills a grey panel with a feature-rich print.
+void DrawPanel(cv::Mat& g, Rng& rng, const std::string& brand, bool with_text) {
+  const int w = g.cols, h = g.rows;
+  const int bg = rng.Bernoulli(0.7) ? rng.Int(160, 235) : rng.Int(25, 80);
+  g.setTo(cv::Scalar(bg));
+  const int pattern_level = Contrast(rng, bg) / 2 + bg / 2;  // softer than the text
+  DrawPattern(g, rng, pattern_level);
+  if (!with_text || w < 24 || h < 24) return;
+  DrawIllustration(g, rng, bg);
+  const int ink = Contrast(rng, bg);
+  DrawLogo(g, rng, brand, bg, ink);
+  DrawBrand(g, rng, brand, bg, ink);
+  DrawBarcode(g, rng);
 }
 
 /// Concentric rings (symmetric about the centre): lids, and prints of symmetric classes.
