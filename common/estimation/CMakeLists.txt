@@ -1,4 +1,4 @@
-# Estimation core (issue 3): pose and Gaussian-mixture math, Bayes update, reduction,
+# Estimation core: pose and Gaussian-mixture math, Bayes update, reduction,
 # data association, entropy. Pure C++ over Eigen; no DDS.
 add_library(nextview_estimation STATIC
   assignment.cpp

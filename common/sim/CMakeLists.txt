@@ -1,4 +1,4 @@
-# Simulated world (issue 4, parts 1-3): object database, scenes, EGL/GLES renderer.
+# Simulated world: object database, scenes, EGL/GLES renderer.
 # Pure C++; no DDS. OpenCV stays inside imaging.cpp, GL/EGL inside renderer.cpp.
 
 # OpenCV modules. Debian ships OpenCVConfig.cmake and opencv4.pc only in libopencv-dev, which

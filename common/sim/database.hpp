@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// The object database (issue 4, part 1): household item classes at real sizes, each with a
+/// The object database: household item classes at real sizes, each with a
 /// printed texture atlas generated from a seed and a feature model (SIFT keypoints of every
 /// face mapped to 3D points and normals on the object surface, paper V.B). Built once by
 /// BuildDatabase() into a directory (YAML + PNG + binary features, see common/sim/README.md)

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// The simulated stereo camera's renderer (issue 4, part 3): OpenGL ES 3 through EGL
+/// The simulated stereo camera's renderer: OpenGL ES 3 through EGL
 /// without a window system (Mesa's surfaceless platform, llvmpipe on a CPU; the device
 /// platform and the vendor driver on a GPU), drawing textured, lit, depth-tested objects on
 /// the table into an off-screen framebuffer, with seeded pixel noise, and ground truth:

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// Scenes on the table (issue 4, part 2): the YAML scene format (common/sim/README.md), its
+/// Scenes on the table: the YAML scene format (common/sim/README.md), its
 /// checks (known classes, no two objects intersecting, nothing below the table top), a
 /// seeded generator of non-intersecting scenes with stacking, and the reference scene
 /// kitchen-fig4 after the paper's Fig. 4a.

@@ -1,4 +1,4 @@
-# The camera component (issue 4, part 4): sources (sim, files, v4l2) and the DDS node.
+# The camera component: sources (sim, files, v4l2) and the DDS node.
 # OpenCV (imgcodecs for the files source, videoio for v4l2) stays inside opencv_io.cpp.
 find_path(NEXTVIEW_OPENCV_VIDEOIO_INCLUDE_DIR opencv2/videoio.hpp PATH_SUFFIXES opencv4)
 find_library(NEXTVIEW_OPENCV_VIDEOIO_LIBRARY opencv_videoio)

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// `nextview run camera`: the stereo camera node (issue 4, part 4). Takes stereo captures from
+/// `nextview run camera`: the stereo camera node. Takes stereo captures from
 /// a CameraSource (sim, files, v4l2; see source.hpp) and publishes them with their calibration
 /// and the camera pose, on command (`camera/goto`) and, optionally, as a stream at rate_hz.
 /// Topics and the choices behind them: components/camera/README.md.

@@ -1,4 +1,4 @@
-# The scene-model server (issue 6): core library nextview_scene_model_core (Bayes filter over
+# The scene-model server: core library nextview_scene_model_core (Bayes filter over
 # the scene, OctoMap, persistence, marker geometry; no DDS) and the DDS node nextview_scene_model
 # (what components/nextview links as nextview_<component>). OctoMap's headers stay inside
 # occupancy_map.cpp.

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// What scene_model/markers shows (issue 6, part 3), as plain geometry: per mixture component
+/// What scene_model/markers shows, as plain geometry: per mixture component
 /// the 97% ellipsoid of the translation, and, as in the paper's Fig. 5, the rotation axis
 /// e = r/|r| drawn from the mean with the 97% ellipsoid of the rotation vector's covariance
 /// at its tip (rad shown as metres times rotation_scale_m_per_rad). The node turns this into

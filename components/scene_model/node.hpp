@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// `nextview run scene_model`: the scene-model server node (issue 6). Subscribes
+/// `nextview run scene_model`: the scene-model server node. Subscribes
 /// recognizer/measurement, recognizer/points and camera/pose; publishes scene_model/objects
 /// (SceneModel, latched), scene_model/octomap (octomap_msgs/Octomap binary, latched) and
 /// scene_model/markers (MarkerArray). The Bayes filter, the map and persistence are the core's

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// The OctoMap of the table workspace (issue 6, part 2): occupied, free and unknown voxels;
+/// The OctoMap of the table workspace: occupied, free and unknown voxels;
 /// the unknown ones behind objects are the occluded space the planner wants to look into.
 /// OctoMap's headers stay in occupancy_map.cpp.
 ///

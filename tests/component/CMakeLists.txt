@@ -17,7 +17,7 @@ target_link_libraries(nextview_recorder_tests PRIVATE nextview_dds nextview_mcap
 add_dependencies(nextview_recorder_tests nextview)
 gtest_discover_tests(nextview_recorder_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
-# The camera component (issue 4, part 4): in-process over real DDS domains 171-176, plus the
+# The camera component: in-process over real DDS domains 171-176, plus the
 # `nextview run camera` start-up failure; a small database cached in the build tree.
 add_executable(nextview_camera_tests camera_test.cpp)
 target_compile_definitions(nextview_camera_tests PRIVATE NEXTVIEW_BINARY="$<TARGET_FILE:nextview>"
@@ -32,7 +32,7 @@ add_subdirectory(recognizer)
 add_subdirectory(scene_model)
 add_subdirectory(planner)
 
-# The perception loop end to end (issues 7-9): separate processes, recording, replay, eval.
+# The perception loop end to end: separate processes, recording, replay, eval.
 add_executable(nextview_loop_tests loop_test.cpp)
 target_compile_definitions(nextview_loop_tests PRIVATE NEXTVIEW_BINARY="$<TARGET_FILE:nextview>"
   NODE_BINARY="${NODE}" JS_DIR="${PROJECT_SOURCE_DIR}/tests/interop/js")

@@ -1,4 +1,4 @@
-# Deployment (issue 10): launch files, discovery server, DDS Security (domains 202-205), and
+# Deployment: launch files, discovery server, DDS Security (domains 202-205), and
 # the loop across three network-namespace hosts (needs root and iproute2; domain 206).
 add_executable(nextview_deploy_tests deploy_test.cpp)
 target_compile_definitions(nextview_deploy_tests PRIVATE NEXTVIEW_BINARY="$<TARGET_FILE:nextview>"

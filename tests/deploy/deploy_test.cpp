@@ -1,4 +1,4 @@
-// Deployment (issue 10): launch descriptions, discovery-server clients, DDS Security.
+// Deployment: launch descriptions, discovery-server clients, DDS Security.
 // Live parts run real processes on loopback: `fastdds discovery` (Debian's fastdds-tools),
 // `nextview run camera` secured with material from deploy/security/make-pki.sh.
 // DDS domains 202-205.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The perception loop across three hosts (issue 10): network namespaces made here, joined by
+# The perception loop across three hosts: network namespaces made here, joined by
 # veth links to a bridge in a fourth ("the switch"), addresses only inside them. The camera
 # runs on `sensor`, recognizer + scene model + the Fast DDS discovery server on `perception`,
 # the planner on `planning` (secure: no discovery server) — each host's part started by `nextview launch

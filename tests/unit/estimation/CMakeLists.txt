@@ -1,4 +1,4 @@
-# Unit tests of the estimation core (issue 3).
+# Unit tests of the estimation core.
 add_executable(nextview_estimation_tests
   assignment_test.cpp
   association_test.cpp

@@ -1,4 +1,4 @@
-# Unit tests of the simulated world (issue 4, parts 1-3).
+# Unit tests of the simulated world.
 add_executable(nextview_sim_tests
   config_test.cpp
   database_test.cpp
