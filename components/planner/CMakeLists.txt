@@ -1,10 +1,17 @@
 # The planner (issue 7). nextview_planner_core: the core, no DDS (what the unit tests and the
 # benchmark link); nextview_planner: the DDS node on top (what the nextview program links).
 add_library(nextview_planner_core STATIC
+  exploration_tour.cpp
+  exploration_tour.hpp
   occupancy.cpp
   occupancy.hpp
+  plan.hpp
   planner.cpp
   planner.hpp
+  planner_config.cpp
+  planner_config.hpp
+  poses.cpp
+  poses.hpp
   worker_pool.cpp
   worker_pool.hpp
 )
