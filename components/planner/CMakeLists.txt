@@ -1,8 +1,14 @@
 # The planner (issue 7). nextview_planner_core: the core, no DDS (what the unit tests and the
 # benchmark link); nextview_planner: the DDS node on top (what the nextview program links).
 add_library(nextview_planner_core STATIC
+  belief.cpp
+  belief.hpp
+  evaluation.cpp
+  evaluation.hpp
   exploration_tour.cpp
   exploration_tour.hpp
+  lookahead.cpp
+  lookahead.hpp
   occupancy.cpp
   occupancy.hpp
   plan.hpp
@@ -10,8 +16,14 @@ add_library(nextview_planner_core STATIC
   planner.hpp
   planner_config.cpp
   planner_config.hpp
+  policies.cpp
+  policies.hpp
   poses.cpp
   poses.hpp
+  prediction.cpp
+  prediction.hpp
+  unknown_space.cpp
+  unknown_space.hpp
   worker_pool.cpp
   worker_pool.hpp
 )

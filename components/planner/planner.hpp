@@ -6,6 +6,11 @@
 /// entropy after a virtual Bayes update, the Eq. 12 reward, and the policies greedy, random,
 /// incremental and lookahead. No DDS: the node (planner_node.hpp) converts messages.
 /// The model and its choices are in components/planner/README.md.
+///
+/// Planner::MakePlan drives the steps, each in its own header: belief.hpp (the belief planned
+/// over), unknown_space.hpp (exploration's unknown space), prediction.hpp (predicted
+/// observations, Table II's rows), evaluation.hpp and lookahead.hpp (the candidates
+/// evaluated), policies.hpp (the choice), exploration_tour.hpp (the tour's search).
 
 #include <Eigen/Geometry>
 #include <cstdint>
@@ -29,8 +34,6 @@
 
 namespace nextview::planner {
 
-class WorkerPool;
-
 /// The planner. Construct once (it keeps its worker threads and per-class tables).
 /// Thread-safety: Plan() is called from one thread at a time.
 class Planner {
@@ -48,18 +51,11 @@ class Planner {
   /// @pre input.belief != nullptr.
   Plan MakePlan(const PlanInput& input);
 
-  [[nodiscard]] const PlannerConfig& config() const { return config_; }
-  [[nodiscard]] const estimation::EstimationConfig& estimation_config() const { return estimation_; }
-
-  struct Impl;
+  [[nodiscard]] const PlannerConfig& config() const;
+  [[nodiscard]] const estimation::EstimationConfig& estimation_config() const;
 
  private:
-  PlannerConfig config_;
-  estimation::EstimationConfig estimation_;
-  perception::MeasurementModel model_;
-  const sim::ObjectDatabase& database_;
-  Strategy strategy_;
-  std::unique_ptr<WorkerPool> pool_;
+  struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 
