@@ -20,11 +20,11 @@ namespace nextview::planner {
 /// What a policy chooses from.
 struct PolicyInput {
   const PlannerConfig& config;
-  std::span<const Candidate> candidates;
+  std::span<const Candidate> candidates{};
   /// The rows of Table II, in candidates' order.
-  std::span<const CandidateEvaluation> rows;
+  std::span<const CandidateEvaluation> rows{};
   /// Indices of the rows with status kOk, ascending. @pre not empty.
-  std::span<const std::size_t> ok;
+  std::span<const std::size_t> ok{};
   /// Where the camera stands.
   Eigen::Isometry3d X_world_from{Eigen::Isometry3d::Identity()};
   /// Moves made so far (the random policy's seed).
@@ -35,8 +35,8 @@ struct PolicyInput {
   /// The plan's unknown space and, per candidate, what of it is in view
   /// (CandidateEvaluations::unknown_m3, in_sight): the exploration tour's input.
   const UnknownSpace& unknown;
-  std::span<const double> unknown_m3;
-  std::span<const TourSight> in_sight;
+  std::span<const double> unknown_m3{};
+  std::span<const TourSight> in_sight{};
 };
 
 /// A policy's choice: the index of the chosen row (nullopt: none), and the tour planned

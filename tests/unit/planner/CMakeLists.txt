@@ -1,5 +1,12 @@
 # The planner's core (issue 7); a small object database cached in the build tree.
-add_executable(nextview_planner_unit_tests planner_test.cpp worker_pool_test.cpp)
+add_executable(nextview_planner_unit_tests
+  exploration_test.cpp
+  exploration_tour_test.cpp
+  prediction_test.cpp
+  steps_test.cpp
+  strategies_test.cpp
+  worker_pool_test.cpp
+)
 target_compile_definitions(nextview_planner_unit_tests PRIVATE
   NEXTVIEW_PLANNER_TEST_DB="${CMAKE_BINARY_DIR}/planner-test-db")
 target_link_libraries(nextview_planner_unit_tests PRIVATE nextview_planner_core GTest::gtest_main nextview_warnings)
