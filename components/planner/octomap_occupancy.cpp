@@ -12,6 +12,9 @@
 namespace nextview::planner {
 namespace {
 
+/// A map cell coarser than this (m) is no map of a table top: the message is malformed.
+constexpr double kMaxResolutionM = 10.0;
+
 class OctomapOccupancy final : public OccupancyMap {
  public:
   explicit OctomapOccupancy(std::unique_ptr<octomap::OcTree> tree) : tree_(std::move(tree)) {}
@@ -77,7 +80,7 @@ std::unique_ptr<OccupancyMap> OccupancyFromOctomapMsg(const octomap_msgs::msg::O
   // What octomap_msgs' binaryMsgToMap accepts: a binary OcTree.
   if (!msg.binary()) throw std::invalid_argument("binary: only binary maps (OcTree::writeBinary) are read");
   if (msg.id() != "OcTree") throw std::invalid_argument("id: '" + msg.id() + "' is not OcTree");
-  if (!std::isfinite(msg.resolution()) || msg.resolution() <= 0.0 || msg.resolution() > 10.0)
+  if (!std::isfinite(msg.resolution()) || msg.resolution() <= 0.0 || msg.resolution() > kMaxResolutionM)
     throw std::invalid_argument("resolution: " + std::to_string(msg.resolution()) + " is not in (0, 10] m");
   auto tree = std::make_unique<octomap::OcTree>(msg.resolution());
   std::stringstream data(std::string(reinterpret_cast<const char*>(msg.data().data()), msg.data().size()));

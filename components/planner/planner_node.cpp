@@ -10,6 +10,11 @@
 namespace nextview::planner {
 namespace {
 
+/// How often the node looks whether a pending plan's map has come and whether a command went
+/// unanswered: a plan that waits for its map starts at most this late after it came.
+constexpr std::chrono::milliseconds kPollPeriod{20};
+constexpr double kLitresPerM3 = 1000.0;
+
 std::string KindOf(const std::exception& e) {
   if (const auto* invalid = dynamic_cast<const estimation::InvalidInput*>(&e))
     return std::string(estimation::InvalidInputKindName(invalid->kind()));
@@ -103,7 +108,7 @@ PlannerNode::PlannerNode(const std::string& name, component::Context& context)
   // The pose first: a scene model and the pose it was measured from may arrive together.
   loop().OnData(pose_, [this] { OnPose(); });
   loop().OnData(scene_, [this] { OnScene(); });
-  loop().Every(std::chrono::milliseconds(20), [this] {
+  loop().Every(kPollPeriod, [this] {
     PlanWhenMapIsReady();
     RepeatUnansweredCommand();
   });
@@ -181,7 +186,7 @@ void PlannerNode::PlanWhenMapIsReady() {
   PlanFor(scene);
 }
 
-void PlannerNode::PlanFor(const nextview_msgs::msg::SceneModel& msg) {
+estimation::Scene PlannerNode::DecodeBelief(const nextview_msgs::msg::SceneModel& msg) {
   // Decode object by object, so one bad hypothesis costs only itself.
   estimation::Scene belief;
   for (std::size_t i = 0; i < msg.objects().size(); ++i) {
@@ -199,8 +204,10 @@ void PlannerNode::PlanFor(const nextview_msgs::msg::SceneModel& msg) {
                                      "; planned without it)");
     }
   }
-  if (belief.objects.empty()) empty_scenes_.fetch_add(1);
+  return belief;
+}
 
+PlanInput PlannerNode::PlanInputFor(const estimation::Scene& belief) const {
   PlanInput input;
   input.belief = &belief;
   input.candidates = candidates_;
@@ -212,8 +219,10 @@ void PlannerNode::PlanFor(const nextview_msgs::msg::SceneModel& msg) {
   // The view just measured was taken where the camera stands now (when its pose is known).
   input.view_taken_here = have_pose_;
   input.views_taken = views_taken_;
-  Plan plan = planner_->MakePlan(input);
-  views_taken_ = std::move(plan.views_taken);
+  return input;
+}
+
+void PlannerNode::CountPlan(const Plan& plan) {
   plans_.fetch_add(1);
   for (const auto& skipped : plan.skipped_objects) status().Reject("skipped_object", skipped);
   for (const auto& c : plan.candidates) {
@@ -223,7 +232,9 @@ void PlannerNode::PlanFor(const nextview_msgs::msg::SceneModel& msg) {
       status().Reject("candidate_failed", "viewpoint " + std::to_string(c.viewpoint_id) + ": " + c.reason);
     }
   }
+}
 
+void PlannerNode::PublishPlan(const nextview_msgs::msg::SceneModel& msg, const Plan& plan) {
   nextview_msgs::msg::PlanResult result;
   component::StampNow(result.header().stamp());
   result.header().frame_id("world");
@@ -234,28 +245,24 @@ void PlannerNode::PlanFor(const nextview_msgs::msg::SceneModel& msg) {
   result.terminate(plan.terminate);
   result.planning_ms(plan.planning_ms);
   plan_.Write(result);
+}
 
-  if (plan.terminate) {
-    terminations_.fetch_add(1);
-    log().info("planner: terminate after {} moves ({})", steps_, plan.reason);
-    return;
-  }
-  if (plan.chosen_viewpoint_id == 0) {
-    status().Reject("no_candidate", plan.reason + " (scene " + std::to_string(msg.sequence_number()) + ")");
-    return;
-  }
+void PlannerNode::SendCommand(std::uint32_t viewpoint_id) {
   nextview_msgs::msg::ViewpointCommand command;
   component::StampNow(command.header().stamp());
   command.header().frame_id("world");
   command.sequence_number(++command_sequence_);
-  command.viewpoint_id(plan.chosen_viewpoint_id);
-  command.target(convert::ToPoseMsg(viewpoints_.at(plan.chosen_viewpoint_id - 1).X_world_camera));
+  command.viewpoint_id(viewpoint_id);
+  command.target(convert::ToPoseMsg(viewpoints_.at(viewpoint_id - 1).X_world_camera));
   commands_.fetch_add(1);  // counted first: whoever gets the command may read the counter
   goto_.Write(command);
   unanswered_command_ = command;
   command_sent_at_ = std::chrono::steady_clock::now();
-  commanded_viewpoint_ = plan.chosen_viewpoint_id;
+  commanded_viewpoint_ = viewpoint_id;
   ++steps_;
+}
+
+void PlannerNode::LogMove(const nextview_msgs::msg::SceneModel& msg, const Plan& plan) {
   const auto satisfied = std::count_if(msg.objects().begin(), msg.objects().end(),
                                        [](const nextview_msgs::msg::ObjectHypothesis& o) { return o.satisfied(); });
   std::string tour;
@@ -266,7 +273,27 @@ void PlannerNode::PlanFor(const nextview_msgs::msg::SceneModel& msg) {
       "planner: scene {} -> viewpoint {} ({:.1f} ms; {} of {} objects satisfied; unknown workspace {:.1f} l, a view "
       "reveals up to {:.1f} l{}{})",
       msg.sequence_number(), plan.chosen_viewpoint_id, plan.planning_ms, satisfied, msg.objects().size(),
-      1000.0 * plan.unknown_workspace_m3, 1000.0 * plan.revealable_m3, unexplained, tour);
+      kLitresPerM3 * plan.unknown_workspace_m3, kLitresPerM3 * plan.revealable_m3, unexplained, tour);
+}
+
+void PlannerNode::PlanFor(const nextview_msgs::msg::SceneModel& msg) {
+  const estimation::Scene belief = DecodeBelief(msg);
+  if (belief.objects.empty()) empty_scenes_.fetch_add(1);
+  Plan plan = planner_->MakePlan(PlanInputFor(belief));
+  views_taken_ = std::move(plan.views_taken);
+  CountPlan(plan);
+  PublishPlan(msg, plan);
+  if (plan.terminate) {
+    terminations_.fetch_add(1);
+    log().info("planner: terminate after {} moves ({})", steps_, plan.reason);
+    return;
+  }
+  if (plan.chosen_viewpoint_id == 0) {
+    status().Reject("no_candidate", plan.reason + " (scene " + std::to_string(msg.sequence_number()) + ")");
+    return;
+  }
+  SendCommand(plan.chosen_viewpoint_id);
+  LogMove(msg, plan);
 }
 
 }  // namespace nextview::planner

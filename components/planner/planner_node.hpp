@@ -104,6 +104,17 @@ class PlannerNode final : public component::Component {
   /// Sends the last command again when no measurement has followed it (command_repeat_s).
   void RepeatUnansweredCommand();
   void PlanFor(const nextview_msgs::msg::SceneModel& msg);
+  // PlanFor's steps.
+  /// The scene model's hypotheses; one that fails decoding is rejected, the others kept.
+  estimation::Scene DecodeBelief(const nextview_msgs::msg::SceneModel& msg);
+  /// A plan over `belief` from where the camera stands, with the map and the views taken.
+  [[nodiscard]] PlanInput PlanInputFor(const estimation::Scene& belief) const;
+  /// The plan's counters and rejections (skipped objects, failed candidates).
+  void CountPlan(const Plan& plan);
+  void PublishPlan(const nextview_msgs::msg::SceneModel& msg, const Plan& plan);
+  /// camera/goto to `viewpoint_id`, remembered until a measurement answers it.
+  void SendCommand(std::uint32_t viewpoint_id);
+  void LogMove(const nextview_msgs::msg::SceneModel& msg, const Plan& plan);
 
   Config config_;
   sim::ObjectDatabase database_;
