@@ -74,7 +74,7 @@ struct TakenView {
   static constexpr std::uint8_t kHiddenFromIt = 2;
 };
 
-/// What one plan is made from. Everything is read only; it must stay alive during Plan().
+/// What one plan is made from. Everything is read only; it must stay alive during Planner::MakePlan().
 struct PlanInput {
   const estimation::Scene* belief{nullptr};
   std::span<const Candidate> candidates;

@@ -35,7 +35,7 @@
 namespace nextview::planner {
 
 /// The planner. Construct once (it keeps its worker threads and per-class tables).
-/// Thread-safety: Plan() is called from one thread at a time.
+/// Thread-safety: MakePlan() is called from one thread at a time.
 class Planner {
  public:
   /// @throws config::ConfigError for a bad config, perception::ModelError for a bad model.
