@@ -1,6 +1,7 @@
 # The recognizer (issue 5): core library (no DDS) nextview_recognizer, and the DDS node
-# nextview_recognizer_node. OpenCV stays in recognizer.cpp, stereo_cloud.cpp and
-# calibrate.cpp; PCL only in stereo_cloud.cpp.
+# nextview_recognizer_node. recognizer.hpp, calibrate.hpp and stereo_cloud.hpp speak Eigen and
+# sim::Image; the stage headers (view_model, stereo_matching, feature_database, pose_fitting,
+# detections) use OpenCV types: their callers link nextview_sim_opencv. PCL only in stereo_cloud.cpp.
 
 # calib3d (StereoSGBM) beside the modules common/sim finds.
 find_path(NEXTVIEW_OPENCV_CALIB3D_INCLUDE_DIR opencv2/calib3d.hpp PATH_SUFFIXES opencv4)
@@ -13,10 +14,22 @@ find_package(PCL 1.13 REQUIRED COMPONENTS common filters)
 add_library(nextview_recognizer STATIC
   calibrate.cpp
   calibrate.hpp
+  detections.cpp
+  detections.hpp
+  feature_database.cpp
+  feature_database.hpp
+  opencv_image.hpp
+  pose_fitting.cpp
+  pose_fitting.hpp
   recognizer.cpp
   recognizer.hpp
+  recognizer_config.hpp
   stereo_cloud.cpp
   stereo_cloud.hpp
+  stereo_matching.cpp
+  stereo_matching.hpp
+  view_model.cpp
+  view_model.hpp
 )
 target_include_directories(nextview_recognizer PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(nextview_recognizer SYSTEM PRIVATE ${NEXTVIEW_OPENCV_CALIB3D_INCLUDE_DIR} ${PCL_INCLUDE_DIRS})
