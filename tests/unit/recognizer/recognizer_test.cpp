@@ -318,128 +318,170 @@ TEST(Calibrate, SamplesDoNotDependOnTheNumberOfWorkers) {
   EXPECT_THROW(CollectCalibrationSamples(Db(), options, 0, 1), std::invalid_argument);
 }
 
-// The quality bar, on 100 seeded random views of random scenes (3-8 objects of the
-// 100 classes, camera 0.5-0.9 m out, 0.4-0.7 m up).
-TEST(RecognizerQuality, HundredRandomViews) {
-  const auto& db = Db();
-  const RandomViewConfig view_config;
+/// The quality bar's counts over many views.
+struct QualityTally {
   int non_family = 0, non_family_top1 = 0, family = 0, family_ok = 0;
   int recall_total = 0, recall_found = 0, detections = 0, false_detections = 0, gross_errors = 0;
   std::vector<double> t_err, r_err, nees;
   double total_ms = 0;
-  for (int v = 0; v < 100; ++v) {
-    const RandomView view = MakeRandomView(db, view_config, 2026, static_cast<std::uint64_t>(v));
-    RecognizeTiming timing;
-    const auto result = RecogniseView(view.scene, view.X_world_camera, 1000 + static_cast<std::uint64_t>(v), &timing);
-    total_ms += timing.features_ms + timing.stereo_ms + timing.matching_ms + timing.pose_ms;
-    std::vector<char> used(result.objects.size(), 0);
-    for (std::size_t i = 0; i < view.scene.objects.size(); ++i) {
-      const auto& truth = view.scene.objects[i];
-      const auto& cls = *db.Find(truth.class_id);
-      const auto vis = ComputeVisibility(cls, truth.X_world_object, static_cast<std::uint32_t>(i + 1),
-                                         result.frame.left, TheRecognizer().config());
-      const int m = MatchDetection(db, result.objects, view.scene.objects, i);
-      if (vis.visible_fraction() >= 0.3 && vis.facing_features > 0) {
-        ++recall_total;
-        recall_found += m >= 0;
-        if (m < 0 && std::getenv("NEXTVIEW_RECALL_DEBUG"))
-          std::printf("  MISS view %d %-22s dist %.2f m  visible %.2f (%d/%d)\n", v, truth.class_name.c_str(),
-                      (truth.X_world_object.translation() - view.X_world_camera.translation()).norm(),
-                      vis.visible_fraction(), vis.visible_features, vis.facing_features);
-      }
-      if (m < 0) continue;
-      used[static_cast<std::size_t>(m)] = 1;
-      const auto& o = result.objects[static_cast<std::size_t>(m)];
-      if (cls.family.empty()) {
-        ++non_family;
-        non_family_top1 += o.top_class == truth.class_id;
-      } else {
-        ++family;
-        family_ok += ClassProbability(o.detection, truth.class_id) >= 0.3;
-      }
-      t_err.push_back(TranslationError(o, truth));
-      r_err.push_back(RotationError(db, o, truth));
-      perception::CalibrationSample sample;
-      sample.X_world_camera = view.X_world_camera;
-      sample.X_world_object_true = truth.X_world_object;
-      sample.detected = true;
-      sample.X_world_object_measured = o.X_world_object;
-      sample.symmetry = cls.shape.symmetry;
-      const bool gross = IsGrossError(sample);
-      gross_errors += gross;
-      if (!gross && cls.shape.symmetry.kind != estimation::Symmetry::Kind::kContinuousZ) {
-        // NEES of the component of the top class, in the chart nearest the truth.
-        const Eigen::Vector3d r_true = estimation::RotationVectorFromRotationMatrix(truth.X_world_object.rotation());
-        for (const auto& c : o.detection.likelihood.components) {
-          if (c.class_id != o.top_class) continue;
-          const auto g = estimation::AlignToWorkingPoint(c.gaussian, r_true, cls.shape.symmetry);
-          const estimation::Vector6d e = estimation::MakePose(truth.X_world_object.translation(), r_true) - g.mean;
-          nees.push_back(e.dot(g.covariance.ldlt().solve(e)));
-          break;
-        }
-      }
-    }
-    for (std::size_t k = 0; k < result.objects.size(); ++k) {
-      ++detections;
-      false_detections += !used[k];
-      if (!used[k] && std::getenv("NEXTVIEW_RECALL_DEBUG")) {
-        const auto& o = result.objects[k];
-        double nearest = 1e9;
-        std::string nearest_name;
-        for (const auto& t : view.scene.objects) {
-          const double d = (t.X_world_object.translation() - o.X_world_object.translation()).norm();
-          if (d < nearest) nearest = d, nearest_name = t.class_name;
-        }
-        std::printf("  FALSE view %d %-22s inliers %u expected %u; nearest truth %s at %.3f m\n", v,
-                    Db().Find(o.top_class)->name.c_str(), o.matched_features, o.expected_features, nearest_name.c_str(),
-                    nearest);
-      }
-    }
+};
+
+/// Counts detection `o` of ground-truth object `truth`: class, pose error, and (unless a
+/// gross error or a class symmetric about z) the NEES of its top class's component.
+void TallyMatch(const sim::ObjectDatabase& db, const RandomView& view, const sim::SceneObject& truth,
+                const RecognizedObject& o, QualityTally& tally) {
+  const auto& cls = *db.Find(truth.class_id);
+  if (cls.family.empty()) {
+    ++tally.non_family;
+    tally.non_family_top1 += o.top_class == truth.class_id;
+  } else {
+    ++tally.family;
+    tally.family_ok += ClassProbability(o.detection, truth.class_id) >= 0.3;
   }
+  tally.t_err.push_back(TranslationError(o, truth));
+  tally.r_err.push_back(RotationError(db, o, truth));
+  perception::CalibrationSample sample;
+  sample.X_world_camera = view.X_world_camera;
+  sample.X_world_object_true = truth.X_world_object;
+  sample.detected = true;
+  sample.X_world_object_measured = o.X_world_object;
+  sample.symmetry = cls.shape.symmetry;
+  const bool gross = IsGrossError(sample);
+  tally.gross_errors += gross;
+  if (gross || cls.shape.symmetry.kind == estimation::Symmetry::Kind::kContinuousZ) return;
+  // NEES of the component of the top class, in the chart nearest the truth.
+  const Eigen::Vector3d r_true = estimation::RotationVectorFromRotationMatrix(truth.X_world_object.rotation());
+  for (const auto& c : o.detection.likelihood.components) {
+    if (c.class_id != o.top_class) continue;
+    const auto g = estimation::AlignToWorkingPoint(c.gaussian, r_true, cls.shape.symmetry);
+    const estimation::Vector6d e = estimation::MakePose(truth.X_world_object.translation(), r_true) - g.mean;
+    tally.nees.push_back(e.dot(g.covariance.ldlt().solve(e)));
+    break;
+  }
+}
+
+/// With NEXTVIEW_RECALL_DEBUG set: what a detection matching no object was, and the nearest object.
+void PrintFalseDetection(int v, const RandomView& view, const RecognizedObject& o) {
+  double nearest = 1e9;
+  std::string nearest_name;
+  for (const auto& t : view.scene.objects) {
+    const double d = (t.X_world_object.translation() - o.X_world_object.translation()).norm();
+    if (d < nearest) nearest = d, nearest_name = t.class_name;
+  }
+  std::printf("  FALSE view %d %-22s inliers %u expected %u; nearest truth %s at %.3f m\n", v,
+              Db().Find(o.top_class)->name.c_str(), o.matched_features, o.expected_features, nearest_name.c_str(),
+              nearest);
+}
+
+/// Counts one view's recognition: recall of the objects in plain sight, matches, false detections.
+void TallyView(const sim::ObjectDatabase& db, int v, const RandomView& view, const ViewResult& result,
+               QualityTally& tally) {
+  const bool debug = std::getenv("NEXTVIEW_RECALL_DEBUG") != nullptr;
+  std::vector<char> used(result.objects.size(), 0);
+  for (std::size_t i = 0; i < view.scene.objects.size(); ++i) {
+    const auto& truth = view.scene.objects[i];
+    const auto vis = ComputeVisibility(*db.Find(truth.class_id), truth.X_world_object,
+                                       static_cast<std::uint32_t>(i + 1), result.frame.left, TheRecognizer().config());
+    const int m = MatchDetection(db, result.objects, view.scene.objects, i);
+    if (vis.visible_fraction() >= 0.3 && vis.facing_features > 0) {
+      ++tally.recall_total;
+      tally.recall_found += m >= 0;
+      if (m < 0 && debug)
+        std::printf("  MISS view %d %-22s dist %.2f m  visible %.2f (%d/%d)\n", v, truth.class_name.c_str(),
+                    (truth.X_world_object.translation() - view.X_world_camera.translation()).norm(),
+                    vis.visible_fraction(), vis.visible_features, vis.facing_features);
+    }
+    if (m < 0) continue;
+    used[static_cast<std::size_t>(m)] = 1;
+    TallyMatch(db, view, truth, result.objects[static_cast<std::size_t>(m)], tally);
+  }
+  for (std::size_t k = 0; k < result.objects.size(); ++k) {
+    ++tally.detections;
+    tally.false_detections += !used[k];
+    if (!used[k] && debug) PrintFalseDetection(v, view, result.objects[k]);
+  }
+}
+
+/// The quality bar's figures of a tally.
+struct QualityFigures {
+  double top1, family_rate, recall, false_rate;
+  double median_t_mm, median_r_deg;
+  double mean_nees, nees_lo, nees_hi;  ///< and the 95% interval of the mean of chi^2(6) values
+};
+QualityFigures Summarise(const QualityTally& q) {
   auto median = [](std::vector<double> x) {
     if (x.empty()) return 0.0;
     std::nth_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(x.size() / 2), x.end());
     return x[x.size() / 2];
   };
   double mean_nees = 0;
-  for (double x : nees) mean_nees += x;
-  mean_nees /= std::max<std::size_t>(1, nees.size());
+  for (double x : q.nees) mean_nees += x;
+  mean_nees /= std::max<std::size_t>(1, q.nees.size());
   // 95% interval of the mean of N chi^2(6) values (Wilson-Hilferty).
-  const double dof = 6.0 * static_cast<double>(nees.size());
+  const double dof = 6.0 * static_cast<double>(q.nees.size());
   auto chi2_quantile = [&](double z) {
     const double a = 2.0 / (9.0 * dof);
-    return dof * std::pow(1 - a + z * std::sqrt(a), 3) / static_cast<double>(nees.size());
+    return dof * std::pow(1 - a + z * std::sqrt(a), 3) / static_cast<double>(q.nees.size());
   };
-  const double nees_lo = chi2_quantile(-1.959964), nees_hi = chi2_quantile(1.959964);
-  const double top1 = non_family ? static_cast<double>(non_family_top1) / non_family : 0;
-  const double family_rate = family ? static_cast<double>(family_ok) / family : 0;
-  const double recall = recall_total ? static_cast<double>(recall_found) / recall_total : 0;
-  const double false_rate = detections ? static_cast<double>(false_detections) / detections : 0;
+  QualityFigures f;
+  f.top1 = q.non_family ? static_cast<double>(q.non_family_top1) / q.non_family : 0;
+  f.family_rate = q.family ? static_cast<double>(q.family_ok) / q.family : 0;
+  f.recall = q.recall_total ? static_cast<double>(q.recall_found) / q.recall_total : 0;
+  f.false_rate = q.detections ? static_cast<double>(q.false_detections) / q.detections : 0;
+  f.median_t_mm = 1000 * median(q.t_err);
+  f.median_r_deg = median(q.r_err) * 180 / estimation::kPi;
+  f.mean_nees = mean_nees;
+  f.nees_lo = chi2_quantile(-1.959964);
+  f.nees_hi = chi2_quantile(1.959964);
+  return f;
+}
+
+void PrintQuality(const QualityTally& q, const QualityFigures& f, int views) {
   std::printf("QUALITY (100 random views, 100-class database)\n");
-  std::printf("  class top-1 outside families      %.3f  (%d/%d; bar >= 0.95)\n", top1, non_family_top1, non_family);
-  std::printf("  family: true class P >= 0.3       %.3f  (%d/%d; bar 1.0)\n", family_rate, family_ok, family);
-  std::printf("  median pose error                 %.2f mm, %.2f deg  (bar <= 10 mm, 5 deg)\n", 1000 * median(t_err),
-              median(r_err) * 180 / estimation::kPi);
-  std::printf("  recall (>= 30%% visible)           %.3f  (%d/%d; bar >= 0.90)\n", recall, recall_found, recall_total);
-  std::printf("  false detections                  %.3f  (%d/%d; bar <= 0.02)\n", false_rate, false_detections,
-              detections);
-  std::printf("  mean NEES                         %.2f  (%zu detections; 95%% interval [%.2f, %.2f])\n", mean_nees,
-              nees.size(), nees_lo, nees_hi);
-  std::printf("  gross errors (> 3 cm or 15 deg)   %d of %zu matched detections (not in the NEES)\n", gross_errors,
-              t_err.size());
-  std::printf("  recognition time                  %.0f ms per view (mean)\n", total_ms / 100);
+  std::printf("  class top-1 outside families      %.3f  (%d/%d; bar >= 0.95)\n", f.top1, q.non_family_top1,
+              q.non_family);
+  std::printf("  family: true class P >= 0.3       %.3f  (%d/%d; bar 1.0)\n", f.family_rate, q.family_ok, q.family);
+  std::printf("  median pose error                 %.2f mm, %.2f deg  (bar <= 10 mm, 5 deg)\n", f.median_t_mm,
+              f.median_r_deg);
+  std::printf("  recall (>= 30%% visible)           %.3f  (%d/%d; bar >= 0.90)\n", f.recall, q.recall_found,
+              q.recall_total);
+  std::printf("  false detections                  %.3f  (%d/%d; bar <= 0.02)\n", f.false_rate, q.false_detections,
+              q.detections);
+  std::printf("  mean NEES                         %.2f  (%zu detections; 95%% interval [%.2f, %.2f])\n", f.mean_nees,
+              q.nees.size(), f.nees_lo, f.nees_hi);
+  std::printf("  gross errors (> 3 cm or 15 deg)   %d of %zu matched detections (not in the NEES)\n", q.gross_errors,
+              q.t_err.size());
+  std::printf("  recognition time                  %.0f ms per view (mean)\n", q.total_ms / views);
+}
+
+// The quality bar, on 100 seeded random views of random scenes (3-8 objects of the
+// 100 classes, camera 0.5-0.9 m out, 0.4-0.7 m up).
+TEST(RecognizerQuality, HundredRandomViews) {
+  const auto& db = Db();
+  const RandomViewConfig view_config;
+  constexpr int kViews = 100;
+  QualityTally tally;
+  for (int v = 0; v < kViews; ++v) {
+    const RandomView view = MakeRandomView(db, view_config, 2026, static_cast<std::uint64_t>(v));
+    RecognizeTiming timing;
+    const auto result = RecogniseView(view.scene, view.X_world_camera, 1000 + static_cast<std::uint64_t>(v), &timing);
+    tally.total_ms += timing.features_ms + timing.stereo_ms + timing.matching_ms + timing.pose_ms;
+    TallyView(db, v, view, result, tally);
+  }
+  const QualityFigures f = Summarise(tally);
+  PrintQuality(tally, f, kViews);
   // The bars, as measured on this machine type (recall 0.900, NEES 6.05). The run is
   // seeded and deterministic; the recall and NEES assertions leave one-percent room for
   // another CPU's floating point in SIFT and FLANN (the printed figures are the bar's).
-  EXPECT_GE(top1, 0.95);
-  EXPECT_GE(family_rate, 1.0);
-  EXPECT_LE(1000 * median(t_err), 10.0);
-  EXPECT_LE(median(r_err) * 180 / estimation::kPi, 5.0);
-  EXPECT_GE(recall, 0.89);
-  EXPECT_LE(false_rate, 0.02);
-  EXPECT_GT(mean_nees, 0.99 * nees_lo);
-  EXPECT_LT(mean_nees, 1.01 * nees_hi);
-  EXPECT_LE(gross_errors, 0.02 * static_cast<double>(t_err.size()));
+  EXPECT_GE(f.top1, 0.95);
+  EXPECT_GE(f.family_rate, 1.0);
+  EXPECT_LE(f.median_t_mm, 10.0);
+  EXPECT_LE(f.median_r_deg, 5.0);
+  EXPECT_GE(f.recall, 0.89);
+  EXPECT_LE(f.false_rate, 0.02);
+  EXPECT_GT(f.mean_nees, 0.99 * f.nees_lo);
+  EXPECT_LT(f.mean_nees, 1.01 * f.nees_hi);
+  EXPECT_LE(tally.gross_errors, 0.02 * static_cast<double>(tally.t_err.size()));
 }
 
 }  // namespace
