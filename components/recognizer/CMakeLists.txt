@@ -1,4 +1,4 @@
-# The recognizer (issue 5): core library (no DDS) nextview_recognizer, and the DDS node
+# The recognizer: core library (no DDS) nextview_recognizer, and the DDS node
 # nextview_recognizer_node. recognizer.hpp, calibrate.hpp and stereo_cloud.hpp speak Eigen and
 # sim::Image; the stage headers (view_model, stereo_matching, feature_database, pose_fitting,
 # detections) use OpenCV types: their callers link nextview_sim_opencv. PCL only in stereo_cloud.cpp.

@@ -123,7 +123,7 @@ TEST(Recognizer, RecognisesKitchenFig4FromViewpoint6WithRightClassesAndPoses) {
     EXPECT_NO_THROW(estimation::Validate(o.detection));
   }
   // From viewpoint 6 (1 m away) the camera sees the prints at a third of the atlas
-  // resolution; about half the objects give the 5 inliers a detection needs (README).
+  // resolution; about half the objects give the 6 inliers (min_inliers) a detection needs (README).
   EXPECT_GE(found, 4);
   for (const auto& o : result.objects) {  // nothing that is not there
     bool real = false;
