@@ -42,6 +42,7 @@ endif()
 add_library(nextview_sim STATIC
   camera.cpp
   database.cpp
+  database_files.cpp
   hash.cpp
   imaging.cpp
   mesh.cpp
