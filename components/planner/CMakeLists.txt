@@ -1,4 +1,4 @@
-# The planner (issue 7). nextview_planner_core: the core, no DDS (what the unit tests and the
+# The planner. nextview_planner_core: the core, no DDS (what the unit tests and the
 # benchmark link); nextview_planner: the DDS node on top (what the nextview program links).
 add_library(nextview_planner_core STATIC
   belief.cpp

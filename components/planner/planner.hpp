@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// The next-best-view planner's core (paper IV.C, V.D; issue 7): predicted observations per
+/// The next-best-view planner's core (paper IV.C, V.D): predicted observations per
 /// candidate viewpoint and object hypothesis (visible database features, occlusion by the
 /// other hypotheses and by occupied space, the measurement model), the expected Eq. 13
 /// entropy after a virtual Bayes update, the Eq. 12 reward, and the policies greedy, random,

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// `nextview run planner`: the planner's DDS node (issue 7). On every new scene model (a new
+/// `nextview run planner`: the planner's DDS node. On every new scene model (a new
 /// measurement_sequence on `scene_model/objects`) it plans from where the camera stands
 /// (`camera/pose`), with the scene model's OctoMap (`scene_model/octomap`) when there is one,
 /// publishes `planner/plan` (Table II) and, unless it terminates, `camera/goto`.

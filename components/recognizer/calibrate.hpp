@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// Measurement-model calibration (issue 5, part 2; paper V.B, Fig. 3): render seeded random
+/// Measurement-model calibration (paper V.B, Fig. 3): render seeded random
 /// views of random scenes at known poses, recognise, compare with the ground truth, fit
 /// perception::MeasurementModel, write it as YAML and draw the error cloud with its 97%
 /// ellipse as a PNG. Also the ground-truth helpers the quality-bar test shares.

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// `nextview run recognizer`: the DDS node around the recognizer core (issue 5, part 4).
+/// `nextview run recognizer`: the DDS node around the recognizer core.
 /// Subscribes the stereo images, their camera_info and camera/pose; pairs left and right by
 /// header stamp with the pose of the same stamp; publishes nextview_msgs/Measurement on
 /// recognizer/measurement and the voxel-filtered stereo cloud on recognizer/points (world).

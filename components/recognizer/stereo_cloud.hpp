@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// Dense stereo point cloud for the OctoMap (issue 5, part 3): OpenCV StereoSGBM disparity of
+/// Dense stereo point cloud for the OctoMap: OpenCV StereoSGBM disparity of
 /// the rectified pair (at half resolution: the OctoMap's voxels are centimetres), points
 /// moved into the world frame, PCL VoxelGrid filtered. OpenCV's calib3d and PCL stay inside
 /// stereo_cloud.cpp.

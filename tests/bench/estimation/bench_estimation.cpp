@@ -1,4 +1,4 @@
-// Benchmark of the estimation core (issue 3): one full scene update (association
+// Benchmark of the estimation core: one full scene update (association
 // included) of N objects with K components each by a 12-detection measurement, the way
 // the server runs it per measurement and the planner per "what if" (on a copy).
 //

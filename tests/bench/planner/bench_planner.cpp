@@ -1,4 +1,4 @@
-// Planning time of the planner core (issue 7 benchmark): kitchen-fig4-like belief (ground-truth
+// Planning time of the planner core: kitchen-fig4-like belief (ground-truth
 // poses, uncertainty growing with the distance from viewpoint 6, the lower soup box blue or
 // green), the full 100-class database, 8 and 64 candidates, 1 and 2 workers in the same run,
 // and how the time grows with objects and candidates. Run by hand:

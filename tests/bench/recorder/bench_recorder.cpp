@@ -1,4 +1,4 @@
-// Recording throughput (issue 9): 640x480 RGB images (the camera's samples) written through
+// Recording throughput: 640x480 RGB images (the camera's samples) written through
 // McapWriter uncompressed, with lz4 and with zstd, next to the disk's own write speed for the
 // same bytes in the same run (plain 4 MiB writes). Every run ends with fsync, so the page
 // cache does not flatter either side. Images: a smooth gradient with Gaussian pixel noise

@@ -1,4 +1,4 @@
-# Benchmark of the scene-model server (issue 6): update latency (core, DDS), OctoMap
+# Benchmark of the scene-model server: update latency (core, DDS), OctoMap
 # insertion and memory. Run by hand, not registered with ctest.
 add_executable(bench_scene_model bench_scene_model.cpp)
 target_include_directories(bench_scene_model PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/scene_model

@@ -1,4 +1,4 @@
-// bench_scene_model: the scene-model server's figures (issue 6, "Benchmark").
+// bench_scene_model: the scene-model server's figures.
 //  1. update latency with 10 objects: the core alone (Apply), and over DDS (a Measurement
 //     written on one participant -> the SceneModel taken on it, the node on a second
 //     participant in this process), without and with the snapshot file;

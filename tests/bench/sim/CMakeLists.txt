@@ -1,4 +1,4 @@
-# Benchmark of the simulated world (issue 4): database build time, stereo frames per second.
+# Benchmark of the simulated world: database build time, stereo frames per second.
 # Run by hand, not registered with ctest.
 add_executable(bench_sim bench_sim.cpp)
 target_link_libraries(bench_sim PRIVATE nextview_sim nextview_warnings)

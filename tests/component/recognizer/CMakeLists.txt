@@ -1,4 +1,4 @@
-# The recognizer node (issue 5) over real DDS domains 190-192; a small database (kitchen-fig4's
+# The recognizer node over real DDS domains 190-192; a small database (kitchen-fig4's
 # classes) cached in the build tree.
 add_executable(nextview_recognizer_node_tests recognizer_node_test.cpp)
 target_compile_definitions(nextview_recognizer_node_tests PRIVATE

@@ -1,4 +1,4 @@
-# The planner's core (issue 7); a small object database cached in the build tree.
+# The planner's core; a small object database cached in the build tree.
 add_executable(nextview_planner_unit_tests
   exploration_test.cpp
   exploration_tour_test.cpp

@@ -1,4 +1,4 @@
-// The planner's predicted observations (issue 7): look-alikes told apart, occlusion by other objects and by occupied
+// The planner's predicted observations: look-alikes told apart, occlusion by other objects and by occupied
 // space.
 #include <gtest/gtest.h>
 

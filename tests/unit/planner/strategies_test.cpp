@@ -1,4 +1,4 @@
-// The planner's policies (issue 7): greedy, incremental, random, lookahead, the termination, worker counts and bad
+// The planner's policies: greedy, incremental, random, lookahead, the termination, worker counts and bad
 // input.
 #include <gtest/gtest.h>
 

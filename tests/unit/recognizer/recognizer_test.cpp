@@ -1,6 +1,6 @@
 // The recognizer's core on rendered views of the default 100-class database (cached in
 // sim::DefaultDatabaseDir()): the kitchen-fig4 view, the resting refit, bad input,
-// determinism, the FLANN cache, the stereo cloud, and the quality bar on 100 seeded
+// determinism, the FLANN cache, the stereo cloud, and the quality bar on 100 seeded
 // random views.
 #include "components/recognizer/recognizer.hpp"
 
@@ -454,7 +454,7 @@ void PrintQuality(const QualityTally& q, const QualityFigures& f, int views) {
   std::printf("  recognition time                  %.0f ms per view (mean)\n", q.total_ms / views);
 }
 
-// The quality bar, on 100 seeded random views of random scenes (3-8 objects of the
+// The quality bar, on 100 seeded random views of random scenes (3-8 objects of the
 // 100 classes, camera 0.5-0.9 m out, 0.4-0.7 m up).
 TEST(RecognizerQuality, HundredRandomViews) {
   const auto& db = Db();
@@ -470,7 +470,7 @@ TEST(RecognizerQuality, HundredRandomViews) {
   }
   const QualityFigures f = Summarise(tally);
   PrintQuality(tally, f, kViews);
-  // The bars, as measured on this machine type (recall 0.900, NEES 6.05). The run is
+  // The bars, as measured on this machine type (recall 0.900, NEES 5.65). The run is
   // seeded and deterministic; the recall and NEES assertions leave one-percent room for
   // another CPU's floating point in SIFT and FLANN (the printed figures are the bar's).
   EXPECT_GE(f.top1, 0.95);
