@@ -7,6 +7,7 @@ add_subdirectory(estimation)
 add_subdirectory(sim)
 add_subdirectory(perception)
 add_subdirectory(evaluator)
+add_subdirectory(nextview)
 
 add_executable(nextview_recorder_unit_tests recorder/mcap_test.cpp)
 target_link_libraries(nextview_recorder_unit_tests PRIVATE nextview_mcap GTest::gtest_main nextview_warnings)
