@@ -8,15 +8,24 @@
 #include <vector>
 
 namespace nextview::evaluator {
+namespace {
+
+// The normal distribution's 97.5% quantile.
+constexpr double kNormal975 = 1.959964;
+// Up to this many non-zero pairs the signed-rank test's p is exact (2^n sign patterns; the
+// normal approximation above).
+constexpr int kExactWilcoxonPairs = 30;
+
+}  // namespace
 
 double StudentT975(int dof) {
   static const double kTable[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
                                   2.201,  2.179, 2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086,
                                   2.080,  2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042};
   if (dof < 1) return std::numeric_limits<double>::quiet_NaN();
-  if (dof <= 30) return kTable[dof - 1];
+  if (dof <= static_cast<int>(std::size(kTable))) return kTable[dof - 1];
   // Cornish-Fisher expansion about the normal quantile; within 1e-3 for dof > 30.
-  const double z = 1.959964, g1 = (z * z * z + z) / 4.0, g2 = (5 * std::pow(z, 5) + 16 * z * z * z + 3 * z) / 96.0;
+  const double z = kNormal975, g1 = (z * z * z + z) / 4.0, g2 = (5 * std::pow(z, 5) + 16 * z * z * z + 3 * z) / 96.0;
   return z + g1 / dof + g2 / (static_cast<double>(dof) * dof);
 }
 
@@ -65,7 +74,7 @@ WilcoxonResult WilcoxonSignedRank(std::span<const double> a, std::span<const dou
   }
   const double n = r.n;
   const double mean = n * (n + 1) / 4.0;
-  if (r.n <= 30) {
+  if (r.n <= kExactWilcoxonPairs) {
     // Exact null distribution of W+ over the 2^n sign patterns, on doubled ranks (integers).
     std::vector<int> doubled(d.size());
     int total = 0;

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// The statistics the evaluation reports (issue 8): means with 95% confidence intervals and
+/// The statistics the evaluation reports: means with 95% confidence intervals and
 /// the Wilcoxon signed-rank test for paired samples (same scenes, two strategies).
 
 #include <span>

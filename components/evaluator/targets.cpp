@@ -14,6 +14,12 @@ namespace {
 // Means that differ by less are equal: sums of the same numbers in another order differ in the
 // last bits, which must not decide a target (the Wilcoxon test rounds its differences alike).
 constexpr double kSame = 1e-9;
+// Fewer steps must be more than chance: the two-sided p of the signed-rank test under this.
+constexpr double kSignificance = 0.05;
+// Greedy must end by its termination rule in at least this share of its runs.
+constexpr double kTerminationShare = 0.95;
+// The whole evaluation's wall time.
+constexpr double kEvaluationLimitS = 3600.0;
 
 struct Paired {
   double mean_a{0.0}, mean_b{0.0};
@@ -39,8 +45,8 @@ std::string Measured(const Paired& p, int digits) {
 
 }  // namespace
 
-std::vector<TargetCheck> CheckIssueTargets(const std::map<std::string, StrategyRuns>& runs,
-                                           std::optional<double> evaluation_s) {
+std::vector<TargetCheck> JudgeTargets(const std::map<std::string, StrategyRuns>& runs,
+                                      std::optional<double> evaluation_s) {
   // One run per scene in every list, or the pairs would not be the same scenes.
   const std::size_t scenes = runs.empty() ? 0 : runs.begin()->second.steps.size();
   for (const auto& [strategy, r] : runs) {
@@ -48,15 +54,15 @@ std::vector<TargetCheck> CheckIssueTargets(const std::map<std::string, StrategyR
     for (const auto& at_step : r.recognition) same = same && at_step.size() == scenes;
     if (!same)
       throw std::invalid_argument(
-          fmt::format("CheckIssueTargets: {}'s runs are not one per scene of the {} scenes", strategy, scenes));
+          fmt::format("JudgeTargets: {}'s runs are not one per scene of the {} scenes", strategy, scenes));
   }
   std::vector<TargetCheck> checks;
   const auto has = [&](const char* s) { return runs.count(s) > 0; };
   for (const auto& [fewer, more] : {std::pair{"greedy", "incremental"}, std::pair{"incremental", "random"}}) {
     if (!has(fewer) || !has(more)) continue;
     const Paired p = Compare(runs.at(fewer).steps, runs.at(more).steps);
-    checks.push_back({fmt::format("{} takes fewer steps than {}, p < 0.05", fewer, more), Measured(p, 2),
-                      p.mean_a < p.mean_b - kSame && p.test.p_two_sided < 0.05});
+    checks.push_back({fmt::format("{} takes fewer steps than {}, p < {}", fewer, more, kSignificance), Measured(p, 2),
+                      p.mean_a < p.mean_b - kSame && p.test.p_two_sided < kSignificance});
   }
   if (has("greedy")) {
     const StrategyRuns& greedy = runs.at("greedy");
@@ -80,14 +86,14 @@ std::vector<TargetCheck> CheckIssueTargets(const std::map<std::string, StrategyR
     }
     const auto n = static_cast<double>(std::max<std::size_t>(1, greedy.terminated.size()));
     const double rate = static_cast<double>(std::count(greedy.terminated.begin(), greedy.terminated.end(), true)) / n;
-    checks.push_back(
-        {"greedy terminates in at least 95% of its runs", fmt::format("{:.1f}%", 100.0 * rate), rate >= 0.95});
+    checks.push_back({fmt::format("greedy terminates in at least {:.0f}% of its runs", 100.0 * kTerminationShare),
+                      fmt::format("{:.1f}%", 100.0 * rate), rate >= kTerminationShare});
   }
   if (evaluation_s) {
     const long tenths = std::lround(*evaluation_s * 10.0);  // tenths: 3600.2 s must not read as 60 min 00 s
-    checks.push_back({"the whole evaluation takes at most 60 minutes",
+    checks.push_back({fmt::format("the whole evaluation takes at most {:.0f} minutes", kEvaluationLimitS / 60.0),
                       fmt::format("{} min {:04.1f} s", tenths / 600, static_cast<double>(tenths % 600) / 10.0),
-                      *evaluation_s <= 3600.0});
+                      *evaluation_s <= kEvaluationLimitS});
   }
   return checks;
 }

@@ -1,7 +1,7 @@
 #pragma once
 /// @file
-/// Issue 8's targets, judged on an evaluation's runs: so that the report says which hold,
-/// by how much each is met or missed, and whether the difference is more than chance.
+/// The evaluation's targets, judged on its runs: so that the report says which hold, by how
+/// much each is met or missed, and whether the difference is more than chance.
 
 #include <array>
 #include <map>
@@ -29,7 +29,7 @@ struct TargetCheck {
   bool met{false};
 };
 
-/// The targets of issue 8 that the strategies present allow: greedy fewer steps than
+/// The targets that the strategies present allow: greedy fewer steps than
 /// incremental and incremental fewer than random, each with p < 0.05 (Wilcoxon signed-rank,
 /// two-sided); greedy's mean movement cost below each baseline's; greedy's mean recognition
 /// rate at least each baseline's at steps 2, 3 and 4; greedy terminating in at least 95% of its
@@ -37,7 +37,7 @@ struct TargetCheck {
 /// Differences are paired (same scenes), with a Student-t 95% interval of their mean; means
 /// within 1e-9 of each other are equal.
 /// @throws std::invalid_argument when two strategies' runs differ in number.
-std::vector<TargetCheck> CheckIssueTargets(const std::map<std::string, StrategyRuns>& runs,
-                                           std::optional<double> evaluation_s);
+std::vector<TargetCheck> JudgeTargets(const std::map<std::string, StrategyRuns>& runs,
+                                      std::optional<double> evaluation_s);
 
 }  // namespace nextview::evaluator

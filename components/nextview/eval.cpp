@@ -589,12 +589,12 @@ int RunEval(const EvalOptions& options) {
   int missed = 0;
   if (failed > 0) {
     // A failed run's partial steps and cost would pair as if it were a run.
-    targets = fmt::format("Issue 8's targets are not judged: {} run{} failed (rerun to resume them).\n", failed,
-                          failed == 1 ? "" : "s");
+    targets =
+        fmt::format("Targets not judged: {} run{} failed (rerun to resume them).\n", failed, failed == 1 ? "" : "s");
   } else {
-    const auto checks = evaluator::CheckIssueTargets(runs_of, all_now ? std::optional(wall_s) : std::nullopt);
+    const auto checks = evaluator::JudgeTargets(runs_of, all_now ? std::optional(wall_s) : std::nullopt);
     targets = fmt::format(
-        "Issue 8's targets, judged on these runs{}{}. Differences are paired (the first named minus the other, same "
+        "Targets judged on these runs{}{}. Differences are paired (the first named minus the other, same "
         "scenes) with a 95% interval of their mean; p is the two-sided Wilcoxon signed-rank test's.\n\n",
         options.scenes == 80 ? "" : fmt::format(" ({} scenes; the targets are set for the default 80)", options.scenes),
         all_now ? ""

@@ -29,8 +29,8 @@ const TargetCheck& Find(const std::vector<TargetCheck>& checks, const std::strin
 TEST(Targets, EachIsJudgedOnItsPairedFigures) {
   std::map<std::string, StrategyRuns> runs{
       {"greedy", Runs(2.0, 1.0, 0.9)}, {"incremental", Runs(3.0, 2.0, 0.9)}, {"random", Runs(3.0, 0.5, 0.9, 9)}};
-  runs["random"].recognition[2][4] = 1.0;               // random recognises one object more at step 3
-  const auto checks = CheckIssueTargets(runs, 3500.0);  // 58 min 20.0 s
+  runs["random"].recognition[2][4] = 1.0;          // random recognises one object more at step 3
+  const auto checks = JudgeTargets(runs, 3500.0);  // 58 min 20.0 s
   ASSERT_EQ(checks.size(), 8u);
   // One step fewer in every scene: the exact test's p is 2 / 2^10.
   const auto& fewer = Find(checks, "greedy takes fewer steps than incremental, p < 0.05");
@@ -58,7 +58,7 @@ TEST(Targets, EachIsJudgedOnItsPairedFigures) {
 TEST(Targets, FewerStepsByChanceAreNotFewer) {
   std::map<std::string, StrategyRuns> runs{{"greedy", Runs(2.0, 1.0, 0.9)}, {"incremental", Runs(2.0, 1.0, 0.9)}};
   runs["incremental"].steps[3] += 1.0;  // one scene one step more: mean -0.1, p = 1
-  const auto checks = CheckIssueTargets(runs, std::nullopt);
+  const auto checks = JudgeTargets(runs, std::nullopt);
   const auto& fewer = Find(checks, "greedy takes fewer steps than incremental, p < 0.05");
   EXPECT_FALSE(fewer.met);
   EXPECT_EQ(fewer.measured.rfind("2.90 against 3.00: -0.10", 0), 0u) << fewer.measured;
@@ -71,8 +71,7 @@ TEST(Targets, RecognitionCountsAtStepsTwoToFour) {
   const auto judged = [](int step, double greedy_rate) {
     std::map<std::string, StrategyRuns> runs{{"greedy", Runs(2.0, 1.0, 0.9)}, {"random", Runs(2.0, 1.0, 0.9)}};
     runs["greedy"].recognition[step - 1][0] = greedy_rate;
-    return Find(CheckIssueTargets(runs, std::nullopt),
-                "greedy's recognition rate is at least random's at steps 2, 3 and 4")
+    return Find(JudgeTargets(runs, std::nullopt), "greedy's recognition rate is at least random's at steps 2, 3 and 4")
         .met;
   };
   EXPECT_TRUE(judged(1, 0.0));
@@ -83,18 +82,18 @@ TEST(Targets, RecognitionCountsAtStepsTwoToFour) {
 
 TEST(Targets, TerminationUnderAndTimeOverTheirBarsAreMissed) {
   const std::map<std::string, StrategyRuns> runs{{"greedy", Runs(2.0, 1.0, 0.9, 9)}};
-  const auto checks = CheckIssueTargets(runs, 3600.2);
+  const auto checks = JudgeTargets(runs, 3600.2);
   ASSERT_EQ(checks.size(), 2u);  // no baseline: nothing to compare
   EXPECT_FALSE(checks[0].met);
   EXPECT_EQ(checks[0].measured, "90.0%");
   EXPECT_FALSE(checks[1].met);
   EXPECT_EQ(checks[1].measured, "60 min 00.2 s");
   // Without the time (runs kept from before) there is no time target.
-  EXPECT_EQ(CheckIssueTargets(runs, std::nullopt).size(), 1u);
+  EXPECT_EQ(JudgeTargets(runs, std::nullopt).size(), 1u);
   // Without greedy only the ordering of the baselines and the time are judged.
   const std::map<std::string, StrategyRuns> baselines{{"incremental", Runs(2.0, 1.0, 0.9)},
                                                       {"random", Runs(3.0, 2.0, 0.9)}};
-  const auto without = CheckIssueTargets(baselines, 60.0);
+  const auto without = JudgeTargets(baselines, 60.0);
   ASSERT_EQ(without.size(), 2u);
   EXPECT_EQ(without[0].target, "incremental takes fewer steps than random, p < 0.05");
   EXPECT_EQ(without[1].target, "the whole evaluation takes at most 60 minutes");
@@ -103,7 +102,7 @@ TEST(Targets, TerminationUnderAndTimeOverTheirBarsAreMissed) {
 TEST(Targets, StrategiesWithDifferentScenesAreRejected) {
   std::map<std::string, StrategyRuns> runs{{"greedy", Runs(2.0, 1.0, 0.9)}, {"random", Runs(3.0, 2.0, 0.9)}};
   runs["random"].steps.pop_back();
-  EXPECT_THROW(CheckIssueTargets(runs, std::nullopt), std::invalid_argument);
+  EXPECT_THROW(JudgeTargets(runs, std::nullopt), std::invalid_argument);
 }
 
 }  // namespace
