@@ -13,6 +13,9 @@
 namespace nextview::app {
 namespace {
 
+// How often a stop looks whether its children have exited.
+constexpr std::chrono::milliseconds kExitPoll{20};
+
 /// The children started and not yet reaped, for StopEveryChild.
 std::mutex running_mutex;
 std::set<pid_t> running;
@@ -79,7 +82,7 @@ void ChildProcess::Stop(std::chrono::milliseconds grace) {
       Reaped(status);
       return;
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::this_thread::sleep_for(kExitPoll);
   }
 }
 
@@ -109,7 +112,7 @@ void StopEveryChild(std::chrono::milliseconds grace) {
       for (pid_t pid : left) waitpid(pid, nullptr, 0);
       break;
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::this_thread::sleep_for(kExitPoll);
   }
 }
 

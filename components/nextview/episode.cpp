@@ -26,7 +26,28 @@
 namespace nextview::app {
 namespace {
 
+using Clock = std::chrono::steady_clock;
+using sensor_msgs::msg::Image;
+
 const std::vector<std::string> kLoopComponents = {"camera", "recognizer", "scene_model", "planner"};
+
+// How often the observer looks again while it waits: for the loop's links to be discovered,
+// and for a plan.
+constexpr std::chrono::milliseconds kDiscoveryPoll{50};
+constexpr std::chrono::milliseconds kPlanPoll{100};
+// Seen with Fast DDS 2.9's discovery server when the server and its clients start at the
+// same moment: an early super client never hears of some endpoints, while one that joins
+// later hears of all. Join again this often until the loop is complete.
+constexpr std::chrono::seconds kDiscoveryRejoin{10};
+// A plan's scene model and measurement may still be in flight to the observer: looked for
+// this many times, this far apart (1 s), and the step's stereo pair 2 s.
+constexpr int kInFlightPolls = 50;
+constexpr int kImagePairPolls = 100;
+constexpr std::chrono::milliseconds kInFlightPoll{20};
+// Samples the observer's readers keep: every step's measurement, scene model and plan of an
+// episode; the newest few images (the next step's pair is newer).
+constexpr std::int32_t kObservedDepth = 50;
+constexpr std::int32_t kImagesKept = 4;
 
 /// The loop's components as threads of this process, sharing one participant.
 class InProcessComponents {
@@ -94,12 +115,278 @@ class ChildProcesses {
   std::vector<std::unique_ptr<ChildProcess>> children_;
 };
 
+/// The loop's components wherever EpisodeOptions::start puts them (none when attached).
+class LoopComponents {
+ public:
+  LoopComponents(EpisodeOptions::Start start, const YAML::Node& root, const dds::DdsConfig& dds_config,
+                 const std::filesystem::path& work_dir) {
+    if (start == EpisodeOptions::Start::kProcesses) {
+      children_ = std::make_unique<ChildProcesses>(root, work_dir);
+    } else if (start == EpisodeOptions::Start::kThreads) {
+      threads_ = std::make_unique<InProcessComponents>(root, dds_config);
+    }
+  }
+  /// Why a component stopped; empty while every one runs.
+  std::string failure() {
+    if (children_) return children_->failure();
+    return threads_ ? threads_->failure() : std::string();
+  }
+
+ private:
+  std::unique_ptr<InProcessComponents> threads_;
+  std::unique_ptr<ChildProcesses> children_;
+};
+
+std::unique_ptr<dds::Reader<Image>> ImageReader(dds::Participant& participant, const std::string& topic, bool wanted) {
+  if (!wanted) return nullptr;
+  return std::make_unique<dds::Reader<Image>>(participant, topic, dds::Qos::Default().KeepLast(kImagesKept));
+}
+
+/// What the episode watches the loop through: every topic it scores, and the camera's command.
+struct Observer {
+  Observer(const dds::DdsConfig& dds_config, bool keep_images)
+      : participant(dds_config, "nextview_observer"),
+        ground_truth(participant, "sim/ground_truth", dds::Qos::Latched()),
+        measurements(participant, "recognizer/measurement", dds::Qos::Default().KeepLast(kObservedDepth)),
+        scene_models(participant, "scene_model/objects", dds::Qos::Latched().KeepLast(kObservedDepth)),
+        plans(participant, "planner/plan", dds::Qos::Default().KeepLast(kObservedDepth)),
+        left(ImageReader(participant, "camera/left/image_raw", keep_images)),
+        right(ImageReader(participant, "camera/right/image_raw", keep_images)),
+        go_to(participant, "camera/goto") {}
+  dds::Participant participant;
+  dds::Reader<nextview_msgs::msg::GroundTruth> ground_truth;
+  dds::Reader<nextview_msgs::msg::Measurement> measurements;
+  dds::Reader<nextview_msgs::msg::SceneModel> scene_models;
+  dds::Reader<nextview_msgs::msg::PlanResult> plans;
+  std::unique_ptr<dds::Reader<Image>> left, right;  ///< only with EpisodeOptions::keep_images
+  dds::Writer<nextview_msgs::msg::ViewpointCommand> go_to;
+};
+
 int Count(const std::vector<dds::DiscoveredTopic>& topics, const std::string& ros_topic, bool writers) {
   int n = 0;
   for (const auto& t : topics) {
     if (dds::ToRosTopicName(t.dds_name) == "/" + ros_topic) n += writers ? t.writers : t.readers;
   }
   return n;
+}
+
+/// Every link of the loop is matched: images reach the recognizer, measurements the scene
+/// model, scene models the planner, and the planner and the observer can command the camera
+/// (the observer's own readers counted out).
+bool LoopLinked(const std::vector<dds::DiscoveredTopic>& topics, bool keep_images) {
+  const int image_readers = Count(topics, "camera/left/image_raw", false) - (keep_images ? 1 : 0);
+  return image_readers >= 1 && Count(topics, "camera/right/image_raw", false) >= 1 &&
+         Count(topics, "recognizer/measurement", false) >= 2 && Count(topics, "scene_model/objects", false) >= 2 &&
+         Count(topics, "camera/goto", true) >= 2 && Count(topics, "camera/goto", false) >= 1 &&
+         Count(topics, "planner/plan", true) >= 1;
+}
+
+/// Waits until the loop is linked; returns why it is not (a component failed, the timeout),
+/// empty when it is.
+std::string WaitForLoop(const dds::DdsConfig& dds_config, std::unique_ptr<dds::TopicDiscovery>& discovery,
+                        LoopComponents& loop, const EpisodeOptions& options) {
+  const auto ready_by = Clock::now() + options.discovery_timeout;
+  auto rejoin_at = Clock::now() + kDiscoveryRejoin;
+  while (true) {
+    if (Clock::now() > rejoin_at) {
+      discovery = std::make_unique<dds::TopicDiscovery>(dds_config);
+      rejoin_at = Clock::now() + kDiscoveryRejoin;
+    }
+    if (LoopLinked(discovery->Topics(), options.keep_images)) return {};
+    if (auto f = loop.failure(); !f.empty()) return f;
+    if (Clock::now() > ready_by)
+      return "the loop's components did not discover each other within " +
+             std::to_string(options.discovery_timeout.count()) + " s";
+    std::this_thread::sleep_for(kDiscoveryPoll);
+  }
+}
+
+/// The scene's ground truth, taken once. The camera latches it at its start and writes it
+/// again with every capture: when the latched sample never arrives, a capture's brings it.
+class GroundTruthTaker {
+ public:
+  explicit GroundTruthTaker(dds::Reader<nextview_msgs::msg::GroundTruth>& reader) : reader_(reader) {}
+  /// Waits until `until` unless it is taken already; true once it is (then in `truth`).
+  bool Take(Clock::time_point until, std::vector<evaluator::TrueObject>& truth) {
+    if (!taken_) {
+      const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(until - Clock::now());
+      taken_ = reader_.WaitTakeOne(std::max(wait, std::chrono::milliseconds(0)));
+      if (taken_) truth = TrueObjectsFromMsg(taken_->objects());
+    }
+    return taken_.has_value();
+  }
+
+ private:
+  dds::Reader<nextview_msgs::msg::GroundTruth>& reader_;
+  std::optional<nextview_msgs::msg::GroundTruth> taken_;
+};
+
+/// The first view: the start viewpoint (the camera is already there; this takes the picture).
+/// Its images can be lost (a reader matched a moment after the capture): it is asked again
+/// while no step has come. Later views are the planner's to repeat (command_repeat_s).
+class FirstView {
+ public:
+  FirstView(dds::Writer<nextview_msgs::msg::ViewpointCommand>& go_to, int viewpoint,
+            std::chrono::milliseconds repeat_after)
+      : go_to_(go_to), repeat_after_(repeat_after) {
+    component::StampNow(command_.header().stamp());
+    command_.header().frame_id("world");
+    command_.sequence_number(1);
+    command_.viewpoint_id(static_cast<std::uint32_t>(viewpoint));
+    go_to_.Write(command_);
+    ask_again_at_ = Clock::now() + repeat_after_;
+  }
+  /// Commands it again (the same command, sequence 1) when it is due; true when it did.
+  bool RepeatIfDue() {
+    if (Clock::now() <= ask_again_at_) return false;
+    component::StampNow(command_.header().stamp());
+    go_to_.Write(command_);
+    ask_again_at_ = Clock::now() + repeat_after_;
+    return true;
+  }
+
+ private:
+  dds::Writer<nextview_msgs::msg::ViewpointCommand>& go_to_;
+  std::chrono::milliseconds repeat_after_;
+  nextview_msgs::msg::ViewpointCommand command_;
+  Clock::time_point ask_again_at_;
+};
+
+/// What the observer has received, by sequence number, and the step a plan completes.
+class StepCollector {
+ public:
+  explicit StepCollector(Observer& observer) : o_(observer) {}
+
+  void TakeAvailable() {
+    TakeMeasurements();
+    TakeSceneModels();
+    TakeImages();
+  }
+
+  /// The step `plan` completes, numbered `number`: the scene model it was made from, the
+  /// measurement behind that and, with `keep_images`, the measurement's stereo pair. Nothing
+  /// for a plan from before the first view.
+  std::optional<StepRecord> Collect(const nextview_msgs::msg::PlanResult& plan, int number, bool keep_images) {
+    for (int i = 0; i < kInFlightPolls && !models_.count(plan.scene_sequence()); ++i) {
+      std::this_thread::sleep_for(kInFlightPoll);
+      TakeSceneModels();
+    }
+    const auto model_it = models_.find(plan.scene_sequence());
+    if (model_it == models_.end()) return std::nullopt;
+    const auto& model = model_it->second;
+    if (model.measurement_sequence() == 0) return std::nullopt;
+    for (int i = 0; i < kInFlightPolls && !measurements_.count(model.measurement_sequence()); ++i) {
+      std::this_thread::sleep_for(kInFlightPoll);
+      TakeMeasurements();
+    }
+    StepRecord step;
+    step.step = number;
+    step.scene_model = model;
+    step.plan = plan;
+    if (auto it = measurements_.find(model.measurement_sequence()); it != measurements_.end()) {
+      step.measurement = it->second;
+      step.viewpoint_id = it->second.viewpoint_id();
+    }
+    if (keep_images) PairImages(step);
+    return step;
+  }
+
+ private:
+  void TakeMeasurements() {
+    o_.measurements.TakeAll([&](const auto& m, const auto&) { measurements_[m.sequence_number()] = m; });
+  }
+  void TakeSceneModels() {
+    o_.scene_models.TakeAll([&](const auto& m, const auto&) { models_[m.sequence_number()] = m; });
+  }
+  void TakeImages() {
+    if (o_.left) o_.left->TakeAll([&](const auto& m, const auto&) { left_images_.push_back(m); });
+    if (o_.right) o_.right->TakeAll([&](const auto& m, const auto&) { right_images_.push_back(m); });
+  }
+
+  /// The pair the measurement came from (same stamp); it may still be on its way.
+  void PairImages(StepRecord& step) {
+    const auto& stamp = step.measurement.header().stamp();
+    const auto same_stamp = [&](const Image& image) {
+      return image.header().stamp().sec() == stamp.sec() && image.header().stamp().nanosec() == stamp.nanosec();
+    };
+    const Image* l = nullptr;
+    const Image* r = nullptr;
+    for (int i = 0; i < kImagePairPolls; ++i) {
+      TakeImages();
+      const auto lit = std::find_if(left_images_.rbegin(), left_images_.rend(), same_stamp);
+      const auto rit = std::find_if(right_images_.rbegin(), right_images_.rend(), same_stamp);
+      l = lit == left_images_.rend() ? nullptr : &*lit;
+      r = rit == right_images_.rend() ? nullptr : &*rit;
+      if (l && r) break;
+      std::this_thread::sleep_for(kInFlightPoll);
+    }
+    if (l && r) {
+      step.image_width = static_cast<int>(l->width());
+      step.image_height = static_cast<int>(l->height());
+      step.left_rgb = l->data();
+      step.right_rgb = r->data();
+    }
+    while (left_images_.size() > static_cast<std::size_t>(kImagesKept)) left_images_.erase(left_images_.begin());
+    while (right_images_.size() > static_cast<std::size_t>(kImagesKept)) right_images_.erase(right_images_.begin());
+  }
+
+  Observer& o_;
+  std::map<std::uint64_t, nextview_msgs::msg::Measurement> measurements_;
+  std::map<std::uint64_t, nextview_msgs::msg::SceneModel> models_;
+  std::vector<Image> left_images_, right_images_;
+};
+
+/// The episode's configuration: the given one with this episode's domain, scene, strategy,
+/// step limit and a fresh snapshot file in work_dir.
+YAML::Node EpisodeConfig(const EpisodeOptions& options) {
+  YAML::Node root = YAML::Clone(options.config_root);
+  if (!root || !root.IsMap()) root = YAML::Node(YAML::NodeType::Map);
+  std::filesystem::create_directories(options.work_dir);
+  config::ApplyOverride(root, "dds.domain_id=" + std::to_string(options.domain_id));
+  config::ApplyOverride(root, "camera.scene=" + options.scene);
+  // The first view is the observer's command, so that no image goes out before every
+  // component listens.
+  config::ApplyOverride(root, "camera.capture_at_start=false");
+  config::ApplyOverride(root, "planner.strategy=" + options.strategy);
+  config::ApplyOverride(root, "planner.max_steps=" + std::to_string(options.max_steps));
+  config::ApplyOverride(root, "scene_model.snapshot_file=" + (options.work_dir / "scene_model.snapshot").string());
+  std::filesystem::remove(options.work_dir / "scene_model.snapshot");
+  return root;
+}
+
+/// Why no plan came this time is the episode's end: a component failed, or the step's time
+/// is up. Empty: wait on.
+std::string WhyNoPlan(LoopComponents& loop, Clock::time_point deadline, const EpisodeOptions& options,
+                      std::size_t steps) {
+  if (auto f = loop.failure(); !f.empty()) return f;
+  if (Clock::now() > deadline)
+    return "no plan within " + std::to_string(options.step_timeout.count() / 1000) + " s of step " +
+           std::to_string(steps + 1);
+  return {};
+}
+
+/// The movement cost of the move the plan chose (0 when it chose none).
+double ChosenCost(const nextview_msgs::msg::PlanResult& plan) {
+  double cost = 0.0;
+  for (const auto& c : plan.candidates()) {
+    if (c.viewpoint_id() == plan.chosen_viewpoint()) cost = c.cost();
+  }
+  return cost;
+}
+
+/// Scores the step against the ground truth; returns why it cannot be (no ground truth, an
+/// invalid scene model), empty when it is.
+std::string ScoreStep(StepRecord& step, GroundTruthTaker& truth, Clock::time_point truth_by,
+                      const EpisodeOptions& options, const sim::ObjectDatabase& db, EpisodeResult& result) {
+  if (!truth.Take(truth_by, result.truth))
+    return "no ground truth from the camera within " + std::to_string(options.truth_timeout.count()) +
+           " s (neither latched at its start nor with a capture)";
+  try {
+    step.metrics = evaluator::Evaluate(convert::FromSceneModelMsg(step.scene_model), result.truth, db);
+  } catch (const std::exception& e) {
+    return std::string("the scene model of step ") + std::to_string(step.step) + " is invalid: " + e.what();
+  }
+  return {};
 }
 
 }  // namespace
@@ -143,215 +430,52 @@ std::vector<evaluator::TrueObject> TrueObjectsFromMsg(
   return truth;
 }
 
-EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabase& db,
-                         const std::function<void(const StepRecord&, const EpisodeResult&)>& on_step) {
-  const auto started = std::chrono::steady_clock::now();
+EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabase& db, const OnStep& on_step) {
+  const auto started = Clock::now();
   EpisodeResult result;
-  YAML::Node root = YAML::Clone(options.config_root);
-  if (!root || !root.IsMap()) root = YAML::Node(YAML::NodeType::Map);
-  std::filesystem::create_directories(options.work_dir);
-  config::ApplyOverride(root, "dds.domain_id=" + std::to_string(options.domain_id));
-  config::ApplyOverride(root, "camera.scene=" + options.scene);
-  // The first view is the observer's command, so that no image goes out before every
-  // component listens.
-  config::ApplyOverride(root, "camera.capture_at_start=false");
-  config::ApplyOverride(root, "planner.strategy=" + options.strategy);
-  config::ApplyOverride(root, "planner.max_steps=" + std::to_string(options.max_steps));
-  config::ApplyOverride(root, "scene_model.snapshot_file=" + (options.work_dir / "scene_model.snapshot").string());
-  std::filesystem::remove(options.work_dir / "scene_model.snapshot");
+  const YAML::Node root = EpisodeConfig(options);
   const auto dds_config = config::Load<dds::DdsConfig>(root, "dds");
-
   // The observer joins first, so that it sees everything the loop publishes.
-  dds::Participant participant(dds_config, "nextview_observer");
-  dds::Reader<nextview_msgs::msg::GroundTruth> ground_truth(participant, "sim/ground_truth", dds::Qos::Latched());
-  dds::Reader<nextview_msgs::msg::Measurement> measurements(participant, "recognizer/measurement",
-                                                            dds::Qos::Default().KeepLast(50));
-  dds::Reader<nextview_msgs::msg::SceneModel> scene_models(participant, "scene_model/objects",
-                                                           dds::Qos::Latched().KeepLast(50));
-  dds::Reader<nextview_msgs::msg::PlanResult> plans(participant, "planner/plan", dds::Qos::Default().KeepLast(50));
-  std::unique_ptr<dds::Reader<sensor_msgs::msg::Image>> left, right;
-  if (options.keep_images) {
-    left = std::make_unique<dds::Reader<sensor_msgs::msg::Image>>(participant, "camera/left/image_raw",
-                                                                  dds::Qos::Default().KeepLast(4));
-    right = std::make_unique<dds::Reader<sensor_msgs::msg::Image>>(participant, "camera/right/image_raw",
-                                                                   dds::Qos::Default().KeepLast(4));
-  }
-  dds::Writer<nextview_msgs::msg::ViewpointCommand> go_to(participant, "camera/goto");
+  Observer observer(dds_config, options.keep_images);
   auto discovery = std::make_unique<dds::TopicDiscovery>(dds_config);
-
-  std::unique_ptr<InProcessComponents> threads;
-  std::unique_ptr<ChildProcesses> children;
-  if (options.start == EpisodeOptions::Start::kProcesses) {
-    children = std::make_unique<ChildProcesses>(root, options.work_dir);
-  } else if (options.start == EpisodeOptions::Start::kThreads) {
-    threads = std::make_unique<InProcessComponents>(root, dds_config);
+  LoopComponents loop(options.start, root, dds_config, options.work_dir);
+  if (auto failure = WaitForLoop(dds_config, discovery, loop, options); !failure.empty()) {
+    result.failure = failure;
+    return result;
   }
-  const auto failure = [&]() -> std::string {
-    if (children) return children->failure();
-    return threads ? threads->failure() : std::string();
-  };
-
-  // Ready when every link of the loop is matched: images reach the recognizer, measurements
-  // the scene model, scene models the planner, and the planner and we can command the camera.
-  const auto ready_by = std::chrono::steady_clock::now() + options.discovery_timeout;
-  auto rejoin_at = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (true) {
-    if (std::chrono::steady_clock::now() > rejoin_at) {
-      // Seen with Fast DDS 2.9's discovery server when the server and its clients start at
-      // the same moment: an early super client never hears of some endpoints, while one that
-      // joins later hears of all. Join again every 10 s until the loop is complete.
-      discovery = std::make_unique<dds::TopicDiscovery>(dds_config);
-      rejoin_at = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-    }
-    const auto topics = discovery->Topics();
-    const int image_readers = Count(topics, "camera/left/image_raw", false) - (options.keep_images ? 1 : 0);
-    if (image_readers >= 1 && Count(topics, "camera/right/image_raw", false) >= 1 &&
-        Count(topics, "recognizer/measurement", false) >= 2 && Count(topics, "scene_model/objects", false) >= 2 &&
-        Count(topics, "camera/goto", true) >= 2 && Count(topics, "camera/goto", false) >= 1 &&
-        Count(topics, "planner/plan", true) >= 1)
-      break;
-    if (auto f = failure(); !f.empty()) {
-      result.failure = f;
-      return result;
-    }
-    if (std::chrono::steady_clock::now() > ready_by) {
-      result.failure = "the loop's components did not discover each other within " +
-                       std::to_string(options.discovery_timeout.count()) + " s";
-      return result;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  // The camera latches the ground truth at its start and writes it again with every capture:
-  // rarely (about 1 episode in 500) the latched sample never arrives, and then a capture's
-  // brings it. Up to 120 s in all, as before the captures wrote it.
-  const auto truth_give_up = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  std::optional<nextview_msgs::msg::GroundTruth> truth;
-  const auto take_truth = [&](std::chrono::steady_clock::time_point until) {
-    if (!truth) {
-      const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(until - std::chrono::steady_clock::now());
-      truth = ground_truth.WaitTakeOne(std::max(wait, std::chrono::milliseconds(0)));
-      if (truth) result.truth = TrueObjectsFromMsg(truth->objects());
-    }
-    return truth.has_value();
-  };
-  if (!take_truth(std::chrono::steady_clock::now() + std::chrono::seconds(20))) result.ground_truth_late = true;
+  const auto truth_by = Clock::now() + options.truth_timeout;
+  GroundTruthTaker truth(observer.ground_truth);
+  if (!truth.Take(Clock::now() + options.latched_truth_wait, result.truth)) result.ground_truth_late = true;
 
   if (options.before_first_view) options.before_first_view();
-  // The first view: the start viewpoint (the camera is already there; this takes the picture).
-  nextview_msgs::msg::ViewpointCommand command;
-  component::StampNow(command.header().stamp());
-  command.header().frame_id("world");
-  command.sequence_number(1);
-  command.viewpoint_id(static_cast<std::uint32_t>(StartViewpoint(root)));
-  go_to.Write(command);
-
-  std::map<std::uint64_t, nextview_msgs::msg::Measurement> measurement_by_sequence;
-  std::map<std::uint64_t, nextview_msgs::msg::SceneModel> model_by_sequence;
-  std::vector<sensor_msgs::msg::Image> left_images, right_images;
+  FirstView first_view(observer.go_to, StartViewpoint(root), options.first_view_repeat);
+  StepCollector collector(observer);
   double pending_cost = 0.0;
-  auto deadline = std::chrono::steady_clock::now() + options.step_timeout;
-  // The first view's images can be lost (a reader matched a moment after the capture): ask
-  // again while no plan has come. Later views are the planner's to repeat (command_repeat_s).
-  auto ask_again_at = std::chrono::steady_clock::now() + options.first_view_repeat;
+  auto deadline = Clock::now() + options.step_timeout;
   while (result.steps.size() < static_cast<std::size_t>(options.max_steps) + 1) {
-    if (result.steps.empty() && std::chrono::steady_clock::now() > ask_again_at) {
-      component::StampNow(command.header().stamp());
-      go_to.Write(command);  // the same command (sequence 1) again
-      ++result.first_view_repeats;
-      ask_again_at = std::chrono::steady_clock::now() + options.first_view_repeat;
-    }
-    measurements.TakeAll([&](const auto& m, const auto&) { measurement_by_sequence[m.sequence_number()] = m; });
-    scene_models.TakeAll([&](const auto& m, const auto&) { model_by_sequence[m.sequence_number()] = m; });
-    if (left) left->TakeAll([&](const auto& m, const auto&) { left_images.push_back(m); });
-    if (right) right->TakeAll([&](const auto& m, const auto&) { right_images.push_back(m); });
+    if (result.steps.empty() && first_view.RepeatIfDue()) ++result.first_view_repeats;
+    collector.TakeAvailable();
     nextview_msgs::msg::PlanResult plan;
-    if (!plans.WaitTakeOne(plan, std::chrono::milliseconds(100))) {
-      if (auto f = failure(); !f.empty()) {
-        result.failure = f;
-        break;
-      }
-      if (std::chrono::steady_clock::now() > deadline) {
-        result.failure = "no plan within " + std::to_string(options.step_timeout.count() / 1000) + " s of step " +
-                         std::to_string(result.steps.size() + 1);
-        break;
-      }
+    if (!observer.plans.WaitTakeOne(plan, kPlanPoll)) {
+      result.failure = WhyNoPlan(loop, deadline, options, result.steps.size());
+      if (!result.failure.empty()) break;
       continue;
     }
-    // The scene model the plan was made from, and the measurement behind it (they may still
-    // be in flight to us: wait briefly).
-    for (int i = 0; i < 50 && !model_by_sequence.count(plan.scene_sequence()); ++i) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      scene_models.TakeAll([&](const auto& m, const auto&) { model_by_sequence[m.sequence_number()] = m; });
-    }
-    const auto model_it = model_by_sequence.find(plan.scene_sequence());
-    if (model_it == model_by_sequence.end()) continue;  // a plan from before the first view
-    const auto& model = model_it->second;
-    if (model.measurement_sequence() == 0) continue;
-    for (int i = 0; i < 50 && !measurement_by_sequence.count(model.measurement_sequence()); ++i) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      measurements.TakeAll([&](const auto& m, const auto&) { measurement_by_sequence[m.sequence_number()] = m; });
-    }
-    StepRecord step;
-    step.step = static_cast<int>(result.steps.size()) + 1;
-    step.scene_model = model;
-    step.plan = plan;
-    step.movement_cost = pending_cost;
-    if (auto it = measurement_by_sequence.find(model.measurement_sequence()); it != measurement_by_sequence.end()) {
-      step.measurement = it->second;
-      step.viewpoint_id = it->second.viewpoint_id();
-    }
-    if (options.keep_images) {
-      // The pair the measurement came from (same stamp); it may still be on its way to us.
-      const auto& stamp = step.measurement.header().stamp();
-      const auto same_stamp = [&](const sensor_msgs::msg::Image& image) {
-        return image.header().stamp().sec() == stamp.sec() && image.header().stamp().nanosec() == stamp.nanosec();
-      };
-      const sensor_msgs::msg::Image* l = nullptr;
-      const sensor_msgs::msg::Image* r = nullptr;
-      for (int i = 0; i < 100; ++i) {
-        left->TakeAll([&](const auto& m, const auto&) { left_images.push_back(m); });
-        right->TakeAll([&](const auto& m, const auto&) { right_images.push_back(m); });
-        const auto lit = std::find_if(left_images.rbegin(), left_images.rend(), same_stamp);
-        const auto rit = std::find_if(right_images.rbegin(), right_images.rend(), same_stamp);
-        l = lit == left_images.rend() ? nullptr : &*lit;
-        r = rit == right_images.rend() ? nullptr : &*rit;
-        if (l && r) break;
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      }
-      if (l && r) {
-        step.image_width = static_cast<int>(l->width());
-        step.image_height = static_cast<int>(l->height());
-        step.left_rgb = l->data();
-        step.right_rgb = r->data();
-      }
-      // Keep only the newest few: the next step's pair is newer.
-      while (left_images.size() > 4) left_images.erase(left_images.begin());
-      while (right_images.size() > 4) right_images.erase(right_images.begin());
-    }
-    if (!take_truth(truth_give_up)) {
-      result.failure = "no ground truth from the camera within 120 s (neither latched at its start nor with a capture)";
-      break;
-    }
-    try {
-      step.metrics = evaluator::Evaluate(convert::FromSceneModelMsg(model), result.truth, db);
-    } catch (const std::exception& e) {
-      result.failure = std::string("the scene model of step ") + std::to_string(step.step) + " is invalid: " + e.what();
-      break;
-    }
-    pending_cost = 0.0;
-    for (const auto& c : plan.candidates()) {
-      if (c.viewpoint_id() == plan.chosen_viewpoint()) pending_cost = c.cost();
-    }
-    result.steps.push_back(std::move(step));
+    auto step = collector.Collect(plan, static_cast<int>(result.steps.size()) + 1, options.keep_images);
+    if (!step) continue;
+    step->movement_cost = pending_cost;
+    if (result.failure = ScoreStep(*step, truth, truth_by, options, db, result); !result.failure.empty()) break;
+    pending_cost = ChosenCost(plan);
+    result.steps.push_back(std::move(*step));
     if (on_step) on_step(result.steps.back(), result);
     if (plan.terminate()) {
       result.terminated = true;
-      result.satisfied = model.all_satisfied();
+      result.satisfied = result.steps.back().scene_model.all_satisfied();
       break;
     }
-    deadline = std::chrono::steady_clock::now() + options.step_timeout;
+    deadline = Clock::now() + options.step_timeout;
   }
-  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  result.wall_s = std::chrono::duration<double>(Clock::now() - started).count();
   return result;
 }
 

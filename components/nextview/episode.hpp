@@ -45,6 +45,12 @@ struct EpisodeOptions {
   std::chrono::milliseconds step_timeout{std::chrono::seconds(90)};
   /// The first view is commanded again after this long without a plan.
   std::chrono::milliseconds first_view_repeat{std::chrono::seconds(10)};
+  /// How long the first view waits for the camera's latched ground truth; without it by then
+  /// the first capture's is taken (EpisodeResult::ground_truth_late).
+  std::chrono::seconds latched_truth_wait{20};
+  /// Longest wait for the ground truth in all, latched or with a capture (rarely, about 1
+  /// episode in 500, the latched sample never arrives).
+  std::chrono::seconds truth_timeout{120};
   /// Keep the stereo images of each step (for the report).
   bool keep_images{false};
   /// Called once every component is up and matched, before the first command (a recorder
@@ -84,10 +90,12 @@ struct EpisodeResult {
   [[nodiscard]] double TotalMovementCost() const;
 };
 
-/// Runs one episode. `on_step` is called as each step completes (printing, reports).
+/// Called as each step completes, with the episode so far (printing, reports).
+using OnStep = std::function<void(const StepRecord&, const EpisodeResult&)>;
+
+/// Runs one episode. `on_step` is called as each step completes.
 /// @throws std::runtime_error when the components cannot start.
-EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabase& db,
-                         const std::function<void(const StepRecord&, const EpisodeResult&)>& on_step = {});
+EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabase& db, const OnStep& on_step = {});
 
 /// Beyond the paper: the planner also explores occluded space (until no view would reveal
 /// more than 3 l of it; satisfied objects have nothing left to gain; once every object is
