@@ -31,6 +31,7 @@ target_include_directories(nextview_profiles PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(nextview_profiles PUBLIC nextview_config PRIVATE nextview_warnings)
 
 add_library(nextview_app STATIC children.cpp children.hpp demo.cpp demo.hpp episode.cpp episode.hpp eval.cpp eval.hpp
+  eval_records.cpp eval_records.hpp eval_report.cpp eval_report.hpp eval_settings.cpp eval_settings.hpp
   launch.cpp launch.hpp registry.cpp registry.hpp)
 target_include_directories(nextview_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(nextview_app PUBLIC nextview_component nextview_diagnostics nextview_recorder nextview_camera

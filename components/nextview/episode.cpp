@@ -403,6 +403,14 @@ int StartViewpoint(const YAML::Node& config_root) {
   return sim::ViewpointConfig{}.start_viewpoint;
 }
 
+sim::ObjectDatabase LoadSceneDatabase(const YAML::Node& config_root) {
+  std::string database_dir;
+  if (config_root["camera"] && config_root["camera"]["database_dir"])
+    database_dir = config_root["camera"]["database_dir"].as<std::string>();
+  return sim::BuildDatabase(sim::kDefaultDatabaseSeed,
+                            database_dir.empty() ? sim::DefaultDatabaseDir() : std::filesystem::path(database_dir));
+}
+
 void ApplyExplorationDefaults(YAML::Node& config_root) {
   static const std::pair<const char*, const char*> kDefaults[] = {{"exploration_weight", "2000"},
                                                                   {"explore_until_m3", "0.003"},

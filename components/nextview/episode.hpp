@@ -97,6 +97,10 @@ using OnStep = std::function<void(const StepRecord&, const EpisodeResult&)>;
 /// @throws std::runtime_error when the components cannot start.
 EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabase& db, const OnStep& on_step = {});
 
+/// The object database the camera renders from (`camera.database_dir`, else the default
+/// cache; built once, then read from there): for scoring and plots.
+sim::ObjectDatabase LoadSceneDatabase(const YAML::Node& config_root);
+
 /// Beyond the paper: the planner also explores occluded space (until no view would reveal
 /// more than 3 l of it; satisfied objects have nothing left to gain; once every object is
 /// satisfied, greedy goes by the cheapest tour over the views left to take). Sets only the

@@ -14,11 +14,16 @@
 
 namespace nextview::app {
 
+/// The seed of the evaluation's scenes unless another is given (docs/eval's runs were made
+/// with it); each scene's episode seeds are drawn from it too.
+inline constexpr std::uint64_t kDefaultEvalSeed = 1;
+
 struct EvalOptions {
   YAML::Node config_root;
+  /// Random scenes, each run with every strategy (the paper's 80).
   int scenes{80};
   int max_objects{10};
-  std::uint64_t seed{1};
+  std::uint64_t seed{kDefaultEvalSeed};
   std::vector<std::string> strategies{"greedy", "random", "incremental"};
   std::string out_dir{"out/eval"};
   /// Episodes at once, each on its own DDS domain (dds.domain_id + 1 + job).
