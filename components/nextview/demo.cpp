@@ -3,10 +3,11 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <sstream>
+#include <memory>
 #include <thread>
 
 #include "common/config/config.hpp"
@@ -21,6 +22,14 @@
 
 namespace nextview::app {
 namespace {
+
+// The recorder subscribes to each topic as it discovers it: the first view waits until it
+// has at least the loop's topics and has found no new one for a while (or gives up), so that
+// the first view is in the recording too.
+constexpr std::size_t kLoopTopicsAtLeast = 12;
+constexpr std::chrono::milliseconds kRecorderPoll{100};
+constexpr std::chrono::milliseconds kRecorderSettled{1500};
+constexpr std::chrono::seconds kRecorderWaitLimit{15};
 
 std::string ClassName(const sim::ObjectDatabase& db, estimation::ClassId id) {
   const auto* c = db.Find(id);
@@ -128,62 +137,120 @@ void SaveImage(const std::filesystem::path& path, const std::vector<std::uint8_t
   sim::WritePng(path, image);
 }
 
-}  // namespace
+/// Markdown of the step's plan (the paper's Table II), for plan_tables.md.
+std::string PlanTableMarkdown(const StepRecord& step) {
+  std::string text = fmt::format(
+      "## Step {} at viewpoint {}\n\n| viewpoint | status | cost | E[h] (nats) | value | reward |\n"
+      "|---|---|---|---|---|---|\n",
+      step.step, step.viewpoint_id);
+  for (const auto& c : step.plan.candidates()) {
+    text += fmt::format("| {}{} | {} | {:.2f} | {:.1f} | {:.1f} | {:.1f} |\n", c.viewpoint_id(),
+                        c.viewpoint_id() == step.plan.chosen_viewpoint() && !step.plan.terminate() ? " (chosen)" : "",
+                        c.status() == 0 ? "ok" : c.reason(), c.cost(), c.expected_entropy(), c.value(), c.reward());
+  }
+  return text + "\n";
+}
 
-int RunDemo(const DemoOptions& options) {
-  const std::filesystem::path out = options.out_dir;
-  std::filesystem::create_directories(out);
-  std::ostringstream report;
-  const auto say = [&](const std::string& text) {
+/// What the demo prints, kept for demo.txt.
+class Transcript {
+ public:
+  void Say(const std::string& text) {
     std::cout << text << std::flush;
-    report << text;
-  };
-  const auto dds_config = config::Load<dds::DdsConfig>(options.config_root, "dds");
-
-  // The database the camera renders from (built once, then cached): for scoring and plots.
-  std::string database_dir;
-  if (options.config_root["camera"] && options.config_root["camera"]["database_dir"])
-    database_dir = options.config_root["camera"]["database_dir"].as<std::string>();
-  const auto db =
-      sim::BuildDatabase(sim::kDefaultDatabaseSeed,
-                         database_dir.empty() ? sim::DefaultDatabaseDir() : std::filesystem::path(database_dir));
-  sim::ViewpointConfig viewpoint_config;
-  const auto viewpoints = sim::MakeViewpoints(viewpoint_config);
-
-  if (options.attach) {
-    say(
-        fmt::format("nextview demo: attached to the components running on DDS domain {} (their own configuration "
-                    "decides scene, strategy and exploration)\n",
-                    dds_config.domain_id));
-  } else {
-    say(fmt::format("nextview demo: scene {}, strategy {}{}, components {} on DDS domain {}\n", options.scene,
-                    options.strategy, options.explore ? " with exploration of occluded space" : "",
-                    options.processes ? "in separate processes" : "in this process", dds_config.domain_id));
+    text_ += text;
   }
+  void Save(const std::filesystem::path& path) const { std::ofstream(path) << text_; }
 
-  /// Records the whole run; finishes the file however the episode ends.
-  struct Recording {
-    std::unique_ptr<recorder::Recorder> recorder;
-    std::thread thread;
-    void Finish() {
-      if (!recorder) return;
-      recorder->Stop();
-      thread.join();
-      recorder.reset();
-    }
-    ~Recording() { Finish(); }
-  } recording;
-  if (options.record) {
+ private:
+  std::string text_;
+};
+
+/// Records the whole run into a file; finishes it however the episode ends.
+class Recording {
+ public:
+  Recording(const dds::DdsConfig& dds_config, const std::filesystem::path& file) {
     recorder::RecordOptions record_options;
-    record_options.output_path = (out / "demo.mcap").string();
-    recording.recorder = std::make_unique<recorder::Recorder>(dds_config, record_options);
-    recording.thread = std::thread([&recording] { recording.recorder->Run(); });
+    record_options.output_path = file.string();
+    recorder_ = std::make_unique<recorder::Recorder>(dds_config, record_options);
+    thread_ = std::thread([this] { recorder_->Run(); });
+  }
+  Recording(const Recording&) = delete;
+  Recording& operator=(const Recording&) = delete;
+  ~Recording() { Finish(); }
+  void Finish() {
+    if (!recorder_) return;
+    recorder_->Stop();
+    thread_.join();
+    recorder_.reset();
+  }
+  /// Waits until the recorder has subscribed to the loop's topics (see kLoopTopicsAtLeast).
+  void WaitForSubscriptions() const {
+    std::size_t seen = recorder_->subscribed();
+    auto still_since = std::chrono::steady_clock::now();
+    const auto give_up = still_since + kRecorderWaitLimit;
+    while (std::chrono::steady_clock::now() < give_up) {
+      std::this_thread::sleep_for(kRecorderPoll);
+      if (recorder_->subscribed() != seen) {
+        seen = recorder_->subscribed();
+        still_since = std::chrono::steady_clock::now();
+      } else if (seen >= kLoopTopicsAtLeast && std::chrono::steady_clock::now() - still_since > kRecorderSettled) {
+        return;
+      }
+    }
   }
 
+ private:
+  std::unique_ptr<recorder::Recorder> recorder_;
+  std::thread thread_;
+};
+
+/// The files of each step in the report folder: steps.jsonl, plan_tables.md, the stereo
+/// pair and the Fig. 5 plot.
+class StepFiles {
+ public:
+  StepFiles(const std::filesystem::path& out, const sim::ObjectDatabase& db)
+      : out_(out), db_(db), viewpoints_(sim::MakeViewpoints(sim::ViewpointConfig{})) {
+    tables_ << "# Plan tables (paper Table II) of the demo run\n\n";
+  }
+  void Write(const StepRecord& step, const std::vector<evaluator::TrueObject>& truth) {
+    log_ << StepJson(step, db_) << "\n" << std::flush;
+    tables_ << PlanTableMarkdown(step);
+    const std::string stem = fmt::format("step{:02d}", step.step);
+    SaveImage(out_ / (stem + "_left.png"), step.left_rgb, step.image_width, step.image_height);
+    SaveImage(out_ / (stem + "_right.png"), step.right_rgb, step.image_width, step.image_height);
+    evaluator::PlotView view{
+        viewpoints_, step.viewpoint_id,
+        fmt::format("step {} at viewpoint {}: {} objects, total entropy {:.1f} nats", step.step, step.viewpoint_id,
+                    step.scene_model.objects().size(), step.scene_model.total_entropy())};
+    evaluator::WriteCovariancePlot(out_ / (stem + "_model.png"), convert::FromSceneModelMsg(step.scene_model), truth,
+                                   db_, view);
+  }
+
+ private:
+  std::filesystem::path out_;
+  const sim::ObjectDatabase& db_;
+  std::vector<sim::Viewpoint> viewpoints_;
+  std::ofstream log_{out_ / "steps.jsonl", std::ios::trunc};
+  std::ofstream tables_{out_ / "plan_tables.md", std::ios::trunc};
+};
+
+std::string Header(const DemoOptions& options, int domain_id) {
+  if (options.attach) {
+    return fmt::format(
+        "nextview demo: attached to the components running on DDS domain {} (their own configuration "
+        "decides scene, strategy and exploration)\n",
+        domain_id);
+  }
+  return fmt::format("nextview demo: scene {}, strategy {}{}, components {} on DDS domain {}\n", options.scene,
+                     options.strategy, options.explore ? " with exploration of occluded space" : "",
+                     options.processes ? "in separate processes" : "in this process", domain_id);
+}
+
+EpisodeOptions DemoEpisode(const DemoOptions& options, int domain_id, const std::filesystem::path& out,
+                           const Recording* recording) {
   EpisodeOptions episode;
   episode.config_root = YAML::Clone(options.config_root);
   if (options.explore) ApplyExplorationDefaults(episode.config_root);
-  episode.domain_id = dds_config.domain_id;
+  episode.domain_id = domain_id;
   episode.scene = options.scene;
   episode.strategy = options.strategy;
   episode.max_steps = options.max_steps;
@@ -193,92 +260,82 @@ int RunDemo(const DemoOptions& options) {
   if (options.attach) episode.discovery_timeout = std::chrono::seconds(options.attach_timeout_s);
   episode.work_dir = out / "work";
   episode.keep_images = true;
-  if (recording.recorder) {
-    // The recorder subscribes to each topic as it discovers it: start only once it has
-    // stopped finding new ones, so that the first view is in the file too.
-    recorder::Recorder* rec = recording.recorder.get();
-    episode.before_first_view = [rec] {
-      std::size_t seen = rec->subscribed();
-      auto still_since = std::chrono::steady_clock::now();
-      const auto give_up = still_since + std::chrono::seconds(15);
-      while (std::chrono::steady_clock::now() < give_up) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(100));
-        if (rec->subscribed() != seen) {
-          seen = rec->subscribed();
-          still_since = std::chrono::steady_clock::now();
-        } else if (seen >= 12 && std::chrono::steady_clock::now() - still_since > std::chrono::milliseconds(1500)) {
-          return;
-        }
-      }
-    };
-  }
-  std::ofstream log(out / "steps.jsonl", std::ios::trunc);
-  std::ofstream tables(out / "plan_tables.md", std::ios::trunc);
-  tables << "# Plan tables (paper Table II) of the demo run\n\n";
-  if (!options.attach) {
-    // Built once per machine (minutes): before the loop, whose steps have deadlines.
-    say("preparing the recognizer's feature model (cached after the first run)\n");
-    recognizer::RecognizerNode::PrepareCaches(episode.config_root);
-  }
-  const EpisodeResult result = RunEpisode(episode, db, [&](const StepRecord& step, const EpisodeResult& so_far) {
-    say(StepText(step, db));
-    log << StepJson(step, db) << "\n" << std::flush;
-    tables << fmt::format(
-        "## Step {} at viewpoint {}\n\n| viewpoint | status | cost | E[h] (nats) | value | reward |\n"
-        "|---|---|---|---|---|---|\n",
-        step.step, step.viewpoint_id);
-    for (const auto& c : step.plan.candidates()) {
-      tables << fmt::format(
-          "| {}{} | {} | {:.2f} | {:.1f} | {:.1f} | {:.1f} |\n", c.viewpoint_id(),
-          c.viewpoint_id() == step.plan.chosen_viewpoint() && !step.plan.terminate() ? " (chosen)" : "",
-          c.status() == 0 ? "ok" : c.reason(), c.cost(), c.expected_entropy(), c.value(), c.reward());
-    }
-    tables << "\n";
-    const std::string stem = fmt::format("step{:02d}", step.step);
-    SaveImage(out / (stem + "_left.png"), step.left_rgb, step.image_width, step.image_height);
-    SaveImage(out / (stem + "_right.png"), step.right_rgb, step.image_width, step.image_height);
-    evaluator::PlotView view{
-        viewpoints, step.viewpoint_id,
-        fmt::format("step {} at viewpoint {}: {} objects, total entropy {:.1f} nats", step.step, step.viewpoint_id,
-                    step.scene_model.objects().size(), step.scene_model.total_entropy())};
-    evaluator::WriteCovariancePlot(out / (stem + "_model.png"), convert::FromSceneModelMsg(step.scene_model),
-                                   so_far.truth, db, view);
-  });
+  if (recording) episode.before_first_view = [recording] { recording->WaitForSubscriptions(); };
+  return episode;
+}
 
-  recording.Finish();
-  const auto& last = result.steps.empty() ? StepRecord{} : result.steps.back();
-  const bool by_criterion =
-      result.terminated && result.satisfied && static_cast<int>(result.steps.size()) <= options.max_steps;
-  say(fmt::format(
-      "\n{} after {} steps in {:.1f} s: movement cost {:.2f}; {} of {} objects recognized (class right and "
-      "ADD-S under 10% of the diameter), {} with the right class; {} false hypotheses\n",
-      result.terminated ? (by_criterion ? "terminated, every object satisfied," : "stopped at the step limit")
-                        : "did NOT terminate",
-      result.steps.size(), result.wall_s, result.TotalMovementCost(), last.metrics.recognized,
-      last.metrics.true_objects, last.metrics.class_right, last.metrics.false_hypotheses));
-  if (!result.failure.empty()) say("failure: " + result.failure + "\n");
-  // Every measurement the recognizer sent reached the scene model: one step per measurement,
-  // sequence numbers without a gap, each fused into the model the plan was made from.
+/// Ended by its termination rule: terminated, every object satisfied, within the step limit.
+bool TerminatedByCriterion(const EpisodeResult& result, int max_steps) {
+  return result.terminated && result.satisfied && static_cast<int>(result.steps.size()) <= max_steps;
+}
+
+/// The sequence numbers of measurements the scene model did not fuse: one step per
+/// measurement, sequence numbers without a gap, each fused into the model planned from.
+std::vector<std::uint64_t> LostMeasurements(const EpisodeResult& result) {
   std::vector<std::uint64_t> missing;
   std::uint64_t expected = result.steps.empty() ? 0 : result.steps.front().measurement.sequence_number();
   for (const auto& step : result.steps) {
     for (; expected < step.scene_model.measurement_sequence(); ++expected) missing.push_back(expected);
     expected = step.scene_model.measurement_sequence() + 1;
   }
+  return missing;
+}
+
+std::string OutcomeText(const DemoOptions& options, const EpisodeResult& result,
+                        const std::vector<std::uint64_t>& missing, const std::filesystem::path& out) {
+  const auto& last = result.steps.empty() ? StepRecord{} : result.steps.back();
+  std::string text = fmt::format(
+      "\n{} after {} steps in {:.1f} s: movement cost {:.2f}; {} of {} objects recognized (class right and "
+      "ADD-S under 10% of the diameter), {} with the right class; {} false hypotheses\n",
+      result.terminated ? (TerminatedByCriterion(result, options.max_steps) ? "terminated, every object satisfied,"
+                                                                            : "stopped at the step limit")
+                        : "did NOT terminate",
+      result.steps.size(), result.wall_s, result.TotalMovementCost(), last.metrics.recognized,
+      last.metrics.true_objects, last.metrics.class_right, last.metrics.false_hypotheses);
+  if (!result.failure.empty()) text += "failure: " + result.failure + "\n";
   if (!result.steps.empty()) {
-    say(fmt::format("measurements: {} fused by the scene model, sequence {} to {}, {} lost{}\n", result.steps.size(),
-                    result.steps.front().scene_model.measurement_sequence(),
-                    result.steps.back().scene_model.measurement_sequence(), missing.size(),
-                    missing.empty() ? std::string() : fmt::format(" ({})", fmt::join(missing, ", "))));
+    text += fmt::format("measurements: {} fused by the scene model, sequence {} to {}, {} lost{}\n",
+                        result.steps.size(), result.steps.front().scene_model.measurement_sequence(),
+                        result.steps.back().scene_model.measurement_sequence(), missing.size(),
+                        missing.empty() ? std::string() : fmt::format(" ({})", fmt::join(missing, ", ")));
   }
   if (result.first_view_repeats > 0)
-    say(fmt::format("the first view was commanded {} more time(s): no measurement followed (images lost)\n",
-                    result.first_view_repeats));
-  if (result.ground_truth_late) say("the latched ground truth did not come: taken from the first capture's\n");
-  say(fmt::format("report: {}/ (stepNN_left/right.png, stepNN_model.png as Fig. 5, plan_tables.md, steps.jsonl{})\n",
-                  out.string(), options.record ? ", demo.mcap" : ""));
-  std::ofstream(out / "demo.txt") << report.str();
-  return by_criterion && result.failure.empty() && missing.empty() ? 0 : 1;
+    text += fmt::format("the first view was commanded {} more time(s): no measurement followed (images lost)\n",
+                        result.first_view_repeats);
+  if (result.ground_truth_late) text += "the latched ground truth did not come: taken from the first capture's\n";
+  text +=
+      fmt::format("report: {}/ (stepNN_left/right.png, stepNN_model.png as Fig. 5, plan_tables.md, steps.jsonl{})\n",
+                  out.string(), options.record ? ", demo.mcap" : "");
+  return text;
+}
+
+}  // namespace
+
+int RunDemo(const DemoOptions& options) {
+  const std::filesystem::path out = options.out_dir;
+  std::filesystem::create_directories(out);
+  Transcript transcript;
+  const auto dds_config = config::Load<dds::DdsConfig>(options.config_root, "dds");
+  const auto db = LoadSceneDatabase(options.config_root);
+  transcript.Say(Header(options, dds_config.domain_id));
+  std::optional<Recording> recording;
+  if (options.record) recording.emplace(dds_config, out / "demo.mcap");
+  const EpisodeOptions episode = DemoEpisode(options, dds_config.domain_id, out, recording ? &*recording : nullptr);
+  StepFiles files(out, db);
+  if (!options.attach) {
+    // Built once per machine (minutes): before the loop, whose steps have deadlines.
+    transcript.Say("preparing the recognizer's feature model (cached after the first run)\n");
+    recognizer::RecognizerNode::PrepareCaches(episode.config_root);
+  }
+  const EpisodeResult result = RunEpisode(episode, db, [&](const StepRecord& step, const EpisodeResult& so_far) {
+    transcript.Say(StepText(step, db));
+    files.Write(step, so_far.truth);
+  });
+  if (recording) recording->Finish();
+  const auto missing = LostMeasurements(result);
+  transcript.Say(OutcomeText(options, result, missing, out));
+  transcript.Save(out / "demo.txt");
+  return TerminatedByCriterion(result, options.max_steps) && result.failure.empty() && missing.empty() ? 0 : 1;
 }
 
 }  // namespace nextview::app
