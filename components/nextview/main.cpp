@@ -1,6 +1,15 @@
 // nextview: the one executable. Parses the command line and composes the components.
 // Exit status: 0 success, 1 runtime failure, 2 bad command line or configuration.
 
+#include <fmt/format.h>
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <cstdlib>
+#include <functional>
+#include <iostream>
+#include <thread>
+
 #include "common/component/runner.hpp"
 #include "common/dds/discovery.hpp"
 #include "common/sim/database.hpp"
@@ -8,40 +17,48 @@
 #include "components/nextview/demo.hpp"
 #include "components/nextview/eval.hpp"
 #include "components/nextview/launch.hpp"
+#include "components/nextview/profiles.hpp"
 #include "components/nextview/registry.hpp"
 #include "components/recognizer/calibrate.hpp"
 #include "components/recorder/recorder.hpp"
 
-#include <fmt/format.h>
-#include <CLI/CLI.hpp>
-
-#include <cstdlib>
-#include <iostream>
-#include <thread>
-
 namespace {
 
+namespace app = nextview::app;
+namespace config = nextview::config;
 using nextview::component::UsageError;
 using nextview::config::ConfigError;
 
-/// --config FILE then every --set, in order.
-YAML::Node BuildConfig(const std::string& config_file, const std::vector<std::string>& overrides) {
-  YAML::Node root = config_file.empty() ? YAML::Node(YAML::NodeType::Map) : nextview::config::LoadFile(config_file);
-  for (const auto& assignment : overrides) nextview::config::ApplyOverride(root, assignment);
-  nextview::log::SetLevel(nextview::config::Load<nextview::log::LogConfig>(root, "log").level);
+// How often a command that waits for its worker looks for SIGINT/SIGTERM.
+constexpr std::chrono::milliseconds kSignalPoll{50};
+// How often the signal watcher of demo and eval looks (it only ends the process).
+constexpr std::chrono::seconds kSignalWatch{1};
+const std::vector<std::string> kStrategies = {"greedy", "random", "incremental", "lookahead"};
+
+/// One subcommand: its parsed options' owner runs it with the configuration they name.
+struct Command {
+  CLI::App* cli;
+  /// The configuration's layers (a command without config options has none).
+  const app::ConfigLayers* layers;
+  std::function<int(const YAML::Node&)> run;
+};
+
+/// The configuration of a command, and the log level it sets.
+YAML::Node LoadConfig(const app::ConfigLayers* layers) {
+  YAML::Node root = app::BuildConfig(layers ? *layers : app::ConfigLayers{});
+  nextview::log::SetLevel(config::Load<nextview::log::LogConfig>(root, "log").level);
   return root;
 }
 
-void AddConfigOptions(CLI::App& command, std::string& config_file, std::vector<std::string>& overrides) {
-  command.add_option("-c,--config", config_file, "YAML config file (sections per component, plus dds: and log:)");
-  command.add_option("-s,--set", overrides, "override one option: section.key=value (repeatable)")
+void AddConfigOptions(CLI::App& command, app::ConfigLayers& layers) {
+  command.add_option("-c,--config", layers.file, "YAML config file (sections per component, plus dds: and log:)");
+  command.add_option("-s,--set", layers.overrides, "override one option: section.key=value (repeatable)")
       ->allow_extra_args(false);
 }
 
 std::string ComponentList() {
   std::string text;
-  for (const auto& info : nextview::app::AllComponents().all())
-    text += fmt::format("  {:<12} {}\n", info.name, info.summary);
+  for (const auto& info : app::AllComponents().all()) text += fmt::format("  {:<12} {}\n", info.name, info.summary);
   return text;
 }
 
@@ -52,268 +69,320 @@ std::string ComponentList() {
 void ExitOnShutdownSignal(std::string message) {
   std::thread([message = std::move(message)] {
     int signal = 0;
-    while ((signal = nextview::component::WaitForShutdownSignal(std::chrono::seconds(1))) == 0) {
+    while ((signal = nextview::component::WaitForShutdownSignal(kSignalWatch)) == 0) {
     }
     // Children (demo --processes) are in their own process groups, out of the terminal's
     // reach, and _Exit runs no destructor: stop them here, or they would outlive this exit.
-    nextview::app::StopEveryChild();
+    app::StopEveryChild();
     std::cerr << "\n" << message << "\n" << std::flush;
     std::_Exit(128 + signal);
   }).detach();
 }
 
-}  // namespace
+std::chrono::milliseconds Milliseconds(double seconds) {
+  return std::chrono::milliseconds(static_cast<long>(seconds * 1000));
+}
 
-int main(int argc, char** argv) {
-  // Before any thread exists, so every DDS thread inherits the mask (see runner.hpp).
-  nextview::component::BlockShutdownSignals();
-
-  CLI::App app{"nextview: active perception on Fast DDS"};
-  app.require_subcommand(1);
-  app.set_version_flag("--version", "nextview 0.1.0");
-
-  std::string config_file;
-  std::vector<std::string> overrides;
-
-  auto* run = app.add_subcommand("run", "run components in this process (one or several, composed)");
+// ---- run ----
+struct RunArgs {
   std::vector<std::string> names;
-  double duration_s = 0;
-  bool list = false;
-  run->add_option("components", names, "components to run");
-  run->add_option("--duration-s", duration_s, "stop after this many seconds (0: until SIGINT/SIGTERM)")
-      ->check(CLI::NonNegativeNumber);
-  run->add_flag("--list", list, "list the components and their config options");
-  AddConfigOptions(*run, config_file, overrides);
-  run->footer("components:\n" + ComponentList());
+  double duration_s{0};
+  bool list{false};
+  app::ConfigLayers layers;
+};
 
-  auto* launch = app.add_subcommand("launch", "start this host's part of a multi-host launch file (deploy/launch/)");
-  nextview::app::LaunchOptions launch_options;
-  std::string launch_file;
-  launch->add_option("file", launch_file, "launch description (YAML): hosts, their components, config")
+int Run(const RunArgs& args, const YAML::Node& root) {
+  if (args.list) {
+    for (const auto& info : app::AllComponents().all())
+      std::cout << info.name << ": " << info.summary << "\n" << info.describe_config();
+    std::cout << "dds:\n" << config::Describe<nextview::dds::DdsConfig>("dds");
+    std::cout << "log:\n" << config::Describe<nextview::log::LogConfig>("log");
+    return 0;
+  }
+  nextview::component::RunOptions options{args.names, root, std::nullopt};
+  if (args.duration_s > 0) options.duration = Milliseconds(args.duration_s);
+  return nextview::component::RunComponents(app::AllComponents(), options);
+}
+
+Command AddRun(CLI::App& cli, RunArgs& args) {
+  auto* run = cli.add_subcommand("run", "run components in this process (one or several, composed)");
+  run->add_option("components", args.names, "components to run");
+  run->add_option("--duration-s", args.duration_s, "stop after this many seconds (0: until SIGINT/SIGTERM)")
+      ->check(CLI::NonNegativeNumber);
+  run->add_flag("--list", args.list, "list the components and their config options");
+  AddConfigOptions(*run, args.layers);
+  run->footer("components:\n" + ComponentList());
+  return {run, &args.layers, [&args](const YAML::Node& root) { return Run(args, root); }};
+}
+
+// ---- launch ----
+struct LaunchArgs {
+  app::LaunchOptions options;
+  std::string file, config_dir;
+};
+
+Command AddLaunch(CLI::App& cli, LaunchArgs& args) {
+  auto* launch = cli.add_subcommand("launch", "start this host's part of a multi-host launch file (deploy/launch/)");
+  launch->add_option("file", args.file, "launch description (YAML): hosts, their components, config")
       ->required()
       ->check(CLI::ExistingFile);
-  launch->add_option("--host", launch_options.host, "which host of the file this is")->required();
-  launch->add_flag("--dry-run", launch_options.dry_run, "print the processes and their config, start nothing");
+  launch->add_option("--host", args.options.host, "which host of the file this is")->required();
+  launch->add_flag("--dry-run", args.options.dry_run, "print the processes and their config, start nothing");
   launch
-      ->add_option("-s,--set", launch_options.overrides,
+      ->add_option("-s,--set", args.options.overrides,
                    "override one option for every component here: section.key=value")
       ->allow_extra_args(false);
-  std::string launch_config_dir;
-  launch->add_option("--config-dir", launch_config_dir,
-                     "where the children's config files go (default: a temp folder)");
+  launch->add_option("--config-dir", args.config_dir, "where the children's config files go (default: a temp folder)");
+  return {launch, nullptr, [&args](const YAML::Node&) {
+            args.options.file = args.file;
+            args.options.config_dir = args.config_dir;
+            return app::RunLaunch(args.options);
+          }};
+}
 
-  auto* topics = app.add_subcommand("topics", "list the topics and types on the DDS domain");
-  double wait_s = 2.0;
-  topics->add_option("--wait-s", wait_s, "how long to listen for discovery")->check(CLI::PositiveNumber);
-  AddConfigOptions(*topics, config_file, overrides);
+// ---- topics ----
+struct TopicsArgs {
+  double wait_s{2.0};
+  app::ConfigLayers layers;
+};
 
-  auto* demo = app.add_subcommand(
+int Topics(const TopicsArgs& args, const YAML::Node& root) {
+  nextview::dds::TopicDiscovery discovery(config::Load<nextview::dds::DdsConfig>(root, "dds"));
+  const auto found = discovery.CollectFor(Milliseconds(args.wait_s));
+  for (const auto& t : found) {
+    std::cout << fmt::format("{:<32} {:<44} writers {} readers {}\n", nextview::dds::ToRosTopicName(t.dds_name),
+                             nextview::dds::ToRosTypeName(t.type_name), t.writers, t.readers);
+  }
+  if (found.empty()) std::cerr << "no topics discovered in " << args.wait_s << " s\n";
+  return 0;
+}
+
+Command AddTopics(CLI::App& cli, TopicsArgs& args) {
+  auto* topics = cli.add_subcommand("topics", "list the topics and types on the DDS domain");
+  topics->add_option("--wait-s", args.wait_s, "how long to listen for discovery")->check(CLI::PositiveNumber);
+  AddConfigOptions(*topics, args.layers);
+  return {topics, &args.layers, [&args](const YAML::Node& root) { return Topics(args, root); }};
+}
+
+// ---- demo ----
+struct DemoArgs {
+  app::DemoOptions options;
+  app::ConfigLayers layers;
+};
+
+int Demo(DemoArgs& args, const YAML::Node& root) {
+  args.options.config_root = root;
+  ExitOnShutdownSignal(
+      "nextview demo: interrupted; the report folder holds what was written so far (a recording "
+      "cut short lacks its MCAP footer)");
+  return app::RunDemo(args.options);
+}
+
+Command AddDemo(CLI::App& cli, DemoArgs& args) {
+  auto& o = args.options;
+  auto* demo = cli.add_subcommand(
       "demo", "the main job: the perception loop (camera, recognizer, scene model, planner) on a simulated table");
-  nextview::app::DemoOptions demo_options;
-  demo->add_option("--out", demo_options.out_dir,
-                   "report folder (images, Fig. 5 plots, plan tables, steps.jsonl, demo.mcap)");
-  demo->add_option("--scene", demo_options.scene, "kitchen-fig4, random:<seed>:<objects>, or a scene YAML file");
-  demo->add_option("--strategy", demo_options.strategy, "viewpoint planner")
-      ->check(CLI::IsMember({"greedy", "random", "incremental", "lookahead"}));
-  demo->add_option("--max-steps", demo_options.max_steps, "step limit")->check(CLI::Range(1, 100));
-  demo->add_flag("--processes", demo_options.processes, "each component in its own process (default: threads of one)");
-  demo->add_flag("--attach", demo_options.attach,
+  demo->add_option("--out", o.out_dir, "report folder (images, Fig. 5 plots, plan tables, steps.jsonl, demo.mcap)");
+  demo->add_option("--scene", o.scene, "kitchen-fig4, random:<seed>:<objects>, or a scene YAML file");
+  demo->add_option("--strategy", o.strategy, "viewpoint planner")->check(CLI::IsMember(kStrategies));
+  demo->add_option("--max-steps", o.max_steps, "step limit")->check(CLI::Range(1, 100));
+  demo->add_flag("--processes", o.processes, "each component in its own process (default: threads of one)");
+  demo->add_flag("--attach", o.attach,
                  "start no components: drive and report a loop already running on the domain (nextview launch)");
-  demo->add_option("--attach-timeout-s", demo_options.attach_timeout_s,
-                   "with --attach: longest wait for the components")
+  demo->add_option("--attach-timeout-s", o.attach_timeout_s, "with --attach: longest wait for the components")
       ->check(CLI::Range(1, 3600));
-  demo->add_flag("!--no-record", demo_options.record, "do not record the run into <out>/demo.mcap");
-  demo->add_flag("!--no-explore", demo_options.explore,
+  demo->add_flag("!--no-record", o.record, "do not record the run into <out>/demo.mcap");
+  demo->add_flag("!--no-explore", o.explore,
                  "the paper's planner only: no exploration of occluded space (beyond the paper, on by default)");
-  AddConfigOptions(*demo, config_file, overrides);
+  AddConfigOptions(*demo, args.layers);
+  return {demo, &args.layers, [&args](const YAML::Node& root) { return Demo(args, root); }};
+}
 
-  auto* eval = app.add_subcommand("eval", "compare viewpoint strategies on seeded random scenes (paper Figs. 6, 7)");
-  nextview::app::EvalOptions eval_options;
-  eval->add_option("--scenes", eval_options.scenes, "random scenes")->check(CLI::Range(1, 100000));
-  eval->add_option("--max-objects", eval_options.max_objects, "objects per scene: 1 to this")->check(CLI::Range(1, 30));
-  eval->add_option("--seed", eval_options.seed, "seed of the scenes");
-  eval->add_option("--strategies", eval_options.strategies, "strategies to compare")
+// ---- eval ----
+struct EvalArgs {
+  app::EvalOptions options;
+  app::ConfigLayers layers;
+};
+
+int Eval(EvalArgs& args, const YAML::Node& root) {
+  args.options.config_root = root;
+  ExitOnShutdownSignal(fmt::format(
+      "nextview eval: interrupted; the finished runs are kept in {}/runs, the same command resumes from them",
+      args.options.out_dir));
+  return app::RunEval(args.options);
+}
+
+Command AddEval(CLI::App& cli, EvalArgs& args) {
+  auto& o = args.options;
+  auto* eval = cli.add_subcommand("eval", "compare viewpoint strategies on seeded random scenes (paper Figs. 6, 7)");
+  eval->add_option("--scenes", o.scenes, "random scenes")->check(CLI::Range(1, 100000));
+  eval->add_option("--max-objects", o.max_objects, "objects per scene: 1 to this")->check(CLI::Range(1, 30));
+  eval->add_option("--seed", o.seed, "seed of the scenes");
+  eval->add_option("--strategies", o.strategies, "strategies to compare")
       ->delimiter(',')
-      ->check(CLI::IsMember({"greedy", "random", "incremental", "lookahead"}));
-  eval->add_option("--out", eval_options.out_dir, "output folder (finished runs in it are kept: resumable)");
-  eval->add_option("--jobs", eval_options.jobs, "episodes at once, each on its own DDS domain")
-      ->check(CLI::Range(1, 32));
-  eval->add_option("--max-steps", eval_options.max_steps, "step limit per run")->check(CLI::Range(1, 100));
-  eval->add_flag("!--no-explore", eval_options.explore,
+      ->check(CLI::IsMember(kStrategies));
+  eval->add_option("--out", o.out_dir, "output folder (finished runs in it are kept: resumable)");
+  eval->add_option("--jobs", o.jobs, "episodes at once, each on its own DDS domain")->check(CLI::Range(1, 32));
+  eval->add_option("--max-steps", o.max_steps, "step limit per run")->check(CLI::Range(1, 100));
+  eval->add_flag("!--no-explore", o.explore,
                  "the paper's planner only: no exploration of occluded space (beyond the paper, on by default)");
-  AddConfigOptions(*eval, config_file, overrides);
+  AddConfigOptions(*eval, args.layers);
+  return {eval, &args.layers, [&args](const YAML::Node& root) { return Eval(args, root); }};
+}
 
-  auto* calibrate = app.add_subcommand(
+// ---- calibrate ----
+struct CalibrateArgs {
+  nextview::recognizer::CalibrateOptions options;
+  std::string model = options.model_out.string(), plot = options.plot_out.string(), db_dir;
+};
+
+int Calibrate(CalibrateArgs& args) {
+  args.options.model_out = args.model;
+  args.options.plot_out = args.plot;
+  args.options.database_dir = args.db_dir;
+  args.options.progress = [](int done, int total) {
+    if (done % 20 == 0 || done == total) std::cerr << "calibrate: " << done << "/" << total << " views\n";
+  };
+  const auto report = nextview::recognizer::Calibrate(args.options);
+  std::cout << fmt::format(
+      "calibrated from {} views: {} of {} visible objects detected ({} gross errors left out) in {:.0f} s;\n"
+      "97% translation ellipse in the camera x-z plane: {:.1f} x {:.1f} mm (semi-axes);\n"
+      "model: {}\nplot: {}\n",
+      report.views, report.detections, report.samples, report.gross_errors, report.seconds, report.ellipse_major_mm,
+      report.ellipse_minor_mm, report.model_path.string(), report.plot_path.string());
+  return 0;
+}
+
+Command AddCalibrate(CLI::App& cli, CalibrateArgs& args) {
+  auto* calibrate = cli.add_subcommand(
       "calibrate", "fit the recognizer's measurement model from rendered views at known poses (paper V.B, Fig. 3)");
-  nextview::recognizer::CalibrateOptions calibrate_options;
-  std::string calibrate_model = calibrate_options.model_out.string(),
-              calibrate_plot = calibrate_options.plot_out.string();
-  std::string calibrate_db;
-  calibrate->add_option("--views", calibrate_options.views, "rendered views (at least 260)")
-      ->check(CLI::Range(260, 100000));
-  calibrate->add_option("--seed", calibrate_options.seed, "seed of the random views");
-  calibrate->add_option("--model", calibrate_model, "model file to write (the recognizer's and planner's model_file)");
-  calibrate->add_option("--plot", calibrate_plot, "PNG of the error cloud with its 97% ellipse (Fig. 3)");
-  calibrate->add_option("--db-dir", calibrate_db, "object database folder; default: the cache");
+  calibrate->add_option("--views", args.options.views, "rendered views (at least 260)")->check(CLI::Range(260, 100000));
+  calibrate->add_option("--seed", args.options.seed, "seed of the random views");
+  calibrate->add_option("--model", args.model, "model file to write (the recognizer's and planner's model_file)");
+  calibrate->add_option("--plot", args.plot, "PNG of the error cloud with its 97% ellipse (Fig. 3)");
+  calibrate->add_option("--db-dir", args.db_dir, "object database folder; default: the cache");
   calibrate
-      ->add_option("--jobs", calibrate_options.workers,
+      ->add_option("--jobs", args.options.workers,
                    "views rendered and recognised at once (each job loads the feature index, about 1 GB); "
                    "the model does not depend on it")
       ->check(CLI::Range(1, 64));
+  return {calibrate, nullptr, [&args](const YAML::Node&) { return Calibrate(args); }};
+}
 
-  auto* record = app.add_subcommand("record", "record topics into an MCAP file (ROS 2 profile: ros2msg + cdr)");
-  nextview::recorder::RecordOptions record_options;
+// ---- record ----
+struct RecordArgs {
+  nextview::recorder::RecordOptions options;
   std::string compression = "zstd";
-  double record_duration_s = 0;
-  record->add_option("topics", record_options.topics, "ROS topic names; none: every topic of a known type");
-  record->add_option("-o,--output", record_options.output_path, "MCAP file to write");
-  record->add_option("--compression", compression, "chunk compression")->check(CLI::IsMember({"zstd", "lz4", "none"}));
-  record->add_option("--chunk-size", record_options.chunk_size_bytes, "uncompressed bytes per chunk")
-      ->check(CLI::Range(std::size_t{1024}, std::size_t{1} << 30));
-  record->add_option("--duration-s", record_duration_s, "stop after this many seconds (0: at SIGINT/SIGTERM)")
-      ->check(CLI::NonNegativeNumber);
-  AddConfigOptions(*record, config_file, overrides);
+  double duration_s{0};
+  app::ConfigLayers layers;
+};
 
-  auto* replay = app.add_subcommand("replay", "publish an MCAP recording again, with its original timing");
-  nextview::recorder::ReplayOptions replay_options;
-  replay->add_option("file", replay_options.input_path, "MCAP file")->required()->check(CLI::ExistingFile);
-  replay->add_option("--rate", replay_options.rate, "playback speed factor")->check(CLI::PositiveNumber);
-  replay->add_flag("--loop", replay_options.loop, "start again at the end");
-  replay->add_option("--topics", replay_options.topics, "only these ROS topics (repeatable)")->allow_extra_args(false);
-  replay->add_option("--start-offset-s", replay_options.start_offset_s, "skip this much of the recording's start")
-      ->check(CLI::NonNegativeNumber);
-  replay
-      ->add_option("--wait-for-readers-s", replay_options.wait_for_readers_s,
-                   "wait up to this long for readers before playing")
-      ->check(CLI::NonNegativeNumber);
-  AddConfigOptions(*replay, config_file, overrides);
-
-  auto* db = app.add_subcommand("db", "the object database of the simulated world");
-  auto* db_build =
-      db->add_subcommand("build", "build the 100-class database (or find it cached) and say what it holds");
-  db->require_subcommand(1);
-  std::string db_dir;
-  std::uint64_t db_seed = nextview::sim::kDefaultDatabaseSeed;
-  db_build->add_option("--dir", db_dir, "cache folder; default: $XDG_CACHE_HOME/nextview/db or ~/.cache/nextview/db");
-  db_build->add_option("--seed", db_seed, "seed the prints and feature models are drawn from");
-
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    // --help and --version exit 0; every other command-line error exits 2, as bad config does.
-    return app.exit(e) == 0 ? 0 : 2;
+int Record(RecordArgs& args, const YAML::Node& root) {
+  args.options.compression = nextview::recorder::ParseCompression(args.compression);
+  nextview::recorder::Recorder recorder(config::Load<nextview::dds::DdsConfig>(root, "dds"), args.options);
+  std::thread worker([&] { recorder.Run(); });
+  const auto start = std::chrono::steady_clock::now();
+  while (!nextview::component::WaitForShutdownSignal(kSignalPoll)) {
+    if (args.duration_s > 0 &&
+        std::chrono::steady_clock::now() - start >= std::chrono::duration<double>(args.duration_s))
+      break;
   }
+  recorder.Stop();
+  worker.join();
+  for (const auto& [topic, count] : recorder.stats().messages_per_topic)
+    std::cout << fmt::format("{:<32} {} messages\n", topic, count);
+  std::cout << fmt::format("{} messages written to {}\n", recorder.stats().messages, args.options.output_path);
+  return 0;
+}
 
+Command AddRecord(CLI::App& cli, RecordArgs& args) {
+  auto* record = cli.add_subcommand("record", "record topics into an MCAP file (ROS 2 profile: ros2msg + cdr)");
+  record->add_option("topics", args.options.topics, "ROS topic names; none: every topic of a known type");
+  record->add_option("-o,--output", args.options.output_path, "MCAP file to write");
+  record->add_option("--compression", args.compression, "chunk compression")
+      ->check(CLI::IsMember({"zstd", "lz4", "none"}));
+  record->add_option("--chunk-size", args.options.chunk_size_bytes, "uncompressed bytes per chunk")
+      ->check(CLI::Range(std::size_t{1024}, std::size_t{1} << 30));
+  record->add_option("--duration-s", args.duration_s, "stop after this many seconds (0: at SIGINT/SIGTERM)")
+      ->check(CLI::NonNegativeNumber);
+  AddConfigOptions(*record, args.layers);
+  return {record, &args.layers, [&args](const YAML::Node& root) { return Record(args, root); }};
+}
+
+// ---- replay ----
+struct ReplayArgs {
+  nextview::recorder::ReplayOptions options;
+  app::ConfigLayers layers;
+};
+
+int Replay(const ReplayArgs& args, const YAML::Node& root) {
+  std::atomic<bool> stop{false};
+  nextview::recorder::ReplayStats stats;
+  std::exception_ptr failure;
+  std::atomic<bool> done{false};
+  std::thread worker([&] {
+    try {
+      stats = nextview::recorder::Replay(config::Load<nextview::dds::DdsConfig>(root, "dds"), args.options, stop);
+    } catch (...) {
+      failure = std::current_exception();
+    }
+    done = true;
+  });
+  while (!done && !nextview::component::WaitForShutdownSignal(kSignalPoll)) {
+  }
+  stop = true;
+  worker.join();
+  if (failure) std::rethrow_exception(failure);
+  std::cout << fmt::format("{} messages published in {:.2f} s\n", stats.published, stats.duration_s);
+  return 0;
+}
+
+Command AddReplay(CLI::App& cli, ReplayArgs& args) {
+  auto& o = args.options;
+  auto* replay = cli.add_subcommand("replay", "publish an MCAP recording again, with its original timing");
+  replay->add_option("file", o.input_path, "MCAP file")->required()->check(CLI::ExistingFile);
+  replay->add_option("--rate", o.rate, "playback speed factor")->check(CLI::PositiveNumber);
+  replay->add_flag("--loop", o.loop, "start again at the end");
+  replay->add_option("--topics", o.topics, "only these ROS topics (repeatable)")->allow_extra_args(false);
+  replay->add_option("--start-offset-s", o.start_offset_s, "skip this much of the recording's start")
+      ->check(CLI::NonNegativeNumber);
+  replay->add_option("--wait-for-readers-s", o.wait_for_readers_s, "wait up to this long for readers before playing")
+      ->check(CLI::NonNegativeNumber);
+  AddConfigOptions(*replay, args.layers);
+  return {replay, &args.layers, [&args](const YAML::Node& root) { return Replay(args, root); }};
+}
+
+// ---- db build ----
+struct DbArgs {
+  std::string dir;
+  std::uint64_t seed = nextview::sim::kDefaultDatabaseSeed;
+};
+
+int BuildDb(const DbArgs& args) {
+  const std::filesystem::path dir =
+      args.dir.empty() ? nextview::sim::DefaultDatabaseDir() : std::filesystem::path(args.dir);
+  bool cached = false;
+  const auto start = std::chrono::steady_clock::now();
+  const auto database = nextview::sim::BuildDatabase(args.seed, dir, {}, &cached);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::cout << fmt::format("{} {} classes in {} ({:.1f} s), content hash {:016x}\n", cached ? "found" : "built",
+                           database.classes().size(), dir.string(), seconds, database.content_hash());
+  return 0;
+}
+
+Command AddDb(CLI::App& cli, DbArgs& args) {
+  auto* db = cli.add_subcommand("db", "the object database of the simulated world");
+  auto* build = db->add_subcommand("build", "build the 100-class database (or find it cached) and say what it holds");
+  db->require_subcommand(1);
+  build->add_option("--dir", args.dir, "cache folder; default: $XDG_CACHE_HOME/nextview/db or ~/.cache/nextview/db");
+  build->add_option("--seed", args.seed, "seed the prints and feature models are drawn from");
+  return {build, nullptr, [&args](const YAML::Node&) { return BuildDb(args); }};
+}
+
+/// Runs the chosen command; errors become the exit status (2: bad configuration or usage).
+int RunReportingErrors(const Command& command) {
   try {
-    const YAML::Node root = BuildConfig(config_file, overrides);
-    if (*run) {
-      if (list) {
-        for (const auto& info : nextview::app::AllComponents().all())
-          std::cout << info.name << ": " << info.summary << "\n" << info.describe_config();
-        std::cout << "dds:\n" << nextview::config::Describe<nextview::dds::DdsConfig>("dds");
-        std::cout << "log:\n" << nextview::config::Describe<nextview::log::LogConfig>("log");
-        return 0;
-      }
-      nextview::component::RunOptions options{names, root, std::nullopt};
-      if (duration_s > 0) options.duration = std::chrono::milliseconds(static_cast<long>(duration_s * 1000));
-      return nextview::component::RunComponents(nextview::app::AllComponents(), options);
-    }
-    if (*launch) {
-      launch_options.file = launch_file;
-      launch_options.config_dir = launch_config_dir;
-      return nextview::app::RunLaunch(launch_options);
-    }
-    if (*topics) {
-      nextview::dds::TopicDiscovery discovery(nextview::config::Load<nextview::dds::DdsConfig>(root, "dds"));
-      const auto found = discovery.CollectFor(std::chrono::milliseconds(static_cast<long>(wait_s * 1000)));
-      for (const auto& t : found) {
-        std::cout << fmt::format("{:<32} {:<44} writers {} readers {}\n", nextview::dds::ToRosTopicName(t.dds_name),
-                                 nextview::dds::ToRosTypeName(t.type_name), t.writers, t.readers);
-      }
-      if (found.empty()) std::cerr << "no topics discovered in " << wait_s << " s\n";
-      return 0;
-    }
-    if (*record) {
-      record_options.compression = nextview::recorder::ParseCompression(compression);
-      nextview::recorder::Recorder recorder(nextview::config::Load<nextview::dds::DdsConfig>(root, "dds"),
-                                            record_options);
-      std::thread worker([&] { recorder.Run(); });
-      const auto start = std::chrono::steady_clock::now();
-      while (!nextview::component::WaitForShutdownSignal(std::chrono::milliseconds(50))) {
-        if (record_duration_s > 0 &&
-            std::chrono::steady_clock::now() - start >= std::chrono::duration<double>(record_duration_s))
-          break;
-      }
-      recorder.Stop();
-      worker.join();
-      for (const auto& [topic, count] : recorder.stats().messages_per_topic)
-        std::cout << fmt::format("{:<32} {} messages\n", topic, count);
-      std::cout << fmt::format("{} messages written to {}\n", recorder.stats().messages, record_options.output_path);
-      return 0;
-    }
-    if (*replay) {
-      std::atomic<bool> stop{false};
-      nextview::recorder::ReplayStats stats;
-      std::exception_ptr failure;
-      std::atomic<bool> done{false};
-      std::thread worker([&] {
-        try {
-          stats = nextview::recorder::Replay(nextview::config::Load<nextview::dds::DdsConfig>(root, "dds"),
-                                             replay_options, stop);
-        } catch (...) {
-          failure = std::current_exception();
-        }
-        done = true;
-      });
-      while (!done && !nextview::component::WaitForShutdownSignal(std::chrono::milliseconds(50))) {
-      }
-      stop = true;
-      worker.join();
-      if (failure) std::rethrow_exception(failure);
-      std::cout << fmt::format("{} messages published in {:.2f} s\n", stats.published, stats.duration_s);
-      return 0;
-    }
-    if (*db_build) {
-      const std::filesystem::path dir =
-          db_dir.empty() ? nextview::sim::DefaultDatabaseDir() : std::filesystem::path(db_dir);
-      bool cached = false;
-      const auto start = std::chrono::steady_clock::now();
-      const auto database = nextview::sim::BuildDatabase(db_seed, dir, {}, &cached);
-      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      std::cout << fmt::format("{} {} classes in {} ({:.1f} s), content hash {:016x}\n", cached ? "found" : "built",
-                               database.classes().size(), dir.string(), seconds, database.content_hash());
-      return 0;
-    }
-    if (*calibrate) {
-      calibrate_options.model_out = calibrate_model;
-      calibrate_options.plot_out = calibrate_plot;
-      calibrate_options.database_dir = calibrate_db;
-      calibrate_options.progress = [](int done, int total) {
-        if (done % 20 == 0 || done == total) std::cerr << "calibrate: " << done << "/" << total << " views\n";
-      };
-      const auto report = nextview::recognizer::Calibrate(calibrate_options);
-      std::cout << fmt::format(
-          "calibrated from {} views: {} of {} visible objects detected ({} gross errors left out) in {:.0f} s;\n"
-          "97% translation ellipse in the camera x-z plane: {:.1f} x {:.1f} mm (semi-axes);\n"
-          "model: {}\nplot: {}\n",
-          report.views, report.detections, report.samples, report.gross_errors, report.seconds, report.ellipse_major_mm,
-          report.ellipse_minor_mm, report.model_path.string(), report.plot_path.string());
-      return 0;
-    }
-    if (*eval) {
-      eval_options.config_root = root;
-      ExitOnShutdownSignal(fmt::format(
-          "nextview eval: interrupted; the finished runs are kept in {}/runs, the same command resumes from them",
-          eval_options.out_dir));
-      return nextview::app::RunEval(eval_options);
-    }
-    if (*demo) {
-      demo_options.config_root = root;
-      ExitOnShutdownSignal(
-          "nextview demo: interrupted; the report folder holds what was written so far (a recording "
-          "cut short lacks its MCAP footer)");
-      return nextview::app::RunDemo(demo_options);
-    }
+    return command.run(LoadConfig(command.layers));
   } catch (const ConfigError& e) {
     std::cerr << "nextview: config error: " << e.what() << "\n";
     return 2;
@@ -327,5 +396,39 @@ int main(int argc, char** argv) {
     std::cerr << "nextview: " << e.what() << "\n";
     return 1;
   }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Before any thread exists, so every DDS thread inherits the mask (see runner.hpp).
+  nextview::component::BlockShutdownSignals();
+
+  CLI::App cli{"nextview: active perception on Fast DDS"};
+  cli.require_subcommand(1);
+  cli.set_version_flag("--version", "nextview 0.1.0");
+  RunArgs run;
+  LaunchArgs launch;
+  TopicsArgs topics;
+  DemoArgs demo;
+  EvalArgs eval;
+  CalibrateArgs calibrate;
+  RecordArgs record;
+  ReplayArgs replay;
+  DbArgs db;
+  const std::vector<Command> commands = {
+      AddRun(cli, run),       AddLaunch(cli, launch), AddTopics(cli, topics),
+      AddDemo(cli, demo),     AddEval(cli, eval),     AddCalibrate(cli, calibrate),
+      AddRecord(cli, record), AddReplay(cli, replay), AddDb(cli, db),
+  };
+
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version exit 0; every other command-line error exits 2, as bad config does.
+    return cli.exit(e) == 0 ? 0 : 2;
+  }
+  for (const auto& command : commands)
+    if (*command.cli) return RunReportingErrors(command);
   return 0;
 }
