@@ -240,8 +240,9 @@ std::string Header(const DemoOptions& options, int domain_id) {
         "decides scene, strategy and exploration)\n",
         domain_id);
   }
-  return fmt::format("nextview demo: scene {}, strategy {}{}, components {} on DDS domain {}\n", options.scene,
-                     options.strategy, options.explore ? " with exploration of occluded space" : "",
+  return fmt::format("nextview demo: scene {}, strategy {}{} (profile {}), components {} on DDS domain {}\n",
+                     options.scene, options.strategy,
+                     PlannerExplores(options.config_root) ? " with exploration of occluded space" : "", options.profile,
                      options.processes ? "in separate processes" : "in this process", domain_id);
 }
 
@@ -249,7 +250,6 @@ EpisodeOptions DemoEpisode(const DemoOptions& options, int domain_id, const std:
                            const Recording* recording) {
   EpisodeOptions episode;
   episode.config_root = YAML::Clone(options.config_root);
-  if (options.explore) ApplyExplorationDefaults(episode.config_root);
   episode.domain_id = domain_id;
   episode.scene = options.scene;
   episode.strategy = options.strategy;

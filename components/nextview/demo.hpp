@@ -12,6 +12,7 @@
 namespace nextview::app {
 
 struct DemoOptions {
+  /// The whole configuration: the profile, then --config, then each --set (BuildConfig).
   YAML::Node config_root;
   std::string out_dir{"out/demo"};
   std::string scene{"kitchen-fig4"};
@@ -19,9 +20,9 @@ struct DemoOptions {
   int max_steps{10};
   /// Each component in its own process instead of threads of this one.
   bool processes{false};
-  /// Beyond the paper: the planner also explores occluded space (ApplyExplorationDefaults,
-  /// for the keys the configuration leaves unset).
-  bool explore{true};
+  /// The profile (deploy/config/) config_root was built on, for the report: explore, the
+  /// paper's planner that also explores occluded space, unless another is named.
+  std::string profile{"explore"};
   /// Start no components: observe (and start from the start viewpoint) a loop that runs
   /// elsewhere, e.g. started on several hosts by `nextview launch`.
   bool attach{false};

@@ -19,6 +19,7 @@
 #include "common/sim/camera.hpp"
 #include "components/nextview/children.hpp"
 #include "components/nextview/registry.hpp"
+#include "components/planner/planner_node.hpp"
 #include "nextview_msgs/msg/GroundTruth.h"
 #include "nextview_msgs/msg/ViewpointCommand.h"
 #include "sensor_msgs/msg/Image.h"
@@ -411,17 +412,12 @@ sim::ObjectDatabase LoadSceneDatabase(const YAML::Node& config_root) {
                             database_dir.empty() ? sim::DefaultDatabaseDir() : std::filesystem::path(database_dir));
 }
 
-void ApplyExplorationDefaults(YAML::Node& config_root) {
-  static const std::pair<const char*, const char*> kDefaults[] = {{"exploration_weight", "2000"},
-                                                                  {"explore_until_m3", "0.003"},
-                                                                  {"exploration_reveal_depth_m", "0.04"},
-                                                                  {"value_below_threshold", "false"},
-                                                                  {"exploration_tour", "true"},
-                                                                  {"tour_deep_share", "0.5"},
-                                                                  {"tour_hedge", "true"}};
-  for (const auto& [key, value] : kDefaults)
-    if (!config_root["planner"] || !config_root["planner"][key])
-      config::ApplyOverride(config_root, std::string("planner.") + key + "=" + value);
+bool PlannerExplores(const YAML::Node& config_root) {
+  try {
+    return config::Load<planner::PlannerNode::Config>(config_root, "planner").planner.explore_until_m3 > 0.0;
+  } catch (const config::ConfigError&) {
+    return false;
+  }
 }
 
 std::vector<evaluator::TrueObject> TrueObjectsFromMsg(

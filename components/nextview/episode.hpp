@@ -101,11 +101,10 @@ EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabas
 /// cache; built once, then read from there): for scoring and plots.
 sim::ObjectDatabase LoadSceneDatabase(const YAML::Node& config_root);
 
-/// Beyond the paper: the planner also explores occluded space (until no view would reveal
-/// more than 3 l of it; satisfied objects have nothing left to gain; once every object is
-/// satisfied, greedy goes by the cheapest tour over the views left to take). Sets only the
-/// keys the configuration leaves unset.
-void ApplyExplorationDefaults(YAML::Node& config_root);
+/// Whether the configured planner explores occluded space: it does not terminate while a view
+/// would still reveal more than `planner.explore_until_m3` of it (> 0; the explore profile).
+/// False for a planner configuration the planner would refuse (its episodes fail).
+bool PlannerExplores(const YAML::Node& config_root);
 
 /// The viewpoint an episode starts at: `camera.viewpoint_start_viewpoint` of the
 /// configuration, else the camera's default.

@@ -113,7 +113,6 @@ EpisodeOptions EpisodeOfTask(const EvalOptions& options, const Task& task, const
     episode.config_root = YAML::Clone(options.config_root);
   }
   if (!episode.config_root.IsMap()) episode.config_root = YAML::Node(YAML::NodeType::Map);
-  if (options.explore) ApplyExplorationDefaults(episode.config_root);
   episode.domain_id = base_domain_id + 1 + job;
   episode.scene = scene;
   episode.strategy = task.strategy;

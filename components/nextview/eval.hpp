@@ -19,6 +19,7 @@ namespace nextview::app {
 inline constexpr std::uint64_t kDefaultEvalSeed = 1;
 
 struct EvalOptions {
+  /// The whole configuration: the profile, then --config, then each --set (BuildConfig).
   YAML::Node config_root;
   /// Random scenes, each run with every strategy (the paper's 80).
   int scenes{80};
@@ -29,9 +30,9 @@ struct EvalOptions {
   /// Episodes at once, each on its own DDS domain (dds.domain_id + 1 + job).
   int jobs{2};
   int max_steps{10};
-  /// Beyond the paper: the planner also explores occluded space (ApplyExplorationDefaults);
-  /// false: the paper's planner and termination.
-  bool explore{true};
+  /// The profile (deploy/config/) config_root was built on, for settings.txt and the report:
+  /// explore, the paper's planner that also explores occluded space, unless another is named.
+  std::string profile{"explore"};
 };
 
 /// @return 0 when every run finished (terminated or not), 1 when some run failed.

@@ -17,6 +17,7 @@
 #include "components/evaluator/targets.hpp"
 #include "components/nextview/episode.hpp"
 #include "components/nextview/eval_settings.hpp"
+#include "components/nextview/profiles.hpp"
 
 namespace nextview::app {
 namespace {
@@ -217,11 +218,12 @@ std::string IntroText(const EvalOptions& options, const EvalRuns& runs, const Ev
   for (const auto& [key, r] : runs) episodes_s += r.wall_s;
   return fmt::format(
       "{} random scenes (seed {}, 1 to {} objects from the 100-class database), strategies {}, start viewpoint {}, "
-      "step limit {}; {} episodes at once; this invocation took {} ({} runs done in it); the {} "
+      "step limit {}, profile {} ({}); {} episodes at once; this invocation took {} ({} runs done in it); the {} "
       "episodes took {} together. Build {} (every setting in settings.txt).\n\n",
       options.scenes, options.seed, options.max_objects, fmt::join(options.strategies, ", "),
-      StartViewpoint(options.config_root), options.max_steps, options.jobs, DurationText(tally.wall_s),
-      tally.runs_done_now, runs.size(), DurationText(episodes_s), ExecutableFingerprint());
+      StartViewpoint(options.config_root), options.max_steps, options.profile, FindProfile(options.profile).source,
+      options.jobs, DurationText(tally.wall_s), tally.runs_done_now, runs.size(), DurationText(episodes_s),
+      ExecutableFingerprint());
 }
 
 std::string TerminationText(bool explores) {
@@ -241,7 +243,7 @@ std::string BesideThePaperText(bool explores) {
              "strategies.") +
          (explores ? " Its runs end when the objects found are known well enough; these also explore the occluded "
                      "space (the paper's future work), which takes more views: the step counts compare strategies "
-                     "here, not this system with the paper's. Without exploration (`--no-explore`) every "
+                     "here, not this system with the paper's. Without exploration (`--profile paper`) every "
                      "strategy stops after the first view, whose detections (millimetres, a degree) already meet the "
                      "entropy threshold.\n\n"
                    : "\n\n");
@@ -250,7 +252,7 @@ std::string BesideThePaperText(bool explores) {
 void WriteReport(const std::filesystem::path& path, const EvalOptions& options, const EvalRuns& runs,
                  const EvalTally& tally, const std::string& table, const std::string& tests,
                  const std::string& targets) {
-  const bool explores = options.explore;
+  const bool explores = PlannerExplores(options.config_root);
   std::ofstream report(path, std::ios::trunc);
   report << "# nextview evaluation: strategies compared (paper VI.B, Figs. 6 and 7)\n\n"
          << IntroText(options, runs, tally) << "## Summary\n\n"

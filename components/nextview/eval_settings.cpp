@@ -57,7 +57,7 @@ std::vector<std::string> EvalSettings(const EvalOptions& options) {
   std::vector<std::string> lines{
       std::string(kCodeKey) + ExecutableFingerprint(), fmt::format("eval.seed={}", options.seed),
       fmt::format("eval.max_objects={}", options.max_objects), fmt::format("eval.max_steps={}", options.max_steps),
-      fmt::format("eval.explore={}", options.explore ? "true" : "false")};
+      fmt::format("eval.profile={}", options.profile)};
   if (options.config_root.IsMap())
     for (const auto& entry : options.config_root) {
       const auto section = entry.first.as<std::string>();

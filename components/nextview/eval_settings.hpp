@@ -14,7 +14,7 @@ namespace nextview::app {
 const std::string& ExecutableFingerprint();
 
 /// Writes <out>/settings.txt, or checks the one there: the code, the scenes' seed and size,
-/// the step limit, exploration and every configuration value but DDS and logging.
+/// the step limit, the profile and every configuration value but DDS and logging.
 /// @throws component::UsageError naming what differs when the folder's runs were made with
 /// other settings.
 void KeepSettings(const std::filesystem::path& out, const EvalOptions& options);

@@ -16,6 +16,7 @@
 #include "common/config/config.hpp"
 #include "common/dds/participant.hpp"
 #include "components/nextview/children.hpp"
+#include "components/nextview/profiles.hpp"
 #include "components/nextview/registry.hpp"
 
 namespace nextview::app {
@@ -23,17 +24,8 @@ namespace {
 
 using config::ConfigError;
 
-/// `over` merged into a copy of `base`: maps key by key, anything else replaced.
-YAML::Node Merged(const YAML::Node& base, const YAML::Node& over) {
-  if (!over || over.IsNull()) return YAML::Clone(base);
-  if (!base || !base.IsMap() || !over.IsMap()) return YAML::Clone(over);
-  YAML::Node result = YAML::Clone(base);
-  for (const auto& entry : over) {
-    const auto key = entry.first.as<std::string>();
-    result[key] = Merged(result[key], entry.second);
-  }
-  return result;
-}
+// How often the launcher looks for a signal and for a child that exited.
+constexpr std::chrono::milliseconds kWatchPoll{100};
 
 void CheckKeys(const YAML::Node& node, const std::string& where, const std::set<std::string>& allowed) {
   if (!node.IsMap()) throw ConfigError(where, "must be a map");
@@ -69,7 +61,11 @@ LaunchFile ParseLaunchFile(const YAML::Node& root, const std::string& source) {
   LaunchFile file;
   file.source = source;
   if (!root || !root.IsMap()) throw ConfigError(source, "a launch file is a YAML map with 'hosts'");
-  CheckKeys(root, "", {"config", "discovery_server", "hosts"});
+  CheckKeys(root, "", {"config", "discovery_server", "hosts", "profile"});
+  if (root["profile"]) {
+    file.profile = Scalar<std::string>(root["profile"], field("profile"));
+    FindProfile(file.profile, field("profile"));
+  }
   file.config = root["config"] ? YAML::Clone(root["config"]) : YAML::Node(YAML::NodeType::Map);
   if (!file.config.IsMap()) throw ConfigError(field("config"), "must be a map of config sections");
 
@@ -135,7 +131,7 @@ std::vector<LaunchProcess> PlanLaunch(const LaunchFile& file, const std::string&
     for (const auto& h : file.hosts) names += (names.empty() ? "" : ", ") + h.name;
     throw ConfigError("--host", "'" + host_name + "' is not a host of " + file.source + " (hosts: " + names + ")");
   }
-  YAML::Node config = Merged(file.config, host->config);
+  YAML::Node config = WithProfile(file.profile, MergedConfig(file.config, host->config));
   for (const auto& assignment : overrides) config::ApplyOverride(config, assignment);
   std::string servers;
   if (const auto& ds = file.discovery_server) {
@@ -188,7 +184,11 @@ std::vector<LaunchProcess> PlanLaunch(const LaunchFile& file, const std::string&
 }
 
 int RunLaunch(const LaunchOptions& options) {
-  const LaunchFile file = LoadLaunchFile(options.file);
+  LaunchFile file = LoadLaunchFile(options.file);
+  if (!options.profile.empty()) {
+    FindProfile(options.profile);
+    file.profile = options.profile;
+  }
   std::filesystem::path config_dir = options.config_dir;
   if (config_dir.empty()) {
     config_dir = std::filesystem::temp_directory_path() /
@@ -222,7 +222,7 @@ int RunLaunch(const LaunchOptions& options) {
   }
   int status = 0;
   while (true) {
-    if (const int signal = component::WaitForShutdownSignal(std::chrono::milliseconds(100))) {
+    if (const int signal = component::WaitForShutdownSignal(kWatchPoll)) {
       std::cerr << fmt::format("nextview launch: {} received, stopping {}\n", signal == SIGINT ? "SIGINT" : "SIGTERM",
                                options.host);
       break;

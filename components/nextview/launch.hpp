@@ -8,6 +8,7 @@
 /// SIGINT/SIGTERM, and stops everything with status 1 when one child exits on its own (a
 /// supervisor such as systemd restarts the host's part).
 ///
+///     profile: explore        # optional: deploy/config/explore.yaml under everything below
 ///     config:                 # every component, every host (sections as in --config)
 ///       dds: {participant_profile: nextview_udp}
 ///     discovery_server: {host: perception, address: 10.77.0.2, port: 11811, id: 0}
@@ -45,6 +46,8 @@ struct LaunchDiscoveryServer {
 
 struct LaunchFile {
   std::string source;  ///< the file, for messages
+  /// The profile (app::Profiles()) under the file's config; empty: none.
+  std::string profile;
   YAML::Node config;
   std::optional<LaunchDiscoveryServer> discovery_server;
   std::vector<LaunchHost> hosts;
@@ -68,7 +71,8 @@ struct LaunchProcess {
 };
 
 /// What `host` starts: the discovery server first (when it is here), then its components,
-/// each with the file's config, the host's config and `overrides` (`--set`, last wins);
+/// each with the file's profile, its config, the host's config and `overrides` (`--set`,
+/// last wins);
 /// dds.discovery_servers points at the discovery server unless the config sets it. A
 /// discovery server together with dds.security_dir is refused (Fast DDS 2.9 cannot secure it).
 /// `config_dir` is where the children's config files will be.
@@ -81,6 +85,8 @@ struct LaunchOptions {
   std::filesystem::path file;
   std::string host;
   std::vector<std::string> overrides;
+  /// The profile in place of the file's `profile:`; empty: the file's.
+  std::string profile;
   /// Print what would start and exit.
   bool dry_run{false};
   /// Where the children's config files go; empty: a fresh folder under the temp dir.

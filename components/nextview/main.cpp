@@ -2,6 +2,7 @@
 // Exit status: 0 success, 1 runtime failure, 2 bad command line or configuration.
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <CLI/CLI.hpp>
 
 #include <atomic>
@@ -56,6 +57,38 @@ void AddConfigOptions(CLI::App& command, app::ConfigLayers& layers) {
       ->allow_extra_args(false);
 }
 
+/// "profile explore, then --config f.yaml, then 2 --set", or "every option at its default".
+std::string LayersText(const app::ConfigLayers& layers) {
+  std::vector<std::string> parts;
+  if (!layers.profile.empty()) parts.push_back("profile " + layers.profile);
+  if (!layers.file.empty()) parts.push_back("--config " + layers.file);
+  if (!layers.overrides.empty()) parts.push_back(fmt::format("{} --set", layers.overrides.size()));
+  return parts.empty() ? "every option at its default" : fmt::format("{}", fmt::join(parts, ", then "));
+}
+
+std::string ProfileList() {
+  std::string text;
+  for (const auto& profile : app::Profiles())
+    text += fmt::format("  {:<12} {} ({})\n", profile.name, profile.Summary(), profile.source);
+  return text;
+}
+
+/// --profile NAME (the lowest layer, under --config and --set); `what` says the default.
+CLI::Option* AddProfileOption(CLI::App& command, std::string& profile, const std::string& what) {
+  return command.add_option("--profile", profile,
+                            "configuration profile under --config and --set: " + app::ProfileNames() + " (" + what +
+                                "; nextview run --list shows them)");
+}
+
+/// --no-explore: the same as `--profile paper` (so that existing command lines work).
+void AddNoExploreFlag(CLI::App& command, std::string& profile, CLI::Option* profile_option) {
+  command
+      .add_flag_callback(
+          "--no-explore", [&profile] { profile = "paper"; },
+          "the paper's planner only: no exploration of occluded space (the same as --profile paper)")
+      ->excludes(profile_option);
+}
+
 std::string ComponentList() {
   std::string text;
   for (const auto& info : app::AllComponents().all()) text += fmt::format("  {:<12} {}\n", info.name, info.summary);
@@ -93,10 +126,9 @@ struct RunArgs {
 
 int Run(const RunArgs& args, const YAML::Node& root) {
   if (args.list) {
-    for (const auto& info : app::AllComponents().all())
-      std::cout << info.name << ": " << info.summary << "\n" << info.describe_config();
-    std::cout << "dds:\n" << config::Describe<nextview::dds::DdsConfig>("dds");
-    std::cout << "log:\n" << config::Describe<nextview::log::LogConfig>("log");
+    std::cout << "values: " << LayersText(args.layers) << "\n"
+              << app::DescribeConfig(root) << "profiles (--profile NAME):\n"
+              << ProfileList();
     return 0;
   }
   nextview::component::RunOptions options{args.names, root, std::nullopt};
@@ -109,10 +141,30 @@ Command AddRun(CLI::App& cli, RunArgs& args) {
   run->add_option("components", args.names, "components to run");
   run->add_option("--duration-s", args.duration_s, "stop after this many seconds (0: until SIGINT/SIGTERM)")
       ->check(CLI::NonNegativeNumber);
-  run->add_flag("--list", args.list, "list the components and their config options");
+  run->add_flag("--list", args.list,
+                "list the components and their config options with the values they get here, and the profiles");
+  AddProfileOption(*run, args.layers.profile, "default: none, every option at its default");
   AddConfigOptions(*run, args.layers);
-  run->footer("components:\n" + ComponentList());
+  run->footer("components:\n" + ComponentList() + "profiles:\n" + ProfileList());
   return {run, &args.layers, [&args](const YAML::Node& root) { return Run(args, root); }};
+}
+
+// ---- config ----
+int PrintConfig(const app::ConfigLayers& layers, const YAML::Node& root) {
+  YAML::Emitter yaml;
+  yaml.SetSeqFormat(YAML::Flow);  // lists on their option's line
+  yaml << app::EffectiveConfig(root);
+  std::cout << "# nextview config: every option as a command gets it (" << LayersText(layers) << ")\n"
+            << yaml.c_str() << "\n";
+  return 0;
+}
+
+Command AddConfig(CLI::App& cli, app::ConfigLayers& layers) {
+  auto* command = cli.add_subcommand(
+      "config", "print the effective configuration as YAML: every option of every component, as a command gets it");
+  AddProfileOption(*command, layers.profile, "default: none");
+  AddConfigOptions(*command, layers);
+  return {command, &layers, [&layers](const YAML::Node& root) { return PrintConfig(layers, root); }};
 }
 
 // ---- launch ----
@@ -128,6 +180,7 @@ Command AddLaunch(CLI::App& cli, LaunchArgs& args) {
       ->check(CLI::ExistingFile);
   launch->add_option("--host", args.options.host, "which host of the file this is")->required();
   launch->add_flag("--dry-run", args.options.dry_run, "print the processes and their config, start nothing");
+  AddProfileOption(*launch, args.options.profile, "default: the file's profile:, else none");
   launch
       ->add_option("-s,--set", args.options.overrides,
                    "override one option for every component here: section.key=value")
@@ -167,11 +220,12 @@ Command AddTopics(CLI::App& cli, TopicsArgs& args) {
 // ---- demo ----
 struct DemoArgs {
   app::DemoOptions options;
-  app::ConfigLayers layers;
+  app::ConfigLayers layers{app::DemoOptions{}.profile, {}, {}};
 };
 
 int Demo(DemoArgs& args, const YAML::Node& root) {
   args.options.config_root = root;
+  args.options.profile = args.layers.profile;
   ExitOnShutdownSignal(
       "nextview demo: interrupted; the report folder holds what was written so far (a recording "
       "cut short lacks its MCAP footer)");
@@ -192,8 +246,8 @@ Command AddDemo(CLI::App& cli, DemoArgs& args) {
   demo->add_option("--attach-timeout-s", o.attach_timeout_s, "with --attach: longest wait for the components")
       ->check(CLI::Range(1, 3600));
   demo->add_flag("!--no-record", o.record, "do not record the run into <out>/demo.mcap");
-  demo->add_flag("!--no-explore", o.explore,
-                 "the paper's planner only: no exploration of occluded space (beyond the paper, on by default)");
+  auto* profile = AddProfileOption(*demo, args.layers.profile, "default: explore, which explores occluded space");
+  AddNoExploreFlag(*demo, args.layers.profile, profile);
   AddConfigOptions(*demo, args.layers);
   return {demo, &args.layers, [&args](const YAML::Node& root) { return Demo(args, root); }};
 }
@@ -201,11 +255,12 @@ Command AddDemo(CLI::App& cli, DemoArgs& args) {
 // ---- eval ----
 struct EvalArgs {
   app::EvalOptions options;
-  app::ConfigLayers layers;
+  app::ConfigLayers layers{app::EvalOptions{}.profile, {}, {}};
 };
 
 int Eval(EvalArgs& args, const YAML::Node& root) {
   args.options.config_root = root;
+  args.options.profile = args.layers.profile;
   ExitOnShutdownSignal(fmt::format(
       "nextview eval: interrupted; the finished runs are kept in {}/runs, the same command resumes from them",
       args.options.out_dir));
@@ -224,8 +279,8 @@ Command AddEval(CLI::App& cli, EvalArgs& args) {
   eval->add_option("--out", o.out_dir, "output folder (finished runs in it are kept: resumable)");
   eval->add_option("--jobs", o.jobs, "episodes at once, each on its own DDS domain")->check(CLI::Range(1, 32));
   eval->add_option("--max-steps", o.max_steps, "step limit per run")->check(CLI::Range(1, 100));
-  eval->add_flag("!--no-explore", o.explore,
-                 "the paper's planner only: no exploration of occluded space (beyond the paper, on by default)");
+  auto* profile = AddProfileOption(*eval, args.layers.profile, "default: explore, which explores occluded space");
+  AddNoExploreFlag(*eval, args.layers.profile, profile);
   AddConfigOptions(*eval, args.layers);
   return {eval, &args.layers, [&args](const YAML::Node& root) { return Eval(args, root); }};
 }
@@ -416,10 +471,11 @@ int main(int argc, char** argv) {
   RecordArgs record;
   ReplayArgs replay;
   DbArgs db;
+  app::ConfigLayers config_layers;
   const std::vector<Command> commands = {
-      AddRun(cli, run),       AddLaunch(cli, launch), AddTopics(cli, topics),
-      AddDemo(cli, demo),     AddEval(cli, eval),     AddCalibrate(cli, calibrate),
-      AddRecord(cli, record), AddReplay(cli, replay), AddDb(cli, db),
+      AddRun(cli, run),   AddLaunch(cli, launch),        AddTopics(cli, topics), AddDemo(cli, demo),
+      AddEval(cli, eval), AddCalibrate(cli, calibrate),  AddRecord(cli, record), AddReplay(cli, replay),
+      AddDb(cli, db),     AddConfig(cli, config_layers),
   };
 
   try {

@@ -5,6 +5,11 @@
 #include "process.hpp"
 
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
 
 namespace nextview::test {
 namespace {
@@ -93,11 +98,153 @@ TEST(Cli, DbBuildBuildsTheDatabaseOnceThenFindsItCached) {
 }
 
 TEST(Cli, EverySubcommandHasHelp) {
-  for (const char* sub : {"run", "topics", "demo", "record", "replay"}) {  // db build takes no --config
+  for (const char* sub : {"run", "topics", "demo", "eval", "record", "replay", "config"}) {  // db build: no --config
     Process p({kNextview, sub, "--help"});
     EXPECT_EQ(p.Wait(std::chrono::seconds(10)), 0) << sub;
     EXPECT_NE(p.Stdout().find("--config"), std::string::npos) << sub << ": " << p.Stdout();
   }
+  for (const char* sub : {"run", "launch", "demo", "eval", "config"}) {
+    Process p({kNextview, sub, "--help"});
+    EXPECT_EQ(p.Wait(std::chrono::seconds(10)), 0) << sub;
+    EXPECT_NE(p.Stdout().find("--profile"), std::string::npos) << sub << ": " << p.Stdout();
+  }
+}
+
+// ---- configuration profiles (deploy/config/) ----
+
+/// `nextview config ARGS...` parsed: every option of every component as a command gets it.
+YAML::Node EffectiveConfig(std::vector<std::string> args) {
+  args.insert(args.begin(), {kNextview, "config"});
+  Process p(args);
+  EXPECT_EQ(p.Wait(std::chrono::seconds(10)), 0) << p.Stderr();
+  return YAML::Load(p.Stdout());
+}
+
+// What the demo and the evaluation gave the planner before there were profiles.
+const std::map<std::string, std::string> kExplorePlanner = {{"exploration_weight", "2000"},
+                                                            {"explore_until_m3", "0.003"},
+                                                            {"exploration_reveal_depth_m", "0.04"},
+                                                            {"value_below_threshold", "false"},
+                                                            {"exploration_tour", "true"},
+                                                            {"tour_deep_share", "0.5"},
+                                                            {"tour_hedge", "true"}};
+
+TEST(Cli, UnknownProfileExitsWith2NamingTheKnownOnes) {
+  for (const char* sub : {"run", "demo", "eval", "config"}) {
+    Process p({kNextview, sub, "--profile", "explor"});
+    EXPECT_EQ(p.Wait(std::chrono::seconds(10)), 2) << sub;
+    EXPECT_NE(p.Stderr().find("--profile: unknown profile 'explor'; known profiles: explore, paper"), std::string::npos)
+        << sub << ": " << p.Stderr();
+  }
+}
+
+TEST(Cli, ExploreProfileGivesThePlannerTheDemosSevenValuesAndNothingElse) {
+  const YAML::Node plain = EffectiveConfig({});
+  const YAML::Node explore = EffectiveConfig({"--profile", "explore"});
+  ASSERT_TRUE(plain.IsMap() && explore.IsMap());
+  for (const auto& [key, text] : kExplorePlanner) {
+    ASSERT_TRUE(explore["planner"][key]) << key;
+    EXPECT_EQ(explore["planner"][key].as<std::string>(), text) << key;
+    EXPECT_NE(plain["planner"][key].as<std::string>(), text) << key << " is the explore value by default";
+  }
+  for (const auto& section : plain) {
+    const auto name = section.first.as<std::string>();
+    for (const auto& option : section.second) {
+      const auto key = option.first.as<std::string>();
+      if (name == "planner" && kExplorePlanner.count(key)) continue;
+      EXPECT_EQ(YAML::Dump(explore[name][key]), YAML::Dump(option.second)) << name << "." << key;
+    }
+  }
+}
+
+TEST(Cli, PaperProfileIsThePlannersDefaults) {
+  EXPECT_EQ(YAML::Dump(EffectiveConfig({"--profile", "paper"})), YAML::Dump(EffectiveConfig({})));
+}
+
+TEST(Cli, ConfigFileAndSetGoOverTheProfile) {
+  const std::string path = ::testing::TempDir() + "/profile_over_" + std::to_string(getpid()) + ".yaml";
+  std::ofstream(path) << "planner: {exploration_weight: 100}\n";
+  const YAML::Node root =
+      EffectiveConfig({"--profile", "explore", "--config", path, "--set", "planner.tour_hedge=false"});
+  EXPECT_EQ(root["planner"]["exploration_weight"].as<double>(), 100.0);
+  EXPECT_FALSE(root["planner"]["tour_hedge"].as<bool>());
+  EXPECT_EQ(root["planner"]["explore_until_m3"].as<double>(), 0.003);
+  std::filesystem::remove(path);
+}
+
+TEST(Cli, RunListShowsTheProfilesAndTheValuesAProfileGives) {
+  Process plain({kNextview, "run", "--list"});
+  ASSERT_EQ(plain.Wait(std::chrono::seconds(10)), 0) << plain.Stderr();
+  const std::string list = plain.Stdout();
+  const auto profiles = list.find("profiles (--profile NAME):");
+  ASSERT_NE(profiles, std::string::npos) << list;
+  EXPECT_NE(list.find("  explore", profiles), std::string::npos) << list;
+  EXPECT_NE(list.find("(deploy/config/explore.yaml)", profiles), std::string::npos) << list;
+  EXPECT_NE(list.find("  paper", profiles), std::string::npos) << list;
+  EXPECT_NE(list.find("  planner.exploration_weight = 0  "), std::string::npos) << list;
+  Process explore({kNextview, "run", "--list", "--profile", "explore"});
+  ASSERT_EQ(explore.Wait(std::chrono::seconds(10)), 0) << explore.Stderr();
+  EXPECT_NE(explore.Stdout().find("values: profile explore\n"), std::string::npos) << explore.Stdout();
+  EXPECT_NE(explore.Stdout().find("  planner.exploration_weight = 2000  "), std::string::npos) << explore.Stdout();
+  EXPECT_NE(explore.Stdout().find("  planner.tour_hedge = true\n"), std::string::npos) << explore.Stdout();
+}
+
+TEST(Cli, LaunchFilesProfileReachesEveryProcessAndTheCommandLineOverridesIt) {
+  const std::string path = ::testing::TempDir() + "/profile_launch_" + std::to_string(getpid()) + ".yaml";
+  std::ofstream(path) << "profile: explore\nhosts:\n  a: {components: [planner, camera]}\n";
+  const auto count = [](const std::string& text, const std::string& needle) {
+    int n = 0;
+    for (auto at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1)) ++n;
+    return n;
+  };
+  Process file_profile({kNextview, "launch", path, "--host", "a", "--dry-run", "--config-dir", "/tmp/x"});
+  ASSERT_EQ(file_profile.Wait(std::chrono::seconds(10)), 0) << file_profile.Stderr();
+  EXPECT_EQ(count(file_profile.Stdout(), "exploration_weight: 2000"), 2) << file_profile.Stdout();
+  Process paper(
+      {kNextview, "launch", path, "--host", "a", "--dry-run", "--config-dir", "/tmp/x", "--profile", "paper"});
+  ASSERT_EQ(paper.Wait(std::chrono::seconds(10)), 0) << paper.Stderr();
+  EXPECT_EQ(count(paper.Stdout(), "exploration_weight: 0"), 2) << paper.Stdout();
+  std::ofstream(path) << "profile: nope\nhosts:\n  a: {components: [planner]}\n";
+  Process unknown({kNextview, "launch", path, "--host", "a", "--dry-run"});
+  EXPECT_EQ(unknown.Wait(std::chrono::seconds(10)), 2);
+  EXPECT_NE(unknown.Stderr().find(path + ": profile: unknown profile 'nope'"), std::string::npos) << unknown.Stderr();
+  std::filesystem::remove(path);
+}
+
+// --no-explore, as command lines said it before there were profiles, is --profile paper: the
+// evaluation records the profile in settings.txt (before it runs anything) and refuses to mix.
+TEST(Cli, NoExploreIsTheProfilePaperAndEvalRecordsTheProfile) {
+  const std::string dir = ::testing::TempDir() + "/eval_profile_" + std::to_string(getpid());
+  std::filesystem::remove_all(dir);
+  const std::vector<std::string> eval{kNextview, "eval", "--scenes", "1", "--strategies", "greedy",
+                                      "--jobs",  "1",    "--out",    dir, "--set",        Domain(218)};
+  const auto with = [&](std::vector<std::string> extra) {
+    auto argv = eval;
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    return argv;
+  };
+  {
+    Process first(with({"--no-explore"}));
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (!std::filesystem::exists(dir + "/settings.txt") && std::chrono::steady_clock::now() < deadline &&
+           !first.Wait(std::chrono::milliseconds(100)).has_value()) {
+    }
+    first.Signal(SIGINT);
+    first.Wait(std::chrono::seconds(10));
+  }
+  std::ifstream file(dir + "/settings.txt");
+  const std::string settings((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  EXPECT_NE(settings.find("\neval.profile=paper\n"), std::string::npos) << settings;
+  EXPECT_NE(settings.find("\nplanner.exploration_weight=0\n"), std::string::npos) << settings;
+  Process explore(with({"--profile", "explore"}));
+  EXPECT_EQ(explore.Wait(std::chrono::seconds(60)), 2) << explore.Stderr();
+  EXPECT_NE(explore.Stderr().find("was eval.profile=paper"), std::string::npos) << explore.Stderr();
+  EXPECT_NE(explore.Stderr().find("now eval.profile=explore"), std::string::npos) << explore.Stderr();
+  EXPECT_NE(explore.Stderr().find("now planner.exploration_weight=2000"), std::string::npos) << explore.Stderr();
+  Process both(with({"--no-explore", "--profile", "paper"}));
+  EXPECT_EQ(both.Wait(std::chrono::seconds(10)), 2);
+  EXPECT_NE(both.Stderr().find("--no-explore"), std::string::npos) << both.Stderr();
+  std::filesystem::remove_all(dir);
 }
 
 class CleanShutdown : public ::testing::TestWithParam<int> {};
