@@ -25,6 +25,7 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <vector>
 
 namespace fdds = eprosima::fastdds::dds;
@@ -34,6 +35,23 @@ using sensor_msgs::msg::Image;
 namespace {
 
 constexpr int kDomain = 231;
+constexpr int kDefaultIterations = 300;
+constexpr int kMinIterations = 10;
+// Samples of a kind are sent in this many rounds, every kind in turn in each, so that a slow
+// spell of the machine hits all alike; the first round starts each with a few unkept ones.
+constexpr int kRounds = 10;
+constexpr int kWarmup = 5;
+constexpr int kMemcpyRepeats = 20;
+constexpr std::chrono::seconds kMatchTimeout{20};
+constexpr std::chrono::seconds kPongTimeout{2};
+// How often an echo looks for its stop signal, and a plain reader for a sample.
+constexpr std::chrono::milliseconds kEchoStopPoll{50};
+constexpr std::chrono::milliseconds kPlainWaitPoll{100};
+constexpr std::uint32_t kPlainWaitNs = 100'000'000;
+// The target: a stereo pair one way in under this (median), through nextview.
+constexpr double kTargetOneWayMs = 1.0;
+const std::vector<std::size_t> kSizes = {1024, 1 << 20, 640 * 480 * 3 * 2};
+const std::vector<std::string> kImpls = {"nextview", "plain"};
 
 std::string PingTopic(const std::string& impl, std::size_t size) { return fmt::format("bench/{}/{}/ping", impl, size); }
 std::string PongTopic(const std::string& impl, std::size_t size) { return fmt::format("bench/{}/{}/pong", impl, size); }
@@ -94,7 +112,7 @@ struct Plain {
       if (reader->take_next_sample(&image, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK &&
           info.valid_data)
         return true;
-      reader->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 100'000'000));
+      reader->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, kPlainWaitNs));
     }
     return false;
   }
@@ -136,7 +154,7 @@ int RunEcho(const std::string& impl, std::size_t size, const std::string& profil
     Plain plain(profile, PongTopic(impl, size), PingTopic(impl, size));
     Image image;
     while (!g_stop) {
-      if (plain.Take(image, std::chrono::milliseconds(100))) {
+      if (plain.Take(image, kPlainWaitPoll)) {
         MarkArrival(image, ArrivalNs(image));
         plain.writer->write(&image);
       }
@@ -158,7 +176,7 @@ int RunEcho(const std::string& impl, std::size_t size, const std::string& profil
       pongs.Write(image);
     }
   });
-  loop.Every(std::chrono::milliseconds(50), [&] {
+  loop.Every(kEchoStopPoll, [&] {
     if (g_stop) loop.Stop();
   });
   loop.Run();
@@ -174,35 +192,38 @@ double P90(std::vector<double> v) {
   return v.empty() ? 0 : v[static_cast<std::size_t>(0.9 * static_cast<double>(v.size() - 1))];
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  int iterations = 300;
+struct Args {
+  int iterations{kDefaultIterations};
   std::string profile = NEXTVIEW_DEFAULT_PROFILE;
+  /// Set in an echo child (started by this program with --echo IMPL SIZE).
   std::string echo_impl;
-  std::size_t echo_size = 0;
+  std::size_t echo_size{0};
+};
+
+std::optional<Args> ParseArgs(int argc, char** argv) {
+  Args args;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--iterations" && i + 1 < argc)
-      iterations = std::max(10, std::atoi(argv[++i]));
+      args.iterations = std::max(kMinIterations, std::atoi(argv[++i]));
     else if (arg == "--profile" && i + 1 < argc)
-      profile = argv[++i];
+      args.profile = argv[++i];
     else if (arg == "--echo" && i + 2 < argc) {
-      echo_impl = argv[++i];
-      echo_size = std::stoul(argv[++i]);
+      args.echo_impl = argv[++i];
+      args.echo_size = std::stoul(argv[++i]);
     } else {
-      std::cerr << "usage: bench_dds_latency [--iterations N] [--profile XML]\n";
-      return 2;
+      return std::nullopt;
     }
   }
-  if (!echo_impl.empty()) return RunEcho(echo_impl, echo_size, profile);
+  return args;
+}
 
-  const std::vector<std::size_t> sizes = {1024, 1 << 20, 640 * 480 * 3 * 2};
-  const std::vector<std::string> impls = {"nextview", "plain"};
+/// One echo process per implementation and size: this program again, with --echo.
+std::vector<pid_t> StartEchoes(const std::string& profile) {
   const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
   std::vector<pid_t> children;
-  for (const auto& impl : impls) {
-    for (const auto size : sizes) {
+  for (const auto& impl : kImpls) {
+    for (const auto size : kSizes) {
       const pid_t pid = fork();
       if (pid == 0) {
         const std::string size_text = std::to_string(size);
@@ -213,99 +234,161 @@ int main(int argc, char** argv) {
       children.push_back(pid);
     }
   }
+  return children;
+}
 
-  // Ping sides, all in this process.
-  nextview::dds::DdsConfig config;
-  config.domain_id = kDomain;
-  config.profiles_file = profile;
-  nextview::dds::Participant participant(config, "bench_ping");
+void StopEchoes(const std::vector<pid_t>& children) {
+  for (const pid_t pid : children) kill(pid, SIGTERM);
+  for (const pid_t pid : children) waitpid(pid, nullptr, 0);
+}
+
+/// The ping sides, all in this process: nextview's writer and reader per size on one
+/// participant, and a plain Fast DDS participant per size.
+struct PingSides {
+  explicit PingSides(const std::string& profile) : participant(Config(profile), "bench_ping") {
+    for (const auto size : kSizes) {
+      ours[size].writer = std::make_unique<nextview::dds::Writer<Image>>(participant, PingTopic("nextview", size),
+                                                                         nextview::dds::Qos::Default().KeepLast(2));
+      ours[size].reader = std::make_unique<nextview::dds::Reader<Image>>(participant, PongTopic("nextview", size),
+                                                                         nextview::dds::Qos::Default().KeepLast(2));
+      plain[size] = std::make_unique<Plain>(profile, PingTopic("plain", size), PongTopic("plain", size));
+    }
+  }
+  static nextview::dds::DdsConfig Config(const std::string& profile) {
+    nextview::dds::DdsConfig config;
+    config.domain_id = kDomain;
+    config.profiles_file = profile;
+    return config;
+  }
+  /// Every ping side matched its echo within kMatchTimeout.
+  bool Matched() {
+    for (const auto size : kSizes) {
+      if (!ours[size].writer->WaitForMatched(1, kMatchTimeout) ||
+          !ours[size].reader->WaitForMatched(1, kMatchTimeout) ||
+          !nextview::dds::detail::WaitFor([&] { return plain[size]->Matched(); }, 1, kMatchTimeout))
+        return false;
+    }
+    return true;
+  }
+  /// One round trip of `ping`; false when the pong was lost.
+  bool RoundTrip(const std::string& impl, std::size_t size, Image& ping, Image& received) {
+    if (impl == "nextview") {
+      ours[size].writer->Write(ping);
+      return ours[size].reader->WaitTakeOne(received, kPongTimeout);
+    }
+    plain[size]->writer->write(&ping);
+    return plain[size]->Take(received, kPongTimeout);
+  }
+
   struct Ours {
     std::unique_ptr<nextview::dds::Writer<Image>> writer;
     std::unique_ptr<nextview::dds::Reader<Image>> reader;
   };
+  nextview::dds::Participant participant;
   std::map<std::size_t, Ours> ours;
   std::map<std::size_t, std::unique_ptr<Plain>> plain;
-  for (const auto size : sizes) {
-    ours[size].writer = std::make_unique<nextview::dds::Writer<Image>>(participant, PingTopic("nextview", size),
-                                                                       nextview::dds::Qos::Default().KeepLast(2));
-    ours[size].reader = std::make_unique<nextview::dds::Reader<Image>>(participant, PongTopic("nextview", size),
-                                                                       nextview::dds::Qos::Default().KeepLast(2));
-    plain[size] = std::make_unique<Plain>(profile, PingTopic("plain", size), PongTopic("plain", size));
-  }
-  for (const auto size : sizes) {
-    if (!ours[size].writer->WaitForMatched(1, std::chrono::seconds(20)) ||
-        !ours[size].reader->WaitForMatched(1, std::chrono::seconds(20)) ||
-        !nextview::dds::detail::WaitFor([&] { return plain[size]->Matched(); }, 1, std::chrono::seconds(20))) {
-      std::cerr << "echo processes did not match\n";
-      return 1;
-    }
-  }
+};
 
+struct Samples {
   std::map<std::pair<std::string, std::size_t>, std::vector<double>> one_way_ms, half_round_trip_ms;
   std::map<std::size_t, std::vector<double>> memcpy_ms;
-  const int rounds = 10;
-  const int warmup = 5;
+};
+
+/// `count` pings of one size through one implementation; the first `warmup` are not kept.
+void Ping(PingSides& sides, const std::string& impl, std::size_t size, Image& ping, int count, int warmup,
+          Samples& samples) {
   Image received;
-  for (int round = 0; round < rounds; ++round) {
-    for (const auto size : sizes) {
-      Image ping = MakeImage(size);
-      for (const auto& impl : impls) {
-        for (int i = 0; i < iterations / rounds + (round == 0 ? warmup : 0); ++i) {
-          const auto t0 = Clock::now();
-          StampSend(ping);
-          bool ok;
-          if (impl == "nextview") {
-            ours[size].writer->Write(ping);
-            ok = ours[size].reader->WaitTakeOne(received, std::chrono::seconds(2));
-          } else {
-            plain[size]->writer->write(&ping);
-            ok = plain[size]->Take(received, std::chrono::seconds(2));
-          }
-          const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / 2;
-          if (!ok) {
-            std::cerr << impl << " " << size << ": lost a sample\n";
-            continue;
-          }
-          if (round > 0 || i >= warmup) {
-            half_round_trip_ms[{impl, size}].push_back(ms);
-            one_way_ms[{impl, size}].push_back(ArrivalMs(received));
-          }
-        }
-      }
-      std::vector<std::uint8_t> destination(size);
-      for (int i = 0; i < 20; ++i) {
-        const auto t0 = Clock::now();
-        std::memcpy(destination.data(), ping.data().data(), size);
-        asm volatile("" : : "r"(destination.data()) : "memory");
-        memcpy_ms[size].push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
-      }
+  for (int i = 0; i < count; ++i) {
+    const auto t0 = Clock::now();
+    StampSend(ping);
+    const bool ok = sides.RoundTrip(impl, size, ping, received);
+    const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / 2;
+    if (!ok) {
+      std::cerr << impl << " " << size << ": lost a sample\n";
+      continue;
+    }
+    if (i >= warmup) {
+      samples.half_round_trip_ms[{impl, size}].push_back(ms);
+      samples.one_way_ms[{impl, size}].push_back(ArrivalMs(received));
     }
   }
-  for (const pid_t pid : children) kill(pid, SIGTERM);
-  for (const pid_t pid : children) waitpid(pid, nullptr, 0);
+}
 
+void TimeMemcpy(const Image& ping, std::size_t size, Samples& samples) {
+  std::vector<std::uint8_t> destination(size);
+  for (int i = 0; i < kMemcpyRepeats; ++i) {
+    const auto t0 = Clock::now();
+    std::memcpy(destination.data(), ping.data().data(), size);
+    asm volatile("" : : "r"(destination.data()) : "memory");
+    samples.memcpy_ms[size].push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+  }
+}
+
+/// The implementations interleaved in rounds, each size in turn, next to a memcpy of it.
+Samples Measure(PingSides& sides, int iterations) {
+  Samples samples;
+  for (int round = 0; round < kRounds; ++round) {
+    for (const auto size : kSizes) {
+      Image ping = MakeImage(size);
+      const int warmup = round == 0 ? kWarmup : 0;
+      for (const auto& impl : kImpls) Ping(sides, impl, size, ping, iterations / kRounds + warmup, warmup, samples);
+      TimeMemcpy(ping, size, samples);
+    }
+  }
+  return samples;
+}
+
+/// Prints the medians (p90); true when the target is met.
+bool PrintTable(const Samples& samples, int iterations) {
   const auto mib_s = [](std::size_t bytes, double ms) {
     return ms > 0 ? static_cast<double>(bytes) / (1 << 20) / (ms / 1000) : 0;
   };
+  const auto of = [](const auto& map, const auto& key) {
+    const auto it = map.find(key);
+    return it == map.end() ? std::vector<double>{} : it->second;
+  };
   std::cout << fmt::format("{} samples per size and implementation, interleaved in {} rounds, medians (p90)\n",
-                           iterations, rounds);
+                           iterations, kRounds);
   std::cout << "one-way: send to the echo's take, on the host's shared monotonic clock; rt/2: round trip / 2\n";
   std::cout << fmt::format("{:>8} | {:>17} {:>7} {:>7} | {:>17} {:>7} {:>7} | {:>10} | {:>7} {:>6}\n", "bytes",
                            "nextview one-way", "MiB/s", "rt/2", "plain one-way", "MiB/s", "rt/2", "ours/plain",
                            "memcpy", "GiB/s");
   bool target_met = true;
-  for (const auto size : sizes) {
-    const auto& o = one_way_ms[{"nextview", size}];
-    const auto& p = one_way_ms[{"plain", size}];
-    const double om = Median(o), pm = Median(p), mm = Median(memcpy_ms[size]);
+  for (const auto size : kSizes) {
+    const auto o = of(samples.one_way_ms, std::pair{std::string("nextview"), size});
+    const auto p = of(samples.one_way_ms, std::pair{std::string("plain"), size});
+    const double om = Median(o), pm = Median(p), mm = Median(of(samples.memcpy_ms, size));
     std::cout << fmt::format(
         "{:>8} | {:>8.3f} ({:>6.3f}) {:>7.0f} {:>7.3f} | {:>8.3f} ({:>6.3f}) {:>7.0f} {:>7.3f} | {:>10.3f} | {:>7.4f} "
         "{:>6.1f}\n",
-        size, om, P90(o), mib_s(size, om), Median(half_round_trip_ms[{"nextview", size}]), pm, P90(p), mib_s(size, pm),
-        Median(half_round_trip_ms[{"plain", size}]), pm > 0 ? om / pm : 0, mm, mib_s(size, mm) / 1024);
-    if (size == sizes.back()) target_met = om < 1.0;
+        size, om, P90(o), mib_s(size, om),
+        Median(of(samples.half_round_trip_ms, std::pair{std::string("nextview"), size})), pm, P90(p), mib_s(size, pm),
+        Median(of(samples.half_round_trip_ms, std::pair{std::string("plain"), size})), pm > 0 ? om / pm : 0, mm,
+        mib_s(size, mm) / 1024);
+    if (size == kSizes.back()) target_met = om < kTargetOneWayMs;
   }
   std::cout << fmt::format("target: a 1.8 MiB sample one-way in under 1 ms (median) through nextview: {}\n",
                            target_met ? "met" : "MISSED");
+  return target_met;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const auto args = ParseArgs(argc, argv);
+  if (!args) {
+    std::cerr << "usage: bench_dds_latency [--iterations N] [--profile XML]\n";
+    return 2;
+  }
+  if (!args->echo_impl.empty()) return RunEcho(args->echo_impl, args->echo_size, args->profile);
+  const std::vector<pid_t> children = StartEchoes(args->profile);
+  PingSides sides(args->profile);
+  if (!sides.Matched()) {
+    std::cerr << "echo processes did not match\n";
+    return 1;
+  }
+  const Samples samples = Measure(sides, args->iterations);
+  StopEchoes(children);
+  PrintTable(samples, args->iterations);
   return 0;
 }
