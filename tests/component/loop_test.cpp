@@ -1,4 +1,4 @@
-// The perception loop end to end (issues 7, 8, 9): `nextview demo --processes` on
+// The perception loop end to end: `nextview demo --processes` on
 // kitchen-fig4 (camera, recognizer, scene model and planner each in its own process), its
 // recording read by Foxglove's readers, the recording replayed into a fresh scene-model
 // server, and a 3-scene `nextview eval`. DDS domains 177-181.
@@ -100,7 +100,7 @@ TEST_F(Loop, ComponentsInSeparateProcessesTerminateWithEveryFoundObjectRight) {
   const std::string& last = steps.back();
   EXPECT_NE(last.find("\"terminate\":true"), std::string::npos) << last;
   EXPECT_NE(last.find("\"all_satisfied\":true"), std::string::npos) << last;
-  // Issue 7: every object of kitchen-fig4 found, with the right class and an accurate pose.
+  // Every object of kitchen-fig4 found, with the right class and an accurate pose.
   const auto count = [&](const std::string& needle) {
     int n = 0;
     for (std::size_t at = last.find(needle); at != std::string::npos; at = last.find(needle, at + 1)) ++n;
@@ -114,6 +114,8 @@ TEST_F(Loop, ComponentsInSeparateProcessesTerminateWithEveryFoundObjectRight) {
   EXPECT_EQ(count("\"class_right\":true"), found) << output_;
   EXPECT_EQ(count("\"pose_accurate\":true"), found) << output_;
   EXPECT_NE(output_.find("terminated, every object satisfied"), std::string::npos) << output_;
+  EXPECT_NE(output_.find("strategy greedy with exploration of occluded space (profile explore)"), std::string::npos)
+      << output_;
   for (int step = 1; step <= static_cast<int>(steps.size()); ++step) {
     char stem[16];
     std::snprintf(stem, sizeof stem, "step%02d", step);
@@ -189,8 +191,8 @@ std::vector<int> ProcessesMentioning(const std::string& text) {
   return pids;
 }
 
-// Ctrl-C stops `demo --processes` with its components: they run in their own process groups
-// (out of the terminal's reach), and before the fix the demo ignored the signal and they ran on.
+// Ctrl-C stops `demo --processes` with its components: they run in their own process groups,
+// out of the terminal's reach.
 TEST(Demo, InProcessesStopsAtASignalWithItsComponents) {
   const std::string out = ::testing::TempDir() + "/nextview_demo_signal_" + std::to_string(getpid());
   std::filesystem::remove_all(out);
@@ -212,9 +214,9 @@ TEST(Demo, InProcessesStopsAtASignalWithItsComponents) {
   std::filesystem::remove_all(out);
 }
 
-// The evaluation is resumable, so it must stop when asked: main() blocks the signals for the
-// components' runner, and before the fix eval ran on through SIGINT and SIGTERM. Here, not
-// in the cli tests: its first run needs the recognizer's caches (minutes on a new machine).
+// The evaluation is resumable, so it must stop when asked, although main() blocks the signals
+// for the components' runner. Here, not in the cli tests: its first run needs the
+// recognizer's caches (minutes on a new machine).
 TEST(Eval, StopsAtASignalKeepingTheRunsItFinished) {
   const std::string dir = ::testing::TempDir() + "/nextview_eval_signal_" + std::to_string(getpid());
   std::filesystem::remove_all(dir);
@@ -240,8 +242,7 @@ TEST(Eval, StopsAtASignalKeepingTheRunsItFinished) {
   std::filesystem::remove_all(dir);
 }
 
-// Another start viewpoint: the episodes take their first view there, and the report says so
-// (it had "viewpoint 6" written in).
+// Another start viewpoint: the episodes take their first view there, and the report says so.
 TEST(Eval, StartsWhereTheCameraIsConfiguredToStart) {
   const std::string out = ::testing::TempDir() + "/eval_start_" + std::to_string(getpid());
   std::filesystem::remove_all(out);
@@ -265,85 +266,77 @@ TEST(Eval, StartsWhereTheCameraIsConfiguredToStart) {
   std::filesystem::remove_all(out);
 }
 
-TEST(Eval, ThreeScenesWriteEveryOutputAndResume) {
-  const std::string out = ::testing::TempDir() + "/eval_" + std::to_string(getpid());
-  Process eval(
-      {kNextview, "eval", "--scenes", "3", "--max-objects", "3", "--jobs", "2", "--out", out, "--set", Domain(179)});
-  ASSERT_EQ(eval.Wait(std::chrono::seconds(600)), 0) << eval.Stdout() << eval.Stderr();
-  const auto summary = Lines(ReadText(out + "/summary.csv"));
-  ASSERT_EQ(summary.size(), 4u);
-  EXPECT_EQ(summary[0].rfind("strategy,runs,failed_runs,mean_steps,steps_ci95,mean_cost,cost_ci95,termination_rate", 0),
-            0u)
-      << summary[0];
-  EXPECT_EQ(summary[1].rfind("greedy,3,0,", 0), 0u) << summary[1];
-  const auto runs = Lines(ReadText(out + "/runs.csv"));
-  EXPECT_EQ(runs.size(), 10u);
+/// Splits a CSV line at its commas.
+std::vector<std::string> Fields(const std::string& line) {
+  std::vector<std::string> f;
+  std::stringstream in(line);
+  for (std::string field; std::getline(in, field, ',');) f.push_back(field);
+  return f;
+}
+
+// Every true object at every step: as many lines as the steps' objects, and they agree with
+// the steps' rates (a scene of n objects, k recognised: k of its n lines say so).
+void ExpectObjectsAgreeWithSteps(const std::string& out) {
   const auto steps = Lines(ReadText(out + "/steps.csv"));
-  EXPECT_EQ(steps[0].rfind("strategy,scene_index,scene,step,viewpoint,movement_cost", 0), 0u);
-  {  // Every true object at every step: as many lines as the steps' objects, and they agree
-     // with the steps' rates (a scene of n objects, k recognised: k of its n lines say so).
-    const auto objects = Lines(ReadText(out + "/objects.csv"));
-    ASSERT_GE(objects.size(), 2u);
-    EXPECT_EQ(objects[0],
-              "strategy,scene_index,step,true_instance,class,detected,class_right,pose_accurate,position_error_m,"
-              "angle_error_rad,add_s_m,diameter_m,nees,components,map_class_probability");
-    std::map<std::string, std::pair<int, int>> of_step;  // "strategy,scene,step" -> (objects, recognised)
-    for (std::size_t i = 1; i < objects.size(); ++i) {
-      std::vector<std::string> f;
-      std::stringstream line(objects[i]);
-      for (std::string field; std::getline(line, field, ',');) f.push_back(field);
-      ASSERT_EQ(f.size(), 15u) << objects[i];
-      auto& [n, recognised] = of_step[f[0] + "," + f[1] + "," + f[2]];
-      ++n;
-      recognised += f[7] == "1";
-    }
-    EXPECT_EQ(of_step.size(), steps.size() - 1) << "every step has its objects";
-    for (std::size_t i = 1; i < steps.size(); ++i) {
-      std::vector<std::string> f;
-      std::stringstream line(steps[i]);
-      for (std::string field; std::getline(line, field, ',');) f.push_back(field);
-      ASSERT_GE(f.size(), 9u);
-      const auto it = of_step.find(f[0] + "," + f[1] + "," + f[3]);
-      ASSERT_NE(it, of_step.end()) << steps[i];
-      EXPECT_NEAR(std::stod(f[8]), double(it->second.second) / it->second.first, 1e-9) << steps[i];
-    }
+  const auto objects = Lines(ReadText(out + "/objects.csv"));
+  ASSERT_GE(objects.size(), 2u);
+  EXPECT_EQ(objects[0],
+            "strategy,scene_index,step,true_instance,class,detected,class_right,pose_accurate,position_error_m,"
+            "angle_error_rad,add_s_m,diameter_m,nees,components,map_class_probability");
+  std::map<std::string, std::pair<int, int>> of_step;  // "strategy,scene,step" -> (objects, recognised)
+  for (std::size_t i = 1; i < objects.size(); ++i) {
+    const auto f = Fields(objects[i]);
+    ASSERT_EQ(f.size(), 15u) << objects[i];
+    auto& [n, recognised] = of_step[f[0] + "," + f[1] + "," + f[2]];
+    ++n;
+    recognised += f[7] == "1";
   }
-  for (const char* file :
-       {"fig6a_steps.png", "fig6b_cost.png", "fig7a_termination.png", "fig7b_rates.png", "report.md"})
-    EXPECT_TRUE(std::filesystem::exists(out + "/" + file)) << file;
-  EXPECT_NE(ReadText(out + "/report.md").find("Wilcoxon"), std::string::npos);
-  {  // Issue 8's targets, each judged: met or missed, with the paired figures.
-    const std::string report = ReadText(out + "/report.md");
-    const auto section = report.find("## Targets");
-    ASSERT_NE(section, std::string::npos) << report;
-    const std::string targets = report.substr(section, report.find("## Paired tests") - section);
-    for (const char* target :
-         {"| greedy takes fewer steps than incremental, p < 0.05 |",
-          "| incremental takes fewer steps than random, p < 0.05 |",
-          "| greedy's movement cost is below incremental's |", "| greedy's movement cost is below random's |",
-          "| greedy's recognition rate is at least incremental's at steps 2, 3 and 4 |",
-          "| greedy's recognition rate is at least random's at steps 2, 3 and 4 |",
-          "| greedy terminates in at least 95% of its runs |", "| the whole evaluation takes at most 60 minutes |"})
-      EXPECT_NE(targets.find(target), std::string::npos) << target << "\n" << targets;
-    EXPECT_NE(targets.find("(3 scenes; the targets are set for the default 80)"), std::string::npos) << targets;
-    int judged = 0;
-    for (const auto& line : Lines(targets))
-      if (line.starts_with("| greedy") || line.starts_with("| incremental") || line.starts_with("| the whole")) {
-        EXPECT_TRUE(line.ends_with("| met |") || line.ends_with("| **missed** |")) << line;
-        ++judged;
-      }
-    EXPECT_EQ(judged, 8) << targets;
+  EXPECT_EQ(of_step.size(), steps.size() - 1) << "every step has its objects";
+  for (std::size_t i = 1; i < steps.size(); ++i) {
+    const auto f = Fields(steps[i]);
+    ASSERT_GE(f.size(), 9u);
+    const auto it = of_step.find(f[0] + "," + f[1] + "," + f[3]);
+    ASSERT_NE(it, of_step.end()) << steps[i];
+    EXPECT_NEAR(std::stod(f[8]), double(it->second.second) / it->second.first, 1e-9) << steps[i];
   }
-  // Resumable: a second run keeps all nine, and computes from them exactly what the first did
-  // (the tables after the timing), but for the time target: judged on the first, which ran
-  // them all, and not on the second, which says why.
-  const auto tables = [&] {
-    const std::string report = ReadText(out + "/report.md");
-    return report.substr(report.find("## Summary"));
-  };
+}
+
+// The evaluation's targets, each judged: met or missed, with the paired figures.
+void ExpectTargetsJudged(const std::string& report) {
+  const auto section = report.find("## Targets");
+  ASSERT_NE(section, std::string::npos) << report;
+  const std::string targets = report.substr(section, report.find("## Paired tests") - section);
+  for (const char* target :
+       {"| greedy takes fewer steps than incremental, p < 0.05 |",
+        "| incremental takes fewer steps than random, p < 0.05 |", "| greedy's movement cost is below incremental's |",
+        "| greedy's movement cost is below random's |",
+        "| greedy's recognition rate is at least incremental's at steps 2, 3 and 4 |",
+        "| greedy's recognition rate is at least random's at steps 2, 3 and 4 |",
+        "| greedy terminates in at least 95% of its runs |", "| the whole evaluation takes at most 60 minutes |"})
+    EXPECT_NE(targets.find(target), std::string::npos) << target << "\n" << targets;
+  EXPECT_NE(targets.find("(3 scenes; the targets are set for the default 80)"), std::string::npos) << targets;
+  int judged = 0;
+  for (const auto& line : Lines(targets))
+    if (line.starts_with("| greedy") || line.starts_with("| incremental") || line.starts_with("| the whole")) {
+      EXPECT_TRUE(line.ends_with("| met |") || line.ends_with("| **missed** |")) << line;
+      ++judged;
+    }
+  EXPECT_EQ(judged, 8) << targets;
+}
+
+/// The report from its summary on: what the runs decide, not the timing above it.
+std::string ReportTables(const std::string& out) {
+  const std::string report = ReadText(out + "/report.md");
+  return report.substr(report.find("## Summary"));
+}
+
+// Resumable: a second run keeps all nine, and computes from them exactly what the first did
+// (the tables after the timing), but for the time target: judged on the first, which ran
+// them all, and not on the second, which says why.
+void ExpectResumeComputesTheSame(const std::string& out) {
   const std::string time_row = "| the whole evaluation takes at most 60 minutes |";
   const std::string not_timed = " (the time is not judged: 9 runs were kept from before)";
-  std::string first_tables = tables();
+  std::string first_tables = ReportTables(out);
   const auto time = first_tables.find(time_row);
   ASSERT_NE(time, std::string::npos) << first_tables;
   first_tables.erase(time, first_tables.find('\n', time) + 1 - time);
@@ -352,7 +345,7 @@ TEST(Eval, ThreeScenesWriteEveryOutputAndResume) {
   Process again({kNextview, "eval", "--scenes", "3", "--max-objects", "3", "--out", out, "--set", Domain(179)});
   ASSERT_EQ(again.Wait(std::chrono::seconds(120)), 0) << again.Stderr();
   EXPECT_NE(again.Stderr().find("9 kept"), std::string::npos) << again.Stderr();
-  std::string second_tables = tables();
+  std::string second_tables = ReportTables(out);
   EXPECT_EQ(second_tables.find(time_row), std::string::npos) << second_tables;
   const auto note = second_tables.find(not_timed);
   ASSERT_NE(note, std::string::npos) << second_tables;
@@ -362,11 +355,16 @@ TEST(Eval, ThreeScenesWriteEveryOutputAndResume) {
   EXPECT_EQ(ReadText(out + "/steps.csv"), first_steps);
   EXPECT_EQ(ReadText(out + "/objects.csv"), first_objects);
   EXPECT_EQ(ReadText(out + "/summary.csv"), first_summary);
-  // The folder records what decided its runs; other settings are refused before anything is
-  // run or written, naming what differs (the DDS domain is not among them).
+}
+
+// The folder records what decided its runs; other settings are refused before anything is
+// run or written, naming what differs (the DDS domain is not among them).
+void ExpectOtherSettingsRefused(const std::string& out) {
+  const std::string first_runs = ReadText(out + "/runs.csv");
   const std::string settings = ReadText(out + "/settings.txt");
   EXPECT_NE(settings.find("eval.seed=1\n"), std::string::npos) << settings;
   EXPECT_NE(settings.find("eval.max_objects=3\n"), std::string::npos) << settings;
+  EXPECT_NE(settings.find("eval.profile=explore\n"), std::string::npos) << settings;
   EXPECT_EQ(settings.find("dds."), std::string::npos) << settings;
   const auto code = settings.find("eval.code=");
   ASSERT_NE(code, std::string::npos) << settings;
@@ -389,6 +387,33 @@ TEST(Eval, ThreeScenesWriteEveryOutputAndResume) {
   EXPECT_NE(other_build.Stderr().find("was eval.code="), std::string::npos) << other_build.Stderr();
   EXPECT_EQ(ReadText(out + "/runs.csv"), first_runs);
   EXPECT_EQ(ReadText(out + "/settings.txt"), settings);
+}
+
+TEST(Eval, ThreeScenesWriteEveryOutputAndResume) {
+  const std::string out = ::testing::TempDir() + "/eval_" + std::to_string(getpid());
+  Process eval(
+      {kNextview, "eval", "--scenes", "3", "--max-objects", "3", "--jobs", "2", "--out", out, "--set", Domain(179)});
+  ASSERT_EQ(eval.Wait(std::chrono::seconds(600)), 0) << eval.Stdout() << eval.Stderr();
+  const auto summary = Lines(ReadText(out + "/summary.csv"));
+  ASSERT_EQ(summary.size(), 4u);
+  EXPECT_EQ(summary[0].rfind("strategy,runs,failed_runs,mean_steps,steps_ci95,mean_cost,cost_ci95,termination_rate", 0),
+            0u)
+      << summary[0];
+  EXPECT_EQ(summary[1].rfind("greedy,3,0,", 0), 0u) << summary[1];
+  const auto runs = Lines(ReadText(out + "/runs.csv"));
+  EXPECT_EQ(runs.size(), 10u);
+  const auto steps = Lines(ReadText(out + "/steps.csv"));
+  EXPECT_EQ(steps[0].rfind("strategy,scene_index,scene,step,viewpoint,movement_cost", 0), 0u);
+  ASSERT_NO_FATAL_FAILURE(ExpectObjectsAgreeWithSteps(out));
+  for (const char* file :
+       {"fig6a_steps.png", "fig6b_cost.png", "fig7a_termination.png", "fig7b_rates.png", "report.md"})
+    EXPECT_TRUE(std::filesystem::exists(out + "/" + file)) << file;
+  const std::string report = ReadText(out + "/report.md");
+  EXPECT_NE(report.find("Wilcoxon"), std::string::npos);
+  EXPECT_NE(report.find("profile explore (deploy/config/explore.yaml)"), std::string::npos) << report;
+  ASSERT_NO_FATAL_FAILURE(ExpectTargetsJudged(report));
+  ASSERT_NO_FATAL_FAILURE(ExpectResumeComputesTheSame(out));
+  ASSERT_NO_FATAL_FAILURE(ExpectOtherSettingsRefused(out));
   std::filesystem::remove_all(out);
 }
 
