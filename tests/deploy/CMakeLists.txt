@@ -10,8 +10,8 @@ gtest_discover_tests(nextview_deploy_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEO
 foreach(mode plain secure)
   add_test(NAME deploy.netns_loop_${mode}
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/netns_loop_test.sh $<TARGET_FILE:nextview> ${mode})
-  # Alone: with another loop beside it on two cores, the secured hosts' first images were
-  # seen never to reach the recognizer (90 s without a measurement, with and without this
-  # build's changes), the plain loop is slower but passes.
+  # Alone: with another loop beside it on two cores, the secured hosts' first view can fail
+  # to reach the recognizer at all (90 s without a measurement; a known weakness of the
+  # secured start under load, not of the loop).
   set_tests_properties(deploy.netns_loop_${mode} PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 endforeach()
