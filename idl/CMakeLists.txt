@@ -6,9 +6,10 @@ find_program(FASTDDSGEN fastddsgen REQUIRED)
 
 set(NEXTVIEW_IDL_TYPES
   builtin_interfaces/Time builtin_interfaces/Duration
-  std_msgs/Header std_msgs/ColorRGBA
+  std_msgs/Header std_msgs/ColorRGBA std_msgs/Empty
   geometry_msgs/Point geometry_msgs/Vector3 geometry_msgs/Quaternion geometry_msgs/Pose
   geometry_msgs/PoseStamped geometry_msgs/PoseWithCovariance geometry_msgs/PoseWithCovarianceStamped
+  geometry_msgs/Transform geometry_msgs/TransformStamped tf2_msgs/TFMessage
   sensor_msgs/RegionOfInterest sensor_msgs/Image sensor_msgs/CameraInfo sensor_msgs/PointField
   sensor_msgs/PointCloud2 sensor_msgs/CompressedImage
   visualization_msgs/UVCoordinate visualization_msgs/MeshFile visualization_msgs/Marker
@@ -18,7 +19,7 @@ set(NEXTVIEW_IDL_TYPES
   nextview_msgs/SceneModel nextview_msgs/Detection nextview_msgs/Measurement
   nextview_msgs/ViewpointCommand nextview_msgs/ViewpointEvaluation nextview_msgs/PlanResult
   nextview_msgs/GroundTruthObject nextview_msgs/GroundTruth nextview_msgs/StatusCounter
-  nextview_msgs/ComponentStatus
+  nextview_msgs/ComponentStatus nextview_msgs/MoveResult
 )
 set(NEXTVIEW_IDL_TYPES ${NEXTVIEW_IDL_TYPES} PARENT_SCOPE)
 

@@ -10,6 +10,6 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   msg/ClassProbability.msg msg/PoseGaussian.msg msg/ObjectHypothesis.msg msg/SceneModel.msg
   msg/Detection.msg msg/Measurement.msg msg/ViewpointCommand.msg msg/ViewpointEvaluation.msg
   msg/PlanResult.msg msg/GroundTruthObject.msg msg/GroundTruth.msg msg/StatusCounter.msg
-  msg/ComponentStatus.msg
+  msg/ComponentStatus.msg msg/MoveResult.msg
   DEPENDENCIES std_msgs geometry_msgs)
 ament_package()
