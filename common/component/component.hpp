@@ -5,10 +5,13 @@
 /// it, and a status reporter. Several compose in one process (`nextview run a b`), each on
 /// its own thread, sharing one participant, as ROS 2 composes nodes.
 
+#include "common/component/robot_contract.hpp"
 #include "common/component/status.hpp"
 #include "common/config/config.hpp"
+#include "common/dds/endpoint.hpp"
 #include "common/dds/participant.hpp"
 #include "common/dds/waitset_loop.hpp"
+#include "std_msgs/msg/Empty.h"
 
 #include <functional>
 #include <memory>
@@ -46,6 +49,20 @@ class Component {
   dds::Participant& participant() { return participant_; }
   dds::WaitSetLoop& loop() { return loop_; }
   spdlog::logger& log() { return *log_; }
+  /// Calls `handler` on this component's loop for each message on nextview/reset: the state
+  /// of an episode goes, the component runs on (one table after another). Counted as "resets".
+  void OnReset(std::function<void()> handler) {
+    reset_ = std::make_unique<dds::Reader<std_msgs::msg::Empty>>(participant_, kResetTopic, dds::Qos::Default());
+    WatchDecoding(*reset_, kResetTopic);
+    auto& resets = status_.Counter("resets");
+    loop_.OnData(*reset_, [this, &resets, handler = std::move(handler)] {
+      const std::size_t n = reset_->TakeAll([](const std_msgs::msg::Empty&, const auto&) {});
+      if (n == 0) return;
+      resets.fetch_add(1);
+      log_->info("{}: reset, a new episode", name_);
+      handler();
+    });
+  }
   /// Reports this reader's rejected (undecodable) samples on the status topic.
   void WatchDecoding(const dds::ReaderBase& reader, const std::string& topic) {
     const auto* stats = &reader.decode_stats();
@@ -58,6 +75,7 @@ class Component {
   StatusReporter status_;
   std::shared_ptr<spdlog::logger> log_;
   dds::WaitSetLoop loop_;
+  std::unique_ptr<dds::Reader<std_msgs::msg::Empty>> reset_;
 };
 
 /// How `nextview run` finds a component.

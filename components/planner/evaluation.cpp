@@ -99,7 +99,8 @@ std::string UnavailableReason(const PlanContext& context, const Candidate& candi
   const auto& unreachable = context.unreachable_ids;
   if (std::find(unreachable.begin(), unreachable.end(), candidate.viewpoint_id) != unreachable.end())
     return "listed in planner.unreachable_viewpoints";
-  if (context.input.reachable && !context.input.reachable(candidate)) return "not reachable";
+  if (context.input.unreachable_reason)
+    if (std::string why = context.input.unreachable_reason(candidate); !why.empty()) return why;
   const bool here = (from.viewpoint_id != 0 && candidate.viewpoint_id == from.viewpoint_id) ||
                     (from.viewpoint_id == 0 && SamePose(candidate.X_world_camera, from.X_world_camera));
   if (here && !context.config.allow_stay) return "the current viewpoint (planner.allow_stay is false)";

@@ -91,9 +91,9 @@ struct PlanInput {
   bool view_taken_here{true};
   /// Exploration: the previous plan's Plan::views_taken (empty: none yet).
   std::span<const TakenView> views_taken;
-  /// Optional: false for a candidate the robot cannot reach now (reported unreachable).
-  /// Called from the worker threads concurrently: it must be safe for that.
-  std::function<bool(const Candidate&)> reachable;
+  /// Optional: why the robot cannot reach a candidate now (reported unreachable with that
+  /// reason); empty: it can. Called from the worker threads concurrently: it must be safe for that.
+  std::function<std::string(const Candidate&)> unreachable_reason;
 };
 
 struct Plan {

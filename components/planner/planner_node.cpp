@@ -51,6 +51,15 @@ nextview_msgs::msg::ViewpointEvaluation ToMsg(const CandidateEvaluation& e) {
   return m;
 }
 
+/// The robot's goal for `command`: the same pose, stamped as the command (a MoveResult copies
+/// the stamp, which names the command it answers).
+geometry_msgs::msg::PoseStamped GoalPoseOf(const nextview_msgs::msg::ViewpointCommand& command) {
+  geometry_msgs::msg::PoseStamped goal;
+  goal.header() = command.header();
+  goal.pose() = command.target();
+  return goal;
+}
+
 }  // namespace
 
 void PlannerNode::Config::Validate() const {
@@ -81,6 +90,8 @@ PlannerNode::PlannerNode(const std::string& name, component::Context& context)
       pose_(participant(), "camera/pose", dds::Qos::Latched()),
       plan_(participant(), "planner/plan", dds::Qos::Default().KeepLast(10)),
       goto_(participant(), "camera/goto", dds::Qos::Default().KeepLast(10)),
+      goal_pose_(participant(), component::kGoalPoseTopic, dds::Qos::Default().KeepLast(1)),
+      move_result_(participant(), component::kMoveResultTopic, dds::Qos::Default().KeepLast(10)),
       plans_(status().Counter("plans")),
       commands_(status().Counter("commands")),
       terminations_(status().Counter("terminations")),
@@ -88,7 +99,9 @@ PlannerNode::PlannerNode(const std::string& name, component::Context& context)
       unreachable_(status().Counter("candidates.unreachable")),
       failed_(status().Counter("candidates.failed")),
       plans_with_older_map_(status().Counter("plans.older_map")),
-      commands_repeated_(status().Counter("commands.repeated")) {
+      commands_repeated_(status().Counter("commands.repeated")),
+      moves_failed_(status().Counter("moves.failed")),
+      moves_timed_out_(status().Counter("moves.timed_out")) {
   perception::MeasurementModel model = perception::MeasurementModel::Default();
   if (!config_.measurement_model_file.empty())
     model = perception::MeasurementModel::Load(config_.measurement_model_file);
@@ -105,11 +118,15 @@ PlannerNode::PlannerNode(const std::string& name, component::Context& context)
   }
   WatchDecoding(scene_, "scene_model/objects");
   WatchDecoding(pose_, "camera/pose");
+  WatchDecoding(move_result_, component::kMoveResultTopic);
+  loop().OnData(move_result_, [this] { OnMoveResult(); });
+  OnReset([this] { Reset(); });
   // The pose first: a scene model and the pose it was measured from may arrive together.
   loop().OnData(pose_, [this] { OnPose(); });
   loop().OnData(scene_, [this] { OnScene(); });
   loop().Every(kPollPeriod, [this] {
     PlanWhenMapIsReady();
+    GiveUpLateMove();
     RepeatUnansweredCommand();
   });
   log().info("planner: strategy {}, {} candidates, {} workers", config_.planner.strategy, candidates_.size(),
@@ -159,16 +176,68 @@ void PlannerNode::OnScene() {
 }
 
 void PlannerNode::RepeatUnansweredCommand() {
-  if (!unanswered_command_ || config_.command_repeat_s <= 0.0) return;
+  // Never while the robot is on its way: only a move that arrived and brought no images.
+  if (!unanswered_command_ || !command_arrived_ || config_.command_repeat_s <= 0.0) return;
   if (std::chrono::steady_clock::now() - command_sent_at_ < std::chrono::duration<double>(config_.command_repeat_s))
     return;
   // The same command again (same sequence number): the camera takes the view once more.
   component::StampNow(unanswered_command_->header().stamp());
   commands_repeated_.fetch_add(1);  // counted first: whoever gets the command may read the counter
   goto_.Write(*unanswered_command_);
+  goal_pose_.Write(GoalPoseOf(*unanswered_command_));
   command_sent_at_ = std::chrono::steady_clock::now();
   log().warn("planner: no measurement {} s after command {} (viewpoint {}); sent it again", config_.command_repeat_s,
              unanswered_command_->sequence_number(), unanswered_command_->viewpoint_id());
+}
+
+void PlannerNode::OnMoveResult() {
+  move_result_.TakeAll([this](const nextview_msgs::msg::MoveResult& result, const auto&) {
+    if (!unanswered_command_ || command_arrived_) return;  // answered already, or not ours
+    const auto& command = *unanswered_command_;
+    const bool ours = result.goal_sequence() != 0 ? result.goal_sequence() == command.sequence_number()
+                                                  : result.goal_stamp() == command.header().stamp();
+    if (!ours) return;  // an older goal's (late) answer
+    if (result.success()) {
+      command_arrived_ = true;
+      command_sent_at_ = std::chrono::steady_clock::now();  // images are due from now
+      return;
+    }
+    moves_failed_.fetch_add(1);
+    GiveUpMove("move failed: " + (result.message().empty() ? std::string("no reason given") : result.message()));
+  });
+}
+
+void PlannerNode::GiveUpLateMove() {
+  if (!unanswered_command_ || command_arrived_ || config_.move_timeout_s <= 0.0) return;
+  if (std::chrono::steady_clock::now() - command_sent_at_ < std::chrono::duration<double>(config_.move_timeout_s))
+    return;
+  moves_timed_out_.fetch_add(1);
+  GiveUpMove(fmt::format("no arrival within {} s", config_.move_timeout_s));
+}
+
+void PlannerNode::GiveUpMove(const std::string& why) {
+  const std::uint32_t viewpoint = unanswered_command_->viewpoint_id();
+  unreachable_this_episode_[viewpoint] = why;
+  unanswered_command_.reset();
+  --steps_;  // the move was not made
+  log().warn("planner: viewpoint {} unreachable this episode ({}); planning again without it", viewpoint, why);
+  if (!planned_scene_) return;
+  const nextview_msgs::msg::SceneModel scene = *planned_scene_;
+  PlanFor(scene);
+}
+
+void PlannerNode::Reset() {
+  pending_scene_.reset();
+  planned_scene_.reset();
+  unanswered_command_.reset();
+  command_arrived_ = false;
+  last_measurement_sequence_.reset();
+  unreachable_this_episode_.clear();
+  views_taken_.clear();
+  occupancy_.reset();
+  have_octomap_ = false;
+  octomap_stamp_ns_ = 0;
+  steps_ = 0;
 }
 
 void PlannerNode::PlanWhenMapIsReady() {
@@ -219,6 +288,10 @@ PlanInput PlannerNode::PlanInputFor(const estimation::Scene& belief) const {
   // The view just measured was taken where the camera stands now (when its pose is known).
   input.view_taken_here = have_pose_;
   input.views_taken = views_taken_;
+  input.unreachable_reason = [this](const Candidate& c) {
+    const auto it = unreachable_this_episode_.find(c.viewpoint_id);
+    return it == unreachable_this_episode_.end() ? std::string() : it->second;
+  };
   return input;
 }
 
@@ -256,7 +329,9 @@ void PlannerNode::SendCommand(std::uint32_t viewpoint_id) {
   command.target(convert::ToPoseMsg(viewpoints_.at(viewpoint_id - 1).X_world_camera));
   commands_.fetch_add(1);  // counted first: whoever gets the command may read the counter
   goto_.Write(command);
+  goal_pose_.Write(GoalPoseOf(command));
   unanswered_command_ = command;
+  command_arrived_ = false;
   command_sent_at_ = std::chrono::steady_clock::now();
   commanded_viewpoint_ = viewpoint_id;
   ++steps_;
@@ -277,6 +352,7 @@ void PlannerNode::LogMove(const nextview_msgs::msg::SceneModel& msg, const Plan&
 }
 
 void PlannerNode::PlanFor(const nextview_msgs::msg::SceneModel& msg) {
+  planned_scene_ = msg;
   const estimation::Scene belief = DecodeBelief(msg);
   if (belief.objects.empty()) empty_scenes_.fetch_add(1);
   Plan plan = planner_->MakePlan(PlanInputFor(belief));

@@ -2,12 +2,16 @@
 /// @file
 /// `nextview run planner`: the planner's DDS node. On every new scene model (a new
 /// measurement_sequence on `scene_model/objects`) it plans from where the camera stands
-/// (`camera/pose`), with the scene model's OctoMap (`scene_model/octomap`) when there is one,
-/// publishes `planner/plan` (Table II) and, unless it terminates, `camera/goto`.
+/// (`camera/pose`, the measured pose), with the scene model's OctoMap (`scene_model/octomap`)
+/// when there is one, publishes `planner/plan` (Table II) and, unless it terminates,
+/// `camera/goto` and the same goal as `nextview/goal_pose` for the robot. A move the robot
+/// reports failed (`nextview/move_result`) or that does not arrive in time makes that
+/// viewpoint unreachable for the episode, and the planner plans again without it.
 /// Topics and choices: components/planner/README.md.
 
 #include <chrono>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -18,6 +22,7 @@
 #include "common/sim/database.hpp"
 #include "components/planner/planner.hpp"
 #include "geometry_msgs/msg/PoseStamped.h"
+#include "nextview_msgs/msg/MoveResult.h"
 #include "nextview_msgs/msg/PlanResult.h"
 #include "nextview_msgs/msg/SceneModel.h"
 #include "nextview_msgs/msg/ViewpointCommand.h"
@@ -49,6 +54,9 @@ class PlannerNode final : public component::Component {
     /// A command that no new measurement follows within this long is sent again (its images
     /// were lost: a pair dropped, a link cut); 0: never.
     double command_repeat_s{10.0};
+    /// A move that neither arrives (nextview/move_result success) nor brings a measurement
+    /// within this long makes its viewpoint unreachable for the episode; 0: wait forever.
+    double move_timeout_s{60.0};
     // The estimation settings a "what if" update needs (keep equal to the scene model's).
     double entropy_threshold{-12.0};
     double motion_sigma_xy_m{0.0168};
@@ -74,8 +82,12 @@ class PlannerNode final : public component::Component {
         "a plan waits this long for the OctoMap holding the view just measured, then uses the map it has (s)",
         Range<double>{0.0, 60.0});
       v("command_repeat_s", command_repeat_s,
-        "a command no new measurement follows within this long is sent again (s; 0: never)",
+        "a command that arrived and no new measurement follows within this long is sent again (s; 0: never)",
         Range<double>{0.0, 3600.0});
+      v("move_timeout_s", move_timeout_s,
+        "a move with no arrival (nextview/move_result) and no measurement within this long makes its viewpoint "
+        "unreachable for the episode (s; 0: wait forever)",
+        Range<double>{0.0, 86400.0});
       v("entropy_threshold", entropy_threshold, "an object is satisfied under this Eq. 13 bound (nats; as scene_model)",
         Range<double>{-100.0, 100.0});
       v("motion_sigma_xy_m", motion_sigma_xy_m, "transition noise per move, world x and y (m; paper V.C)",
@@ -98,6 +110,14 @@ class PlannerNode final : public component::Component {
   void OnScene();
   void OnPose();
   void OnOctomap();
+  void OnMoveResult();
+  /// A new episode: the views taken, the unreachable viewpoints and the step count go.
+  void Reset();
+  /// The move to `viewpoint_id` failed: unreachable for the episode, and a new plan from the
+  /// scene model the failed one came from.
+  void GiveUpMove(const std::string& why);
+  /// Gives up a move that has not arrived within move_timeout_s.
+  void GiveUpLateMove();
   /// Plans for the pending scene once the map holds the camera's current view (or the wait
   /// is over).
   void PlanWhenMapIsReady();
@@ -112,7 +132,8 @@ class PlannerNode final : public component::Component {
   /// The plan's counters and rejections (skipped objects, failed candidates).
   void CountPlan(const Plan& plan);
   void PublishPlan(const nextview_msgs::msg::SceneModel& msg, const Plan& plan);
-  /// camera/goto to `viewpoint_id`, remembered until a measurement answers it.
+  /// camera/goto and nextview/goal_pose to `viewpoint_id`, remembered until a measurement
+  /// answers it.
   void SendCommand(std::uint32_t viewpoint_id);
   void LogMove(const nextview_msgs::msg::SceneModel& msg, const Plan& plan);
 
@@ -127,6 +148,8 @@ class PlannerNode final : public component::Component {
   std::unique_ptr<dds::Reader<octomap_msgs::msg::Octomap>> octomap_;
   dds::Writer<nextview_msgs::msg::PlanResult> plan_;
   dds::Writer<nextview_msgs::msg::ViewpointCommand> goto_;
+  dds::Writer<geometry_msgs::msg::PoseStamped> goal_pose_;
+  dds::Reader<nextview_msgs::msg::MoveResult> move_result_;
 
   Eigen::Isometry3d X_world_camera_{Eigen::Isometry3d::Identity()};
   bool have_pose_{false};
@@ -137,8 +160,15 @@ class PlannerNode final : public component::Component {
   std::int64_t pose_stamp_ns_{0};     ///< header stamp of camera/pose: the view last captured
   std::optional<nextview_msgs::msg::SceneModel> pending_scene_;
   std::chrono::steady_clock::time_point pending_since_;
+  /// The last command until a measurement answers it: when it went out, and whether the
+  /// robot has reported it arrived.
   std::optional<nextview_msgs::msg::ViewpointCommand> unanswered_command_;
   std::chrono::steady_clock::time_point command_sent_at_;
+  bool command_arrived_{false};
+  /// The scene model the last plan was made from: planned again when its move fails.
+  std::optional<nextview_msgs::msg::SceneModel> planned_scene_;
+  /// Viewpoints the robot failed to reach this episode, with why.
+  std::map<std::uint32_t, std::string> unreachable_this_episode_;
   std::optional<std::uint64_t> last_measurement_sequence_;
   std::uint64_t command_sequence_{0};
   int steps_{0};
@@ -153,6 +183,8 @@ class PlannerNode final : public component::Component {
   std::atomic<std::uint64_t>& failed_;
   std::atomic<std::uint64_t>& plans_with_older_map_;
   std::atomic<std::uint64_t>& commands_repeated_;
+  std::atomic<std::uint64_t>& moves_failed_;
+  std::atomic<std::uint64_t>& moves_timed_out_;
   nextview_msgs::msg::SceneModel scene_msg_;  // reused between takes
 };
 

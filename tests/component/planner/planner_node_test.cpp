@@ -47,8 +47,14 @@ struct Rig {
         pose(participant, "camera/pose", dds::Qos::Latched()),
         octomap(participant, "scene_model/octomap", dds::Qos::Latched()),
         plans(participant, "planner/plan", dds::Qos::Default().KeepLast(10)),
-        commands(participant, "camera/goto", dds::Qos::Default().KeepLast(10)) {
+        commands(participant, "camera/goto", dds::Qos::Default().KeepLast(10)),
+        goals(participant, component::kGoalPoseTopic, dds::Qos::Default().KeepLast(10)),
+        move_results(participant, component::kMoveResultTopic, dds::Qos::Default().KeepLast(10)),
+        reset(participant, component::kResetTopic, dds::Qos::Default()) {
     EXPECT_TRUE(scene.WaitForMatched(1, 5s));
+    EXPECT_TRUE(goals.WaitForMatched(1, 5s));
+    EXPECT_TRUE(move_results.WaitForMatched(1, 5s));
+    EXPECT_TRUE(reset.WaitForMatched(1, 5s));
     EXPECT_TRUE(pose.WaitForMatched(1, 5s));
     EXPECT_TRUE(plans.WaitForMatched(1, 5s));
     EXPECT_TRUE(commands.WaitForMatched(1, 5s));
@@ -95,6 +101,16 @@ struct Rig {
                       reinterpret_cast<const std::int8_t*>(bytes.data()) + bytes.size());
     octomap.Write(msg);
   }
+  /// The robot's answer to `command`, by its sequence number or (sequence 0) its stamp.
+  void SendMoveResult(const ViewpointCommand& command, bool success, const std::string& message = {},
+                      bool by_stamp = false) {
+    nextview_msgs::msg::MoveResult msg;
+    msg.goal_sequence(by_stamp ? 0 : command.sequence_number());
+    msg.goal_stamp(command.header().stamp());
+    msg.success(success);
+    msg.message(message);
+    move_results.Write(msg);
+  }
   void SendScene(const estimation::Scene& belief, std::uint64_t sequence, std::uint64_t measurement) {
     SceneModel msg;
     convert::ToSceneModelMsg(belief, estimation::EstimationConfig{}, msg);
@@ -112,6 +128,9 @@ struct Rig {
   dds::Writer<octomap_msgs::msg::Octomap> octomap;
   dds::Reader<PlanResult> plans;
   dds::Reader<ViewpointCommand> commands;
+  dds::Reader<geometry_msgs::msg::PoseStamped> goals;
+  dds::Writer<nextview_msgs::msg::MoveResult> move_results;
+  dds::Writer<std_msgs::msg::Empty> reset;
   std::thread thread;
 };
 
@@ -225,7 +244,8 @@ TEST(PlannerNodeTest, ExplorationRemembersTheViewsTaken) {
 }
 
 // A command whose view never comes back as a measurement (its images lost) is sent again,
-// the same command; a measurement that answers it stops the repeats.
+// the same command, once the robot has arrived (never while it moves); a measurement that
+// answers it stops the repeats.
 TEST(PlannerNodeTest, UnansweredCommandIsSentAgain) {
   YAML::Node root = NodeConfig();
   root["planner"]["command_repeat_s"] = 1.0;
@@ -234,6 +254,8 @@ TEST(PlannerNodeTest, UnansweredCommandIsSentAgain) {
   rig.SendScene(testing::KitchenBelief(Db()), 1, 1);
   const auto first = rig.commands.WaitTakeOne(20s);
   ASSERT_TRUE(first);
+  EXPECT_FALSE(rig.commands.WaitTakeOne(1500ms));  // the robot is still on its way
+  rig.SendMoveResult(*first, true, {}, /*by_stamp=*/true);
   const auto again = rig.commands.WaitTakeOne(5s);
   ASSERT_TRUE(again);
   EXPECT_EQ(again->sequence_number(), first->sequence_number());
@@ -245,6 +267,65 @@ TEST(PlannerNodeTest, UnansweredCommandIsSentAgain) {
   const auto next = rig.commands.WaitTakeOne(20s);
   ASSERT_TRUE(next);
   EXPECT_EQ(next->sequence_number(), first->sequence_number() + 1);
+}
+
+// The goal goes to the robot as a PoseStamped with the command's stamp and pose; a move the
+// robot reports failed makes that viewpoint unreachable for the episode and the planner plans
+// again from the same model, saying why; a move that never arrives does the same after
+// move_timeout_s, with no repeated command meanwhile; a reset forgets both.
+TEST(PlannerNodeTest, FailedAndLateMovesArePlannedAroundUntilAReset) {
+  YAML::Node root = NodeConfig();
+  root["planner"]["command_repeat_s"] = 0.3;
+  root["planner"]["move_timeout_s"] = 2.0;
+  Rig rig(166, root);
+  rig.SendPose(6);
+  rig.SendScene(testing::KitchenBelief(Db()), 1, 1);
+  const auto first_plan = rig.plans.WaitTakeOne(20s);
+  const auto first = rig.commands.WaitTakeOne(20s);
+  const auto goal = rig.goals.WaitTakeOne(10s);
+  ASSERT_TRUE(first_plan && first && goal);
+  EXPECT_EQ(goal->header().stamp(), first->header().stamp());
+  EXPECT_EQ(goal->header().frame_id(), "world");
+  EXPECT_TRUE(convert::FromPoseMsg(goal->pose()).isApprox(convert::FromPoseMsg(first->target()), 1e-12));
+
+  rig.SendMoveResult(*first, false, "blocked by a chair");
+  const auto replan = rig.plans.WaitTakeOne(20s);
+  ASSERT_TRUE(replan);
+  EXPECT_EQ(replan->scene_sequence(), 1u);
+  const auto& refused = replan->candidates()[first->viewpoint_id() - 1];
+  EXPECT_EQ(refused.status(), nextview_msgs::msg::ViewpointEvaluation_Constants::STATUS_UNREACHABLE);
+  EXPECT_EQ(refused.reason(), "move failed: blocked by a chair");
+  EXPECT_NE(replan->chosen_viewpoint(), first->viewpoint_id());
+  const auto second = rig.commands.WaitTakeOne(10s);
+  ASSERT_TRUE(second);
+  EXPECT_EQ(second->viewpoint_id(), replan->chosen_viewpoint());
+  EXPECT_EQ(rig.Count("moves.failed"), 1u);
+
+  // The second move never arrives: given up after move_timeout_s, never repeated meanwhile.
+  const auto late_plan = rig.plans.WaitTakeOne(10s);
+  ASSERT_TRUE(late_plan);
+  EXPECT_EQ(late_plan->scene_sequence(), 1u);
+  EXPECT_EQ(late_plan->candidates()[second->viewpoint_id() - 1].reason(), "no arrival within 2 s");
+  EXPECT_EQ(rig.Count("moves.timed_out"), 1u);
+  EXPECT_EQ(rig.Count("commands.repeated"), 0u);
+  const auto third = rig.commands.WaitTakeOne(10s);
+  ASSERT_TRUE(third);
+  EXPECT_NE(third->viewpoint_id(), first->viewpoint_id());
+  EXPECT_NE(third->viewpoint_id(), second->viewpoint_id());
+
+  // A new episode: the same measurement numbers are news again and every viewpoint is back.
+  rig.SendMoveResult(*third, true);
+  rig.reset.Write(std_msgs::msg::Empty{});
+  for (int i = 0; i < 100 && rig.Count("resets") == 0; ++i) std::this_thread::sleep_for(20ms);
+  EXPECT_EQ(rig.Count("resets"), 1u);
+  rig.SendPose(6);
+  rig.SendScene(testing::KitchenBelief(Db()), 10, 1);
+  const auto fresh = rig.plans.WaitTakeOne(20s);
+  ASSERT_TRUE(fresh);
+  EXPECT_EQ(fresh->scene_sequence(), 10u);
+  EXPECT_EQ(fresh->candidates()[first->viewpoint_id() - 1].status(),
+            nextview_msgs::msg::ViewpointEvaluation_Constants::STATUS_OK);
+  EXPECT_EQ(fresh->chosen_viewpoint(), first_plan->chosen_viewpoint());
 }
 
 TEST(PlannerNodeTest, SatisfiedModelTerminatesWithoutACommand) {

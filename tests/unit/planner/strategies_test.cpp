@@ -184,11 +184,14 @@ TEST(PlannerTest, UnreachableOrBrokenCandidatesAreReportedAndDoNotShiftTheOthers
   auto with_bad = candidates;
   with_bad[1].X_world_camera.translation().x() = std::numeric_limits<double>::quiet_NaN();  // viewpoint 2
   PlanInput input = Input(belief, with_bad, 6);
-  input.reachable = [](const Candidate& c) { return c.viewpoint_id != 4; };
+  input.unreachable_reason = [](const Candidate& c) {
+    return c.viewpoint_id == 4 ? std::string("move failed: blocked") : std::string();
+  };
   const Plan plan = planner.MakePlan(input);
   EXPECT_EQ(Row(plan, 2).status, CandidateStatus::kUnreachable);
   EXPECT_NE(Row(plan, 2).reason.find("not finite"), std::string::npos);
   EXPECT_EQ(Row(plan, 4).status, CandidateStatus::kUnreachable);
+  EXPECT_EQ(Row(plan, 4).reason, "move failed: blocked");
   for (std::uint32_t id : {1u, 3u, 5u, 7u, 8u}) ExpectSameEvaluation(Row(plan, id), Row(reference, id));
   EXPECT_NE(plan.chosen_viewpoint_id, 2u);
   EXPECT_NE(plan.chosen_viewpoint_id, 4u);
