@@ -10,6 +10,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+/// Images and their camera_info: keep the newest two; best effort unless asked otherwise, so
+/// that a camera driver's sensor-data writer (best effort, as ROS 2's) matches too.
+dds::Qos ImageQos(const RecognizerNode::Config& config) {
+  return (config.images_reliable ? dds::Qos::Default() : dds::Qos::SensorData()).KeepLast(2);
+}
+
 std::string StampText(const builtin_interfaces::msg::Time& t) {
   return std::to_string(t.sec()) + "." + std::to_string(t.nanosec());
 }
@@ -124,10 +130,10 @@ RecognizerNode::RecognizerNode(const std::string& name, component::Context& cont
       db_(LoadDatabase(config_)),
       recognizer_(MakeRecognizer(name, config_, *db_)),
       viewpoints_(sim::MakeViewpoints(config_.viewpoints)),
-      left_image_reader_(participant(), "camera/left/image_raw", dds::Qos::Default().KeepLast(2)),
-      right_image_reader_(participant(), "camera/right/image_raw", dds::Qos::Default().KeepLast(2)),
-      left_info_reader_(participant(), "camera/left/camera_info", dds::Qos::Default().KeepLast(2)),
-      right_info_reader_(participant(), "camera/right/camera_info", dds::Qos::Default().KeepLast(2)),
+      left_image_reader_(participant(), "camera/left/image_raw", ImageQos(config_)),
+      right_image_reader_(participant(), "camera/right/image_raw", ImageQos(config_)),
+      left_info_reader_(participant(), "camera/left/camera_info", ImageQos(config_)),
+      right_info_reader_(participant(), "camera/right/camera_info", ImageQos(config_)),
       pose_reader_(participant(), "camera/pose", dds::Qos::Latched().KeepLast(16)),
       measurement_writer_(participant(), "recognizer/measurement", dds::Qos::Default().KeepLast(10)),
       cloud_writer_(participant(), "recognizer/points", dds::Qos::Default().KeepLast(2)),
@@ -162,6 +168,10 @@ RecognizerNode::RecognizerNode(const std::string& name, component::Context& cont
   WatchDecoding(left_info_reader_, "camera/left/camera_info");
   WatchDecoding(right_info_reader_, "camera/right/camera_info");
   WatchDecoding(pose_reader_, "camera/pose");
+  OnReset([this] {
+    pending_.clear();
+    poses_.clear();
+  });
   log().info("recognizer: {} classes, FLANN index {}", db_->classes().size(),
              recognizer_->index_was_cached() ? "from the cache" : "built");
 }

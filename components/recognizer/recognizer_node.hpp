@@ -38,6 +38,9 @@ class RecognizerNode final : public component::Component {
     bool publish_cloud{true};
     double pair_timeout_s{1.0};
     int max_pending_frames{8};
+    /// Image and camera_info readers ask for reliable delivery (then only reliable writers
+    /// match); off, they take best-effort writers too, as ROS 2 camera drivers publish.
+    bool images_reliable{false};
     RecognizerConfig recognizer;      ///< options without prefix
     StereoCloudConfig cloud;          ///< cloud_* options
     sim::ViewpointConfig viewpoints;  ///< viewpoint_* options: must match the camera's
@@ -57,6 +60,9 @@ class RecognizerNode final : public component::Component {
       v("pair_timeout_s", pair_timeout_s,
         "an image without its partner, camera_info or pose after this long is dropped (s)", Range<double>{0.01, 60.0});
       v("max_pending_frames", max_pending_frames, "frames waiting for their partner at most", Range<int>{1, 100});
+      v("images_reliable", images_reliable,
+        "images and camera_info read reliably (matches reliable writers only); off: best effort, which matches "
+        "ROS 2 camera drivers' sensor-data writers too");
       recognizer.Visit(v);
       config::Prefixed<V> cl{v, "cloud_"};
       cloud.Visit(cl);

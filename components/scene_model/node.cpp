@@ -132,6 +132,16 @@ SceneModelNode::SceneModelNode(const std::string& name, component::Context& cont
   loop().OnData(measurements_, [this] { OnMeasurements(); });
   loop().OnData(clouds_, [this] { OnClouds(); });
   loop().OnData(camera_pose_, [this] { OnCameraPose(); });
+  OnReset([this] {
+    server_.Reset();
+    X_world_camera_latest_.reset();
+    camera_pose_by_stamp_.clear();
+    instances_ = 0;
+    Snapshot(false);
+    Snapshot(true);
+    PublishModel();
+    PublishMap();
+  });
 }
 
 SceneModelNode::~SceneModelNode() = default;

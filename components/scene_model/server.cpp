@@ -100,6 +100,15 @@ bool ServerState::operator==(const ServerState& other) const {
   return true;
 }
 
+namespace {
+std::unique_ptr<OccupancyMap> MakeMap(const ServerConfig& config) {
+  MapBounds bounds;
+  bounds.min_world_m = {config.workspace_min_x_m, config.workspace_min_y_m, config.workspace_min_z_m};
+  bounds.max_world_m = {config.workspace_max_x_m, config.workspace_max_y_m, config.workspace_max_z_m};
+  return std::make_unique<OccupancyMap>(config.octomap_resolution_m, bounds, config.octomap_max_range_m);
+}
+}  // namespace
+
 SceneModelServer::SceneModelServer(ServerConfig config) : config_(std::move(config)) {
   auto table = std::make_shared<std::map<estimation::ClassId, estimation::ObjectShape>>();
   for (const auto& c : sim::CatalogueClasses()) (*table)[c.id] = c.shape;
@@ -108,10 +117,14 @@ SceneModelServer::SceneModelServer(ServerConfig config) : config_(std::move(conf
     const auto it = table->find(id);
     return it == table->end() ? nullptr : &it->second;
   };
-  MapBounds bounds;
-  bounds.min_world_m = {config_.workspace_min_x_m, config_.workspace_min_y_m, config_.workspace_min_z_m};
-  bounds.max_world_m = {config_.workspace_max_x_m, config_.workspace_max_y_m, config_.workspace_max_z_m};
-  map_ = std::make_unique<OccupancyMap>(config_.octomap_resolution_m, bounds, config_.octomap_max_range_m);
+  map_ = MakeMap(config_);
+}
+
+void SceneModelServer::Reset() {
+  ServerState empty;
+  empty.model_sequence = state_.model_sequence + 1;
+  state_ = std::move(empty);
+  map_ = MakeMap(config_);
 }
 
 SceneModelServer::~SceneModelServer() = default;

@@ -110,6 +110,9 @@ class SceneModelServer {
   bool RestoreSnapshot();
   /// Replaces the state (tests, restore). @pre a state this server produced.
   void SetState(ServerState state) { state_ = std::move(state); }
+  /// A new episode: no objects and an empty map; the model sequence goes on increasing (so
+  /// that readers take the empty model as news), the measurement sequence starts again at 0.
+  void Reset();
 
  private:
   bool VisibleAmong(const estimation::Scene& scene, const estimation::ObjectHypothesis& object,
