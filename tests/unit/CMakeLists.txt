@@ -4,6 +4,7 @@ target_link_libraries(nextview_common_tests PRIVATE nextview_component nextview_
 gtest_discover_tests(nextview_common_tests DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(estimation)
+add_subdirectory(transform)
 add_subdirectory(sim)
 add_subdirectory(perception)
 add_subdirectory(evaluator)

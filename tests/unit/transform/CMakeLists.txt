@@ -1,0 +1,3 @@
+add_executable(nextview_transform_tests transform_buffer_test.cpp)
+target_link_libraries(nextview_transform_tests PRIVATE nextview_transform GTest::gtest_main nextview_warnings)
+gtest_discover_tests(nextview_transform_tests DISCOVERY_TIMEOUT 60)
