@@ -62,6 +62,38 @@ Eigen::Isometry3d FromPoseMsg(const geometry_msgs::msg::Pose& pose, const std::s
   return X;
 }
 
+geometry_msgs::msg::Transform ToTransformMsg(const Eigen::Isometry3d& X) {
+  geometry_msgs::msg::Transform msg;
+  const Eigen::Quaterniond q(X.rotation());
+  msg.translation().x(X.translation().x());
+  msg.translation().y(X.translation().y());
+  msg.translation().z(X.translation().z());
+  msg.rotation().w(q.w());
+  msg.rotation().x(q.x());
+  msg.rotation().y(q.y());
+  msg.rotation().z(q.z());
+  return msg;
+}
+
+Eigen::Isometry3d FromTransformMsg(const geometry_msgs::msg::Transform& msg, const std::string& field) {
+  const auto& p = msg.translation();
+  const auto& o = msg.rotation();
+  for (double v : {p.x(), p.y(), p.z(), o.w(), o.x(), o.y(), o.z()}) {
+    if (!std::isfinite(v)) Fail(InvalidInputKind::kNonFinite, field, "NaN or infinite value");
+  }
+  Eigen::Quaterniond q(o.w(), o.x(), o.y(), o.z());
+  const double norm = q.norm();
+  if (std::abs(norm - 1.0) > kTransformNormTolerance) {
+    Fail(InvalidInputKind::kInvalidArgument, field + ".rotation",
+         "quaternion norm " + std::to_string(norm) + " is not 1");
+  }
+  q.normalize();
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = q.toRotationMatrix();
+  X.translation() = Eigen::Vector3d(p.x(), p.y(), p.z());
+  return X;
+}
+
 nextview_msgs::msg::PoseGaussian ToPoseGaussianMsg(const estimation::MixtureComponent& component) {
   nextview_msgs::msg::PoseGaussian msg;
   msg.class_id(component.class_id);

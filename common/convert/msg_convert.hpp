@@ -17,6 +17,7 @@
 #include "common/estimation/hypothesis.hpp"
 #include "common/estimation/scene.hpp"
 #include "geometry_msgs/msg/Pose.h"
+#include "geometry_msgs/msg/Transform.h"
 #include "nextview_msgs/msg/Detection.h"
 #include "nextview_msgs/msg/ObjectHypothesis.h"
 #include "nextview_msgs/msg/PoseGaussian.h"
@@ -32,6 +33,15 @@ geometry_msgs::msg::Pose ToPoseMsg(const Eigen::Isometry3d& X);
 /// The quaternion is normalised when its norm is within [0.9, 1.1] (float round trips),
 /// rejected otherwise. @throws estimation::InvalidInput (kNonFinite, kInvalidArgument).
 Eigen::Isometry3d FromPoseMsg(const geometry_msgs::msg::Pose& pose, const std::string& field = "pose");
+
+/// Largest deviation of a transform's quaternion norm from 1 that is accepted (tf2's own
+/// tolerance: transforms travel as float64, so more is a broken sender, not rounding).
+inline constexpr double kTransformNormTolerance = 1e-3;
+
+geometry_msgs::msg::Transform ToTransformMsg(const Eigen::Isometry3d& X);
+/// The quaternion is normalised when its norm is within kTransformNormTolerance of 1, rejected
+/// otherwise. @throws estimation::InvalidInput (kNonFinite, kInvalidArgument) naming `field`.
+Eigen::Isometry3d FromTransformMsg(const geometry_msgs::msg::Transform& msg, const std::string& field = "transform");
 
 nextview_msgs::msg::PoseGaussian ToPoseGaussianMsg(const estimation::MixtureComponent& component);
 /// Component checks of estimation::Validate(Gaussian6) with the field in the message.

@@ -1,5 +1,5 @@
 add_executable(nextview_common_tests common/config_test.cpp common/msg_convert_test.cpp common/status_test.cpp
-  common/topic_names_test.cpp)
+  common/topic_names_test.cpp common/transform_convert_test.cpp)
 target_link_libraries(nextview_common_tests PRIVATE nextview_component nextview_msg_convert GTest::gtest_main nextview_warnings)
 gtest_discover_tests(nextview_common_tests DISCOVERY_TIMEOUT 60)
 
