@@ -42,3 +42,10 @@ add_dependencies(nextview_loop_tests nextview)
 # One lock: ctest runs each test in a process of its own, and every Loop test's suite set-up
 # starts the same demo on domain 177; two at once would talk to each other.
 gtest_discover_tests(nextview_loop_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 RESOURCE_LOCK nextview_loop_domain)
+
+# Camera poses from camera/pose or /tf and /tf_static, on domains 207-209.
+add_executable(nextview_camera_pose_input_tests camera_pose_input_test.cpp)
+target_link_libraries(nextview_camera_pose_input_tests PRIVATE nextview_camera_pose_input nextview_msg_convert
+  GTest::gtest_main nextview_warnings)
+target_include_directories(nextview_camera_pose_input_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+gtest_discover_tests(nextview_camera_pose_input_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
