@@ -71,6 +71,8 @@ void Camera::Config::Validate() const {
   }
   if (source == "files" && files_dir.empty())
     throw config::ConfigError("files_dir", "must be set when source is files");
+  if (motion == "external" && pose.source == "topic" && pose.topic == "camera/pose")
+    throw config::ConfigError("pose_topic", "camera/pose is what the camera publishes; name the robot's pose topic");
   if (source == "v4l2" && v4l2_device.empty())
     throw config::ConfigError("v4l2_device", "must be set when source is v4l2");
 }
@@ -88,6 +90,7 @@ Camera::Camera(const std::string& name, component::Context& context)
       }()),
       viewpoints_(sim::MakeViewpoints(config_.viewpoints)),
       motion_noise_(config_.motion_noise_seed, config_.motion_noise_xy_sigma_m, config_.motion_noise_yaw_sigma_rad),
+      arrival_(config_.arrival),
       left_image_(participant(), "camera/left/image_raw", dds::Qos::Default().KeepLast(2)),
       right_image_(participant(), "camera/right/image_raw", dds::Qos::Default().KeepLast(2)),
       left_info_(participant(), "camera/left/camera_info", dds::Qos::Default().KeepLast(2)),
@@ -95,7 +98,8 @@ Camera::Camera(const std::string& name, component::Context& context)
       pose_(participant(), "camera/pose", dds::Qos::Latched()),
       goto_(participant(), "camera/goto", dds::Qos::Default().KeepLast(10)),
       captures_(status().Counter("captures")),
-      commands_(status().Counter("commands")) {
+      commands_(status().Counter("commands")),
+      moves_failed_(status().Counter("moves.failed")) {
   if (source_->scene() && config_.publish_ground_truth)
     ground_truth_ = std::make_unique<dds::Writer<nextview_msgs::msg::GroundTruth>>(participant(), "sim/ground_truth",
                                                                                    dds::Qos::Latched());
@@ -105,6 +109,21 @@ Camera::Camera(const std::string& name, component::Context& context)
   X_world_camera_true_ = start.X_world_camera;  // the robot starts exactly where it believes it is
   WatchDecoding(goto_, "camera/goto");
   loop().OnData(goto_, [this] { OnCommands(); });
+  if (config_.motion == "internal") {
+    move_result_writer_ = std::make_unique<dds::Writer<nextview_msgs::msg::MoveResult>>(
+        participant(), component::kMoveResultTopic, dds::Qos::Default().KeepLast(10));
+  } else {
+    move_result_reader_ = std::make_unique<dds::Reader<nextview_msgs::msg::MoveResult>>(
+        participant(), component::kMoveResultTopic, dds::Qos::Default().KeepLast(10));
+    WatchDecoding(*move_result_reader_, component::kMoveResultTopic);
+    loop().OnData(*move_result_reader_, [this] { OnMoveResult(); });
+    pose_input_ = std::make_unique<component::CameraPoseInput>(participant(), loop(), status(), config_.pose);
+    pose_input_->OnUpdate([this] { OnMeasuredPose(); });
+  }
+  OnReset([this] {
+    pending_command_.reset();
+    arrival_.ClearGoal();
+  });
   if (config_.rate_hz > 0)
     loop().Every(std::chrono::duration_cast<dds::WaitSetLoop::Clock::duration>(
                      std::chrono::duration<double>(1.0 / config_.rate_hz)),
@@ -121,7 +140,9 @@ void Camera::Run() {
     explicit ThreadScope(CameraSource& s) : source(s) { source.BeginThread(); }
     ~ThreadScope() { source.EndThread(); }
   } scope(*source_);
-  if (config_.capture_at_start) {
+  if (config_.capture_at_start && pose_input_) {
+    capture_when_pose_known_ = true;  // where the robot holds the camera is not known yet
+  } else if (config_.capture_at_start) {
     CaptureAndPublish();  // one capture at start: late joiners get the pose (and ground truth) latched
   } else {
     PublishPose();  // the first capture waits for a command; the pose and ground truth are latched now
@@ -154,11 +175,66 @@ void Camera::OnCommands() {
       X_world_target = viewpoints_[id - 1].X_world_camera;
     }
     viewpoint_id_ = command.viewpoint_id();
-    // A command to where the robot already is moves nothing: no new motion noise.
-    const bool moves = !X_world_target.isApprox(X_world_camera_commanded_, 1e-12);
-    X_world_camera_commanded_ = X_world_target;
-    // Only the simulated robot has a true pose apart from the believed one (DESIGN.md §3).
-    if (moves) X_world_camera_true_ = source_->scene() ? motion_noise_.Apply(X_world_target) : X_world_target;
+    if (!pose_input_) return MoveItself(command, X_world_target);
+    // The robot moves (the planner sent it the same goal): capture once it is there.
+    pending_command_ = command;
+    arrival_.SetGoal(X_world_target);
+    OnMeasuredPose();
+  });
+}
+
+void Camera::MoveItself(const nextview_msgs::msg::ViewpointCommand& command, const Eigen::Isometry3d& X_world_target) {
+  // A command to where the robot already is moves nothing: no new motion noise.
+  const bool moves = !X_world_target.isApprox(X_world_camera_commanded_, 1e-12);
+  X_world_camera_commanded_ = X_world_target;
+  // Only the simulated robot has a true pose apart from the believed one (DESIGN.md §3).
+  if (moves) X_world_camera_true_ = source_->scene() ? motion_noise_.Apply(X_world_target) : X_world_target;
+  nextview_msgs::msg::MoveResult result;
+  component::StampNow(result.header().stamp());
+  result.goal_sequence(command.sequence_number());
+  result.goal_stamp(command.header().stamp());
+  result.success(true);
+  move_result_writer_->Write(result);
+  CaptureAndPublish();
+}
+
+void Camera::OnMeasuredPose() {
+  const auto latest = pose_input_->Latest();
+  if (!latest) return;
+  // The measured pose is the camera's belief and, in simulation, where it renders from.
+  X_world_camera_commanded_ = latest->first;
+  X_world_camera_true_ = latest->first;
+  arrival_.AddPose(latest->first, latest->second);
+  if (capture_when_pose_known_) {
+    capture_when_pose_known_ = false;
+    CaptureAndPublish();
+  }
+  if (pending_command_ && arrival_.Arrived()) {
+    pending_command_.reset();
+    arrival_.ClearGoal();
+    CaptureAndPublish();
+  }
+}
+
+void Camera::OnMoveResult() {
+  move_result_reader_->TakeAll([this](const nextview_msgs::msg::MoveResult& result, const auto&) {
+    if (!pending_command_) return;
+    const bool ours = result.goal_sequence() != 0 ? result.goal_sequence() == pending_command_->sequence_number()
+                                                  : result.goal_stamp() == pending_command_->header().stamp();
+    if (!ours) return;
+    if (!result.success()) {
+      moves_failed_.fetch_add(1);
+      log().warn("camera: the robot did not reach the goal of command {}: {}", pending_command_->sequence_number(),
+                 result.message());
+      pending_command_.reset();
+      arrival_.ClearGoal();
+      return;
+    }
+    // The robot says it is there and still: capture from the pose measured now.
+    if (!pose_input_->Latest()) return;  // no pose yet: the arrival check captures with the first
+    pending_command_.reset();
+    arrival_.ClearGoal();
+    OnMeasuredPose();
     CaptureAndPublish();
   });
 }

@@ -2,19 +2,28 @@
 /// @file
 /// `nextview run camera`: the stereo camera node. Takes stereo captures from
 /// a CameraSource (sim, files, v4l2; see source.hpp) and publishes them with their calibration
-/// and the camera pose, on command (`camera/goto`) and, optionally, as a stream at rate_hz.
+/// and the camera pose, on command (`camera/goto`) and as a stream at rate_hz.
+/// With motion internal the simulated camera moves itself to each command (at once, with the
+/// paper's motion noise) and answers `nextview/move_result`; with motion external a robot
+/// moves it (`nextview/goal_pose` from the planner), the pose is measured (`/tf` or a pose
+/// topic), and a command is captured once the camera has arrived and is still, or the robot
+/// reports the move done.
 /// Topics and the choices behind them: components/camera/README.md.
 
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "common/component/camera_pose_input.hpp"
 #include "common/component/component.hpp"
+#include "components/camera/arrival.hpp"
 #include "components/camera/source.hpp"
 #include "geometry_msgs/msg/PoseStamped.h"
 #include "nextview_msgs/msg/GroundTruth.h"
+#include "nextview_msgs/msg/MoveResult.h"
 #include "nextview_msgs/msg/ViewpointCommand.h"
 #include "sensor_msgs/msg/CameraInfo.h"
 #include "sensor_msgs/msg/Image.h"
@@ -29,8 +38,14 @@ class Camera final : public component::Component {
   struct Config {
     /// sim | files | v4l2.
     std::string source{"sim"};
-    /// Capture stream rate from where the camera stands; 0: capture only on command.
-    double rate_hz{0.0};
+    /// Capture stream rate from where the camera stands; 0: capture only on command (the loop).
+    double rate_hz{5.0};
+    /// internal: the sim camera moves itself to each command; external: a robot moves it.
+    std::string motion{"internal"};
+    /// external: where the measured pose comes from (pose_* options).
+    component::CameraPoseInputConfig pose{.source = "tf"};
+    /// external: when the camera has arrived (arrival_* options).
+    ArrivalConfig arrival;
     /// Capture once at start (from the start viewpoint), before any command.
     bool capture_at_start{true};
 
@@ -66,6 +81,14 @@ class Camera final : public component::Component {
         config::OneOf{{"sim", "files", "v4l2"}});
       v("rate_hz", rate_hz, "stream captures at this rate from where the camera stands; 0: only on camera/goto",
         Range<double>{0.0, 120.0});
+      v("motion", motion,
+        "internal: the sim camera moves itself to each command (at once, with motion noise); external: a robot "
+        "moves it (nextview/goal_pose), captures wait for its arrival (pose_*, arrival_*)",
+        config::OneOf{{"internal", "external"}});
+      config::Prefixed<V> pose_options{v, "pose_"};
+      pose.Visit(pose_options);
+      config::Prefixed<V> arrival_options{v, "arrival_"};
+      arrival.Visit(arrival_options);
       v("capture_at_start", capture_at_start,
         "capture once at start; off: the pose and ground truth are published at start, images on the first command");
       v("database_dir", database_dir,
@@ -115,6 +138,12 @@ class Camera final : public component::Component {
 
  private:
   void OnCommands();
+  /// motion internal: moves to the target (motion noise) and answers move_result.
+  void MoveItself(const nextview_msgs::msg::ViewpointCommand& command, const Eigen::Isometry3d& X_world_target);
+  /// motion external: a new measured pose; captures a pending command once it has arrived.
+  void OnMeasuredPose();
+  /// motion external: the robot's answer to the pending command's goal.
+  void OnMoveResult();
   void CaptureAndPublish();
   /// Publishes the commanded pose (latched), stamped as the capture it belongs to or now, and
   /// the ground truth the first time.
@@ -128,6 +157,12 @@ class Camera final : public component::Component {
   Eigen::Isometry3d X_world_camera_commanded_{Eigen::Isometry3d::Identity()};
   Eigen::Isometry3d X_world_camera_true_{Eigen::Isometry3d::Identity()};
   std::uint32_t viewpoint_id_{0};
+  /// motion external: the command waiting for the robot's arrival.
+  std::optional<nextview_msgs::msg::ViewpointCommand> pending_command_;
+  ArrivalMonitor arrival_;
+  /// motion external: capture_at_start waits for the first measured pose.
+  bool capture_when_pose_known_{false};
+  std::unique_ptr<component::CameraPoseInput> pose_input_;
 
   dds::Writer<sensor_msgs::msg::Image> left_image_;
   dds::Writer<sensor_msgs::msg::Image> right_image_;
@@ -136,8 +171,11 @@ class Camera final : public component::Component {
   dds::Writer<geometry_msgs::msg::PoseStamped> pose_;
   std::unique_ptr<dds::Writer<nextview_msgs::msg::GroundTruth>> ground_truth_;
   dds::Reader<nextview_msgs::msg::ViewpointCommand> goto_;
+  std::unique_ptr<dds::Writer<nextview_msgs::msg::MoveResult>> move_result_writer_;
+  std::unique_ptr<dds::Reader<nextview_msgs::msg::MoveResult>> move_result_reader_;
   std::atomic<std::uint64_t>& captures_;
   std::atomic<std::uint64_t>& commands_;
+  std::atomic<std::uint64_t>& moves_failed_;
   // Reused between captures: image buffers keep their capacity.
   sensor_msgs::msg::Image image_msg_;
 };

@@ -16,6 +16,7 @@ config:
   camera:
     scene: kitchen-fig4
     capture_at_start: false  # the first view is commanded (nextview demo --attach, or the robot's task)
+    rate_hz: 0  # one capture per command (no stream)
   recognizer:
     pair_timeout_s: 5        # a stereo pair crosses the network (and is decrypted): allow for repairs
   planner:

@@ -60,6 +60,7 @@ YAML::Node SimConfig() {
   root["camera"]["database_seed"] = kDbSeed;
   root["camera"]["database_classes"] = sim::KitchenFig4ClassNames();
   root["camera"]["scene"] = "kitchen-fig4";
+  root["camera"]["rate_hz"] = 0;  // captures on command only
   return root;
 }
 
