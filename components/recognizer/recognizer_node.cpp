@@ -134,7 +134,7 @@ RecognizerNode::RecognizerNode(const std::string& name, component::Context& cont
       right_image_reader_(participant(), "camera/right/image_raw", ImageQos(config_)),
       left_info_reader_(participant(), "camera/left/camera_info", ImageQos(config_)),
       right_info_reader_(participant(), "camera/right/camera_info", ImageQos(config_)),
-      pose_reader_(participant(), "camera/pose", dds::Qos::Latched().KeepLast(16)),
+      pose_input_(participant(), loop(), status(), config_.pose),
       measurement_writer_(participant(), "recognizer/measurement", dds::Qos::Default().KeepLast(10)),
       cloud_writer_(participant(), "recognizer/points", dds::Qos::Default().KeepLast(2)),
       frames_(status().Counter("frames")),
@@ -155,22 +155,15 @@ RecognizerNode::RecognizerNode(const std::string& name, component::Context& cont
     right_info_reader_.TakeAll([this](const sensor_msgs::msg::CameraInfo& info, const auto&) { right_info_ = info; });
     ProcessReady();
   });
-  loop().OnData(pose_reader_, [this] {
-    pose_reader_.TakeAll([this](const geometry_msgs::msg::PoseStamped& pose, const auto&) {
-      poses_[{pose.header().stamp().sec(), pose.header().stamp().nanosec()}] = pose;
-      while (poses_.size() > 16) poses_.erase(poses_.begin());
-    });
-    ProcessReady();
-  });
+  pose_input_.OnUpdate([this] { ProcessReady(); });
   loop().Every(std::chrono::milliseconds(100), [this] { ProcessReady(); });
   WatchDecoding(left_image_reader_, "camera/left/image_raw");
   WatchDecoding(right_image_reader_, "camera/right/image_raw");
   WatchDecoding(left_info_reader_, "camera/left/camera_info");
   WatchDecoding(right_info_reader_, "camera/right/camera_info");
-  WatchDecoding(pose_reader_, "camera/pose");
   OnReset([this] {
     pending_.clear();
-    poses_.clear();
+    pose_input_.Clear();
   });
   log().info("recognizer: {} classes, FLANN index {}", db_->classes().size(),
              recognizer_->index_was_cached() ? "from the cache" : "built");
@@ -199,10 +192,12 @@ void RecognizerNode::ProcessReady() {
   for (auto it = pending_.begin(); it != pending_.end();) {
     const auto& [key, frame] = *it;
     const std::string stamp = std::to_string(key.first) + "." + std::to_string(key.second);
-    const auto pose = poses_.find(key);
-    const bool complete = frame.left && frame.right && pose != poses_.end() && left_info_ && right_info_;
+    std::string no_pose;
+    const auto X_world_camera =
+        pose_input_.At(std::int64_t{key.first} * 1'000'000'000 + std::int64_t{key.second}, &no_pose);
+    const bool complete = frame.left && frame.right && X_world_camera && left_info_ && right_info_;
     if (complete) {
-      Process(key, frame, pose->second);
+      Process(frame, *X_world_camera);
       it = pending_.erase(it);
       continue;
     }
@@ -218,13 +213,12 @@ void RecognizerNode::ProcessReady() {
       status().Reject("missing_camera_info", std::string("no ") + (!left_info_ ? "left" : "right") +
                                                  " camera_info received; frame " + stamp + " skipped");
     else
-      status().Reject("missing_pose", "no camera/pose of stamp " + stamp + "; frame skipped");
+      status().Reject("missing_pose", "no camera pose at stamp " + stamp + " (" + no_pose + "); frame skipped");
     it = pending_.erase(it);
   }
 }
 
-void RecognizerNode::Process(const StampKey& key, const Pending& frame, const geometry_msgs::msg::PoseStamped& pose) {
-  (void)key;
+void RecognizerNode::Process(const Pending& frame, const Eigen::Isometry3d& X_world_camera) {
   frames_.fetch_add(1);
   auto reject = [this](const std::string& problem) {
     const auto colon = problem.find(':');
@@ -237,12 +231,6 @@ void RecognizerNode::Process(const StampKey& key, const Pending& frame, const ge
     return reject(problem);
   if (auto problem = DecodeImage(*frame.right, *right_info_, "right", right_grey, nullptr); !problem.empty())
     return reject(problem);
-  Eigen::Isometry3d X_world_camera;
-  try {
-    X_world_camera = convert::FromPoseMsg(pose.pose(), "camera/pose");
-  } catch (const estimation::InvalidInput& e) {
-    return reject(std::string("bad_pose:") + e.what());
-  }
   std::vector<RecognizedObject> objects;
   try {
     objects = recognizer_->Recognize(left_grey, right_grey, left_rgb.empty() ? nullptr : &left_rgb, calibration,
@@ -256,7 +244,7 @@ void RecognizerNode::Process(const StampKey& key, const Pending& frame, const ge
   measurement.header().frame_id("world");
   measurement.sequence_number(++sequence_);
   measurement.viewpoint_id(ViewpointOf(X_world_camera));
-  measurement.camera_pose(pose.pose());
+  measurement.camera_pose(convert::ToPoseMsg(X_world_camera));
   for (const auto& o : objects)
     measurement.detections().push_back(convert::ToDetectionMsg(o.detection, o.matched_features, o.expected_features));
   measurement_writer_.Write(measurement);

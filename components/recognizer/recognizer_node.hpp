@@ -1,8 +1,9 @@
 #pragma once
 /// @file
 /// `nextview run recognizer`: the DDS node around the recognizer core.
-/// Subscribes the stereo images, their camera_info and camera/pose; pairs left and right by
-/// header stamp with the pose of the same stamp; publishes nextview_msgs/Measurement on
+/// Subscribes the stereo images, their camera_info and the camera's pose (camera/pose, or the
+/// robot's /tf: pose_* options); pairs left and right by header stamp with the pose at that
+/// stamp (within pose_tolerance_s); publishes nextview_msgs/Measurement on
 /// recognizer/measurement and the voxel-filtered stereo cloud on recognizer/points (world).
 /// The viewpoint id is recovered from the pose: the camera publishes the commanded pose,
 /// which equals one of the configured viewpoints exactly (else 0, a custom target).
@@ -16,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "common/component/camera_pose_input.hpp"
 #include "common/component/component.hpp"
 #include "common/sim/camera.hpp"
 #include "components/recognizer/recognizer.hpp"
@@ -41,6 +43,8 @@ class RecognizerNode final : public component::Component {
     /// Image and camera_info readers ask for reliable delivery (then only reliable writers
     /// match); off, they take best-effort writers too, as ROS 2 camera drivers publish.
     bool images_reliable{false};
+    /// Where the camera's pose at each image's stamp comes from (pose_* options).
+    component::CameraPoseInputConfig pose;
     RecognizerConfig recognizer;      ///< options without prefix
     StereoCloudConfig cloud;          ///< cloud_* options
     sim::ViewpointConfig viewpoints;  ///< viewpoint_* options: must match the camera's
@@ -63,6 +67,8 @@ class RecognizerNode final : public component::Component {
       v("images_reliable", images_reliable,
         "images and camera_info read reliably (matches reliable writers only); off: best effort, which matches "
         "ROS 2 camera drivers' sensor-data writers too");
+      config::Prefixed<V> pose_options{v, "pose_"};
+      pose.Visit(pose_options);
       recognizer.Visit(v);
       config::Prefixed<V> cl{v, "cloud_"};
       cloud.Visit(cl);
@@ -90,7 +96,7 @@ class RecognizerNode final : public component::Component {
   void OnImage(const sensor_msgs::msg::Image& image, bool right);
   void ProcessReady();
   /// Recognises one complete frame and publishes it, or rejects it (counted by reason).
-  void Process(const StampKey& stamp, const Pending& frame, const geometry_msgs::msg::PoseStamped& pose);
+  void Process(const Pending& frame, const Eigen::Isometry3d& X_world_camera);
   std::uint32_t ViewpointOf(const Eigen::Isometry3d& X_world_camera) const;
 
   Config config_;
@@ -98,7 +104,6 @@ class RecognizerNode final : public component::Component {
   std::unique_ptr<Recognizer> recognizer_;
   std::vector<sim::Viewpoint> viewpoints_;
   std::map<StampKey, Pending> pending_;
-  std::map<StampKey, geometry_msgs::msg::PoseStamped> poses_;
   std::optional<sensor_msgs::msg::CameraInfo> left_info_, right_info_;
   std::uint64_t sequence_{0};
 
@@ -106,7 +111,7 @@ class RecognizerNode final : public component::Component {
   dds::Reader<sensor_msgs::msg::Image> right_image_reader_;
   dds::Reader<sensor_msgs::msg::CameraInfo> left_info_reader_;
   dds::Reader<sensor_msgs::msg::CameraInfo> right_info_reader_;
-  dds::Reader<geometry_msgs::msg::PoseStamped> pose_reader_;
+  component::CameraPoseInput pose_input_;
   dds::Writer<nextview_msgs::msg::Measurement> measurement_writer_;
   dds::Writer<sensor_msgs::msg::PointCloud2> cloud_writer_;
   std::atomic<std::uint64_t>& frames_;

@@ -134,12 +134,14 @@ struct Rig {
     return true;
   }
   /// Sends a frame stamped `sec`; parts can be left out or replaced.
-  void Send(std::int32_t sec, Frame f, bool send_left = true, bool send_right = true, bool send_info = true) {
+  void Send(std::int32_t sec, Frame f, bool send_left = true, bool send_right = true, bool send_info = true,
+            std::int32_t pose_offset_s = 0) {
     builtin_interfaces::msg::Time stamp;
     stamp.sec(sec);
     for (auto* h :
          {&f.left.header(), &f.right.header(), &f.left_info.header(), &f.right_info.header(), &f.pose.header()})
       h->stamp(stamp);
+    f.pose.header().stamp().sec(sec + pose_offset_s);
     if (send_left) left.Write(f.left);
     if (send_info) left_info.Write(f.left_info);
     if (send_right) right.Write(f.right);
@@ -206,12 +208,17 @@ TEST(RecognizerNode, BadFramesAreSkippedCountedAndTheNodeCarriesOn) {
   f.pose.pose().orientation().w(std::nan(""));
   rig.Send(6, f);
   ASSERT_TRUE(rig.WaitCount("rejected.bad_pose", 1));
+  ASSERT_TRUE(rig.WaitCount("rejected.missing_pose", 1));  // its pair then has no pose
   EXPECT_EQ(rig.Count("measurements"), 0u);
   rig.Send(7, KitchenFrame());  // and a good frame still gets through
   const auto m = rig.measurements.WaitTakeOne(60s);
   ASSERT_TRUE(m.has_value());
   EXPECT_EQ(m->header().stamp().sec(), 7);
   EXPECT_EQ(m->sequence_number(), 1u);
+  // A pair whose pose is a second away (beyond pose_tolerance_s) is not measured: counted.
+  rig.Send(8, KitchenFrame(), true, true, true, /*pose_offset_s=*/1);
+  ASSERT_TRUE(rig.WaitCount("rejected.missing_pose", 2));
+  EXPECT_EQ(rig.Count("measurements"), 1u);
 }
 
 TEST(RecognizerNode, FramesWithoutCameraInfoAreSkipped) {
