@@ -16,9 +16,11 @@
 #include <set>
 #include <thread>
 
+#include "common/convert/msg_convert.hpp"
 #include "common/sim/rng.hpp"
 #include "dds_test_util.hpp"
 #include "process.hpp"
+#include "tf2_msgs/msg/TFMessage.h"
 
 namespace nextview::camera {
 namespace {
@@ -169,6 +171,89 @@ struct Rig {
   std::vector<CameraInfo> infos_left, infos_right;
   std::thread thread;
 };
+
+/// The robot's side of motion external: /tf with the camera's pose, and move results.
+struct RobotPeer {
+  explicit RobotPeer(dds::Participant& participant)
+      : tf(participant, "tf", dds::Qos::Default().KeepLast(100)),
+        move_results(participant, component::kMoveResultTopic, dds::Qos::Default().KeepLast(10)) {}
+  void Publish(const Eigen::Isometry3d& X_world_camera) {
+    geometry_msgs::msg::TransformStamped t;
+    component::StampNow(t.header().stamp());
+    t.header().frame_id("world");
+    t.child_frame_id("camera_left_optical");
+    const auto pose = convert::ToPoseMsg(X_world_camera);
+    t.transform().translation().x(pose.position().x());
+    t.transform().translation().y(pose.position().y());
+    t.transform().translation().z(pose.position().z());
+    t.transform().rotation(pose.orientation());
+    tf2_msgs::msg::TFMessage msg;
+    msg.transforms().push_back(t);
+    tf.Write(msg);
+  }
+  /// Moves from a to b in `steps` poses 20 ms apart, then holds b for `hold`.
+  void Move(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, int steps, std::chrono::milliseconds hold) {
+    const Eigen::Quaterniond qa(a.rotation()), qb(b.rotation());
+    for (int i = 1; i <= steps; ++i) {
+      const double s = static_cast<double>(i) / steps;
+      Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+      X.translation() = (1 - s) * a.translation() + s * b.translation();
+      X.linear() = qa.slerp(s, qb).toRotationMatrix();
+      Publish(X);
+      std::this_thread::sleep_for(20ms);
+    }
+    for (auto end = std::chrono::steady_clock::now() + hold; std::chrono::steady_clock::now() < end;) {
+      Publish(b);
+      std::this_thread::sleep_for(20ms);
+    }
+  }
+  dds::Writer<tf2_msgs::msg::TFMessage> tf;
+  dds::Writer<nextview_msgs::msg::MoveResult> move_results;
+};
+
+// With motion external the camera captures a command only once the robot has brought it
+// there (the measured pose near the goal and still), renders from and publishes the measured
+// pose, and drops a command whose move the robot reports failed.
+TEST(CameraComponent, ExternalMotionCapturesAfterArrivalFromTheMeasuredPose) {
+  YAML::Node root = SimConfig();
+  root["camera"]["motion"] = "external";
+  Rig rig(177, root);
+  RobotPeer robot(rig.participant);
+  ASSERT_TRUE(robot.tf.WaitForMatched(1, 5s));
+  ASSERT_TRUE(robot.move_results.WaitForMatched(1, 5s));
+  const auto& viewpoints = rig.camera->viewpoints();
+  const Eigen::Isometry3d six = viewpoints[5].X_world_camera;
+  // The robot stands at viewpoint 6: the start capture waits for that pose, then is taken.
+  EXPECT_FALSE(rig.WaitCapture([](const PoseStamped&) { return true; }, false, 500ms));
+  robot.Move(six, six, 1, 200ms);
+  ASSERT_TRUE(rig.WaitCapture([&](const PoseStamped& p) { return Near(FromPose(p.pose()), six); }, false));
+  rig.images_left.clear();
+
+  // Command viewpoint 5; the robot takes 0.8 s and stops 1 cm off: captured from there.
+  rig.Send(5, 1);
+  Eigen::Isometry3d arrived = viewpoints[4].X_world_camera;
+  arrived.translation().x() += 0.01;
+  std::thread move([&] { robot.Move(six, arrived, 40, 600ms); });
+  const auto started = std::chrono::steady_clock::now();
+  const auto capture =
+      rig.WaitCapture([&](const PoseStamped& p) { return Near(FromPose(p.pose()), arrived); }, true, 10s);
+  move.join();
+  ASSERT_TRUE(capture);
+  EXPECT_GE(std::chrono::steady_clock::now() - started, 800ms + 300ms);  // the move and the settle time
+  EXPECT_EQ(rig.images_left.size(), 1u) << "one capture, after arrival, none on the way";
+
+  // A move the robot reports failed is not captured.
+  rig.images_left.clear();
+  rig.Send(3, 2);
+  nextview_msgs::msg::MoveResult failed;
+  failed.goal_sequence(2);
+  failed.success(false);
+  failed.message("joint limit");
+  robot.move_results.Write(failed);
+  ASSERT_TRUE(rig.WaitCount("moves.failed", 1));
+  robot.Move(arrived, viewpoints[2].X_world_camera, 5, 600ms);  // even if it then gets there
+  EXPECT_FALSE(rig.WaitCapture([](const PoseStamped&) { return true; }, true, 300ms));
+}
 
 std::size_t DistinctValues(const Image& image) {
   return std::set<std::uint8_t>(image.data().begin(), image.data().end()).size();
