@@ -11,8 +11,10 @@
 #include <iostream>
 #include <thread>
 
+#include "common/component/robot_contract.hpp"
 #include "common/component/runner.hpp"
 #include "common/dds/discovery.hpp"
+#include "common/dds/endpoint.hpp"
 #include "common/sim/database.hpp"
 #include "components/nextview/children.hpp"
 #include "components/nextview/demo.hpp"
@@ -22,6 +24,7 @@
 #include "components/nextview/registry.hpp"
 #include "components/recognizer/calibrate.hpp"
 #include "components/recorder/recorder.hpp"
+#include "std_msgs/msg/Empty.h"
 
 namespace {
 
@@ -217,6 +220,38 @@ Command AddTopics(CLI::App& cli, TopicsArgs& args) {
   return {topics, &args.layers, [&args](const YAML::Node& root) { return Topics(args, root); }};
 }
 
+// ---- reset ----
+struct ResetArgs {
+  double wait_s{2.0};
+  app::ConfigLayers layers;
+};
+
+/// One std_msgs/Empty on nextview/reset, once the components' readers have been discovered.
+int Reset(const ResetArgs& args, const YAML::Node& root) {
+  nextview::dds::Participant participant(config::Load<nextview::dds::DdsConfig>(root, "dds"), "nextview_reset");
+  nextview::dds::Writer<std_msgs::msg::Empty> writer(participant, nextview::component::kResetTopic);
+  // Every component has a reader: wait for the first, then a moment for the others to match.
+  if (!writer.WaitForMatched(1, Milliseconds(args.wait_s))) {
+    std::cerr << "nextview reset: no component on the domain within " << args.wait_s << " s\n";
+    return 1;
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  writer.Write(std_msgs::msg::Empty{});
+  const bool acknowledged = writer.WaitForAcknowledgments(Milliseconds(args.wait_s));
+  std::cout << fmt::format("nextview reset: sent to {} components{}\n", writer.Matched(),
+                           acknowledged ? "" : " (not every one acknowledged it)");
+  return acknowledged ? 0 : 1;
+}
+
+Command AddReset(CLI::App& cli, ResetArgs& args) {
+  auto* reset = cli.add_subcommand(
+      "reset", "start a new episode in every running component (nextview/reset): the next table, no restart");
+  reset->add_option("--wait-s", args.wait_s, "longest wait for the components to be discovered")
+      ->check(CLI::PositiveNumber);
+  AddConfigOptions(*reset, args.layers);
+  return {reset, &args.layers, [&args](const YAML::Node& root) { return Reset(args, root); }};
+}
+
 // ---- demo ----
 struct DemoArgs {
   app::DemoOptions options;
@@ -241,6 +276,8 @@ Command AddDemo(CLI::App& cli, DemoArgs& args) {
   demo->add_option("--strategy", o.strategy, "viewpoint planner")->check(CLI::IsMember(kStrategies));
   demo->add_option("--max-steps", o.max_steps, "step limit")->check(CLI::Range(1, 100));
   demo->add_flag("--processes", o.processes, "each component in its own process (default: threads of one)");
+  demo->add_flag("--robot", o.robot,
+                 "the camera rides on the simulated robot (robot_sim): moves take time, the pose is measured on /tf");
   demo->add_flag("--attach", o.attach,
                  "start no components: drive and report a loop already running on the domain (nextview launch)");
   demo->add_option("--attach-timeout-s", o.attach_timeout_s, "with --attach: longest wait for the components")
@@ -465,6 +502,7 @@ int main(int argc, char** argv) {
   RunArgs run;
   LaunchArgs launch;
   TopicsArgs topics;
+  ResetArgs reset;
   DemoArgs demo;
   EvalArgs eval;
   CalibrateArgs calibrate;
@@ -475,7 +513,7 @@ int main(int argc, char** argv) {
   const std::vector<Command> commands = {
       AddRun(cli, run),   AddLaunch(cli, launch),        AddTopics(cli, topics), AddDemo(cli, demo),
       AddEval(cli, eval), AddCalibrate(cli, calibrate),  AddRecord(cli, record), AddReplay(cli, replay),
-      AddDb(cli, db),     AddConfig(cli, config_layers),
+      AddDb(cli, db),     AddConfig(cli, config_layers), AddReset(cli, reset),
   };
 
   try {

@@ -1,11 +1,13 @@
 // The perception loop end to end: `nextview demo --processes` on
 // kitchen-fig4 (camera, recognizer, scene model and planner each in its own process), its
 // recording read by Foxglove's readers, the recording replayed into a fresh scene-model
-// server, and a 3-scene `nextview eval`. DDS domains 177-181.
+// server, a 3-scene `nextview eval`, and a second table after a reset. DDS domains 177-181,
+// 184-185.
 #include <fastdds/rtps/common/SerializedPayload.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <csignal>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -263,6 +265,70 @@ TEST(Eval, StartsWhereTheCameraIsConfiguredToStart) {
   EXPECT_EQ(steps[1].rfind("incremental,0,", 0), 0u) << steps[1];
   EXPECT_NE(steps[1].find(",1,4,0,0,"), std::string::npos) << "step 1 at viewpoint 4, no cost: " << steps[1];
   EXPECT_NE(ReadText(out + "/report.md").find("start viewpoint 4, step limit 2"), std::string::npos);
+  std::filesystem::remove_all(out);
+}
+
+/// The viewpoints of an episode's steps and its movement cost, from a demo's steps.jsonl and
+/// its transcript.
+std::string Tour(const std::string& out) {
+  std::string tour;
+  for (const auto& step : Lines(ReadText(out + "/steps.jsonl"))) {
+    const std::string key = "\"viewpoint\":";
+    const auto at = step.find(key);
+    if (at == std::string::npos) continue;
+    const auto from = at + key.size();
+    tour += step.substr(from, step.find_first_of(",}", from) - from) + " ";
+  }
+  const std::string text = ReadText(out + "/demo.txt");
+  const auto cost = text.find("movement cost ");
+  return tour + (cost == std::string::npos ? "no cost" : text.substr(cost, text.find(';', cost) - cost));
+}
+
+// One table after another: recognizer, scene model and planner keep running, the camera (the
+// simulated world) is replaced by one on another table, `nextview reset` starts a new episode,
+// and that episode ends as a fresh run of the second table does.
+TEST(Reset, TheSecondTableEndsAsAFreshRunOfItDoes) {
+  const std::string out = ::testing::TempDir() + "/reset_" + std::to_string(getpid());
+  std::filesystem::remove_all(out);
+  std::filesystem::create_directories(out);
+  const std::vector<std::string> common{"--profile", "explore", "--set", Domain(184)};
+  auto with = [&](std::vector<std::string> argv, const std::vector<std::string>& more) {
+    argv.insert(argv.end(), common.begin(), common.end());
+    argv.insert(argv.end(), more.begin(), more.end());
+    return argv;
+  };
+  Process loop(with({kNextview, "run", "recognizer", "scene_model", "planner"},
+                    {"--set", "scene_model.snapshot_file=" + out + "/snapshot"}));
+  auto camera_on = [&](const std::string& scene) {
+    return std::make_unique<Process>(with(
+        {kNextview, "run", "camera"},
+        {"--set", "camera.scene=" + scene, "--set", "camera.capture_at_start=false", "--set", "camera.rate_hz=0"}));
+  };
+  auto attach = [&](const std::string& dir) {
+    Process demo({kNextview, "demo", "--attach", "--no-record", "--out", dir, "--set", Domain(184)});
+    const auto code = demo.Wait(std::chrono::seconds(400));
+    EXPECT_EQ(code, 0) << demo.Stdout() << demo.Stderr();
+  };
+  auto camera = camera_on("random:3:4");
+  attach(out + "/first");
+  camera->Signal(SIGTERM);
+  ASSERT_TRUE(camera->Wait(std::chrono::seconds(20)));
+
+  Process reset({kNextview, "reset", "--set", Domain(184)});
+  ASSERT_EQ(reset.Wait(std::chrono::seconds(30)), 0) << reset.Stdout() << reset.Stderr();
+  EXPECT_NE(reset.Stdout().find("sent to 3 components"), std::string::npos) << reset.Stdout();
+  camera = camera_on("random:5:4");
+  attach(out + "/second");
+
+  Process fresh(
+      {kNextview, "demo", "--scene", "random:5:4", "--no-record", "--out", out + "/fresh", "--set", Domain(185)});
+  ASSERT_EQ(fresh.Wait(std::chrono::seconds(400)), 0) << fresh.Stdout() << fresh.Stderr();
+  EXPECT_EQ(Tour(out + "/second"), Tour(out + "/fresh"));
+  EXPECT_NE(Tour(out + "/first"), Tour(out + "/second"));
+  std::cout << "first table: " << Tour(out + "/first") << "\nsecond table: " << Tour(out + "/second")
+            << "\nfresh run of it: " << Tour(out + "/fresh") << std::endl;
+  loop.Signal(SIGTERM);
+  EXPECT_EQ(loop.Wait(std::chrono::seconds(20)), 0) << loop.Stderr();
   std::filesystem::remove_all(out);
 }
 
