@@ -240,10 +240,11 @@ std::string Header(const DemoOptions& options, int domain_id) {
         "decides scene, strategy and exploration)\n",
         domain_id);
   }
-  return fmt::format("nextview demo: scene {}, strategy {}{} (profile {}), components {} on DDS domain {}\n",
+  return fmt::format("nextview demo: scene {}, strategy {}{} (profile {}), components {}{} on DDS domain {}\n",
                      options.scene, options.strategy,
                      PlannerExplores(options.config_root) ? " with exploration of occluded space" : "", options.profile,
-                     options.processes ? "in separate processes" : "in this process", domain_id);
+                     options.processes ? "in separate processes" : "in this process",
+                     options.robot ? ", the camera on the simulated robot" : "", domain_id);
 }
 
 EpisodeOptions DemoEpisode(const DemoOptions& options, int domain_id, const std::filesystem::path& out,
@@ -254,6 +255,7 @@ EpisodeOptions DemoEpisode(const DemoOptions& options, int domain_id, const std:
   episode.scene = options.scene;
   episode.strategy = options.strategy;
   episode.max_steps = options.max_steps;
+  episode.robot = options.robot;
   episode.start = options.attach      ? EpisodeOptions::Start::kAttach
                   : options.processes ? EpisodeOptions::Start::kProcesses
                                       : EpisodeOptions::Start::kThreads;

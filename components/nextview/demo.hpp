@@ -20,6 +20,8 @@ struct DemoOptions {
   int max_steps{10};
   /// Each component in its own process instead of threads of this one.
   bool processes{false};
+  /// The camera rides on the simulated robot (robot_sim): moves take time, poses come on /tf.
+  bool robot{false};
   /// The profile (deploy/config/) config_root was built on, for the report: explore, the
   /// paper's planner that also explores occluded space, unless another is named.
   std::string profile{"explore"};

@@ -32,6 +32,14 @@ using sensor_msgs::msg::Image;
 
 const std::vector<std::string> kLoopComponents = {"camera", "recognizer", "scene_model", "planner"};
 
+/// The loop's components, and the simulated robot when it carries the camera (with camera
+/// motion external and no robot_sim, a robot elsewhere does).
+std::vector<std::string> LoopComponentNames(bool robot_sim) {
+  std::vector<std::string> names = kLoopComponents;
+  if (robot_sim) names.push_back("robot_sim");
+  return names;
+}
+
 // How often the observer looks again while it waits: for the loop's links to be discovered,
 // and for a plan.
 constexpr std::chrono::milliseconds kDiscoveryPoll{50};
@@ -53,9 +61,9 @@ constexpr std::int32_t kImagesKept = 4;
 /// The loop's components as threads of this process, sharing one participant.
 class InProcessComponents {
  public:
-  InProcessComponents(const YAML::Node& root, const dds::DdsConfig& dds_config)
+  InProcessComponents(const YAML::Node& root, const dds::DdsConfig& dds_config, bool robot_sim)
       : participant_(dds_config, "nextview_loop"), context_{participant_, root} {
-    for (const auto& name : kLoopComponents) {
+    for (const auto& name : LoopComponentNames(robot_sim)) {
       const auto* info = AllComponents().Find(name);
       if (!info) throw std::runtime_error("component '" + name + "' is not built into this nextview");
       components_.push_back(info->create(context_));
@@ -92,13 +100,13 @@ class InProcessComponents {
 /// The loop's components as `nextview run <name>` children, configured by one YAML file.
 class ChildProcesses {
  public:
-  ChildProcesses(const YAML::Node& root, const std::filesystem::path& work_dir) {
+  ChildProcesses(const YAML::Node& root, const std::filesystem::path& work_dir, bool robot_sim) {
     const std::string config_path = (work_dir / "loop-config.yaml").string();
     {
       std::ofstream file(config_path);
       file << YAML::Dump(root) << "\n";
     }
-    for (const auto& name : kLoopComponents) {
+    for (const auto& name : LoopComponentNames(robot_sim)) {
       children_.push_back(std::make_unique<ChildProcess>(
           name, std::vector<std::string>{SelfExecutable().string(), "run", name, "--config", config_path}));
     }
@@ -120,11 +128,11 @@ class ChildProcesses {
 class LoopComponents {
  public:
   LoopComponents(EpisodeOptions::Start start, const YAML::Node& root, const dds::DdsConfig& dds_config,
-                 const std::filesystem::path& work_dir) {
+                 const std::filesystem::path& work_dir, bool robot_sim) {
     if (start == EpisodeOptions::Start::kProcesses) {
-      children_ = std::make_unique<ChildProcesses>(root, work_dir);
+      children_ = std::make_unique<ChildProcesses>(root, work_dir, robot_sim);
     } else if (start == EpisodeOptions::Start::kThreads) {
-      threads_ = std::make_unique<InProcessComponents>(root, dds_config);
+      threads_ = std::make_unique<InProcessComponents>(root, dds_config, robot_sim);
     }
   }
   /// Why a component stopped; empty while every one runs.
@@ -348,6 +356,8 @@ YAML::Node EpisodeConfig(const EpisodeOptions& options) {
   // The first view is the observer's command, so that no image goes out before every
   // component listens.
   config::ApplyOverride(root, "camera.capture_at_start=false");
+  config::ApplyOverride(root, "camera.rate_hz=0");  // one capture per command: a step per view
+  if (options.robot) config::ApplyOverride(root, "camera.motion=external");
   config::ApplyOverride(root, "planner.strategy=" + options.strategy);
   config::ApplyOverride(root, "planner.max_steps=" + std::to_string(options.max_steps));
   config::ApplyOverride(root, "scene_model.snapshot_file=" + (options.work_dir / "scene_model.snapshot").string());
@@ -442,7 +452,7 @@ EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabas
   // The observer joins first, so that it sees everything the loop publishes.
   Observer observer(dds_config, options.keep_images);
   auto discovery = std::make_unique<dds::TopicDiscovery>(dds_config);
-  LoopComponents loop(options.start, root, dds_config, options.work_dir);
+  LoopComponents loop(options.start, root, dds_config, options.work_dir, options.robot);
   if (auto failure = WaitForLoop(dds_config, discovery, loop, options); !failure.empty()) {
     result.failure = failure;
     return result;
@@ -465,13 +475,19 @@ EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabas
       if (!result.failure.empty()) break;
       continue;
     }
-    auto step = collector.Collect(plan, static_cast<int>(result.steps.size()) + 1, options.keep_images);
-    if (!step) continue;
-    step->movement_cost = pending_cost;
-    if (result.failure = ScoreStep(*step, truth, truth_by, options, db, result); !result.failure.empty()) break;
+    if (!result.steps.empty() && plan.scene_sequence() == result.steps.back().plan.scene_sequence()) {
+      // A plan again from the same model: the robot could not make the move chosen before.
+      result.steps.back().plan = plan;
+      ++result.replans;
+    } else {
+      auto step = collector.Collect(plan, static_cast<int>(result.steps.size()) + 1, options.keep_images);
+      if (!step) continue;
+      step->movement_cost = pending_cost;
+      if (result.failure = ScoreStep(*step, truth, truth_by, options, db, result); !result.failure.empty()) break;
+      result.steps.push_back(std::move(*step));
+      if (on_step) on_step(result.steps.back(), result);
+    }
     pending_cost = ChosenCost(plan);
-    result.steps.push_back(std::move(*step));
-    if (on_step) on_step(result.steps.back(), result);
     if (plan.terminate()) {
       result.terminated = true;
       result.satisfied = result.steps.back().scene_model.all_satisfied();

@@ -51,6 +51,8 @@ struct EpisodeOptions {
   /// Longest wait for the ground truth in all, latched or with a capture (rarely, about 1
   /// episode in 500, the latched sample never arrives).
   std::chrono::seconds truth_timeout{120};
+  /// The camera rides on the simulated robot (robot_sim): moves take time, poses are measured.
+  bool robot{false};
   /// Keep the stereo images of each step (for the report).
   bool keep_images{false};
   /// Called once every component is up and matched, before the first command (a recorder
@@ -84,6 +86,8 @@ struct EpisodeResult {
   double wall_s{0.0};
   /// How often the first view had to be commanded again (its images were lost).
   int first_view_repeats{0};
+  /// Plans made again from the same scene model: the move chosen before failed.
+  int replans{0};
   /// The camera's latched ground truth did not come before the first view: it was taken from
   /// the first capture's (see RunEpisode).
   bool ground_truth_late{false};
