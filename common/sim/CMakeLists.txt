@@ -46,6 +46,7 @@ add_library(nextview_sim STATIC
   hash.cpp
   imaging.cpp
   mesh.cpp
+  motion_noise.cpp
   renderer.cpp
   rng.cpp
   scene.cpp

@@ -16,6 +16,7 @@
 #include "common/sim/camera.hpp"
 #include "common/sim/database.hpp"
 #include "common/sim/image.hpp"
+#include "common/sim/motion_noise.hpp"
 #include "common/sim/renderer.hpp"
 #include "common/sim/rng.hpp"
 #include "common/sim/scene.hpp"
@@ -105,20 +106,8 @@ std::unique_ptr<CameraSource> MakeFilesSource(const std::filesystem::path& dir,
 std::unique_ptr<CameraSource> MakeV4l2Source(const std::string& device, bool side_by_side,
                                              const Calibration& calibration);
 
-/// Motion (transition) noise of DESIGN.md §3 / paper Eq. 14: Gaussian in world x and y and
-/// about the world z axis through the camera; seeded.
-class MotionNoise {
- public:
-  MotionNoise(std::uint64_t seed, double sigma_xy_m, double sigma_yaw_rad)
-      : rng_(seed), sigma_xy_m_(sigma_xy_m), sigma_yaw_rad_(sigma_yaw_rad) {}
-  /// Where the camera really ends up when commanded to `X_world_camera_commanded`.
-  Eigen::Isometry3d Apply(const Eigen::Isometry3d& X_world_camera_commanded);
-
- private:
-  sim::Rng rng_;
-  double sigma_xy_m_;
-  double sigma_yaw_rad_;
-};
+/// Motion (transition) noise of DESIGN.md §3 / paper Eq. 14 (shared with the robot simulator).
+using MotionNoise = sim::MotionNoise;
 
 /// Why a commanded target pose cannot be used, or nullopt when it can: every value finite,
 /// the quaternion (w, x, y, z) of unit norm within `tolerance`.
