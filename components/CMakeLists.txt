@@ -1,6 +1,7 @@
 add_subdirectory(diagnostics)
 add_subdirectory(recorder)
 add_subdirectory(camera)
+add_subdirectory(robot_sim)
 add_subdirectory(evaluator)
 add_subdirectory(recognizer)
 add_subdirectory(scene_model)

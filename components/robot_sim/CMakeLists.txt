@@ -1,0 +1,4 @@
+# The robot simulator: the motion core (no DDS; unit-tested alone) and the node.
+add_library(nextview_robot_sim STATIC motion.cpp motion.hpp)
+target_include_directories(nextview_robot_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(nextview_robot_sim PUBLIC nextview_sim Eigen3::Eigen PRIVATE nextview_warnings)
