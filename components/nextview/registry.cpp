@@ -11,6 +11,7 @@
 #include "components/diagnostics/link_check.hpp"
 #include "components/planner/planner_node.hpp"
 #include "components/recognizer/recognizer_node.hpp"
+#include "components/robot_sim/robot_sim.hpp"
 #include "components/scene_model/node.hpp"
 
 namespace nextview::app {
@@ -72,6 +73,9 @@ const std::vector<Entry>& Entries() {
       MakeEntry<diagnostics::Echo>("echo", "link check: sends every ping back"),
       MakeEntry<camera::Camera>(
           "camera", "stereo camera: sim renderer, PNG files or V4L2; images, camera_info and pose on camera/goto"),
+      MakeEntry<robot_sim::RobotSim>(
+          "robot_sim",
+          "simulated robot carrying the camera: nextview/goal_pose -> moves with transition noise, tf, move_result"),
       MakeEntry<recognizer::RecognizerNode>(
           "recognizer", "SIFT stereo recognition: images -> measurements (class + 6D pose mixtures), point clouds"),
       MakeEntry<scene_model::SceneModelNode>(
