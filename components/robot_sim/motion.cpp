@@ -114,6 +114,12 @@ CommandOutcome RobotMotion::Command(std::uint64_t goal_id, const Eigen::Isometry
   return outcome;
 }
 
+void RobotMotion::Reset(const Eigen::Isometry3d& X_world_camera_start) {
+  move_.reset();
+  X_world_camera_ = X_world_camera_start;
+  X_world_camera_reached_goal_ = X_world_camera_start;
+}
+
 std::optional<GoalAnswer> RobotMotion::Advance(double now_s) {
   if (!move_) return std::nullopt;
   const Move& move = *move_;

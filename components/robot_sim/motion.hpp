@@ -119,6 +119,10 @@ class RobotMotion {
   /// by then, if one did.
   std::optional<GoalAnswer> Advance(double now_s);
 
+  /// Puts the camera at `X_world_camera_start` exactly, standing, and drops the move in progress
+  /// unanswered (a new episode: the goals of the last one are nobody's). The noise draws go on.
+  void Reset(const Eigen::Isometry3d& X_world_camera_start);
+
   /// Where the camera really is (after the last Command or Advance).
   const Eigen::Isometry3d& X_world_camera() const { return X_world_camera_; }
   /// The move in progress (a stalled move stays in progress until preempted).

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <set>
 
+#include "common/component/robot_contract.hpp"
 #include "common/sim/camera.hpp"
 
 namespace nextview::robot_sim {
@@ -119,8 +120,8 @@ RobotSim::RobotSim(const std::string& name, component::Context& context)
       config_(LoadConfig(context.config_root, name)),
       X_flange_camera_(config_.hand_eye.Isometry()),
       motion_(MotionConfig(config_), *ViewpointPose(config_.start_viewpoint)),
-      goals_(participant(), "nextview/goal_pose", dds::Qos::Default()),
-      results_(participant(), "nextview/move_result", dds::Qos::Default()),
+      goals_(participant(), component::kGoalPoseTopic, dds::Qos::Default()),
+      results_(participant(), component::kMoveResultTopic, dds::Qos::Default()),
       // tf2_ros's broadcasters: dynamic keep last 100; static latched (transient local, keep last 1).
       tf_(participant(), "tf", dds::Qos::Default().KeepLast(100)),
       tf_static_(participant(), "tf_static", dds::Qos::Latched()),
@@ -130,8 +131,13 @@ RobotSim::RobotSim(const std::string& name, component::Context& context)
       refused_(status().Counter("refused")),
       preempted_(status().Counter("preempted")),
       stalled_(status().Counter("stalled")) {
-  WatchDecoding(goals_, "nextview/goal_pose");
+  WatchDecoding(goals_, component::kGoalPoseTopic);
   loop().OnData(goals_, [this] { OnGoals(); });
+  // A new episode starts where every episode starts, as the evaluation's runs do.
+  OnReset([this] {
+    motion_.Reset(*ViewpointPose(config_.start_viewpoint));
+    goal_stamps_.clear();
+  });
   loop().Every(std::chrono::duration_cast<dds::WaitSetLoop::Clock::duration>(
                    std::chrono::duration<double>(1.0 / config_.tf_rate_hz)),
                [this] { Tick(); });
@@ -161,7 +167,7 @@ void RobotSim::OnGoals() {
     const std::uint64_t goal_id = next_goal_id_++;
     goal_stamps_[goal_id] = goal.header().stamp();
     if (auto problem = CheckGoal(goal.header().frame_id(), config_.world_frame, position, q)) {
-      status().Reject(problem->kind, "nextview/goal_pose: " + problem->message);
+      status().Reject(problem->kind, std::string(component::kGoalPoseTopic) + ": " + problem->message);
       // Answered too, so a planner need not wait for its timeout to learn the goal was unusable.
       Answer({goal_id, GoalResult::kRejected, "rejected: " + problem->message});
       return;

@@ -28,8 +28,8 @@ target_include_directories(nextview_camera_tests PRIVATE ${CMAKE_CURRENT_SOURCE_
 add_dependencies(nextview_camera_tests nextview)
 gtest_discover_tests(nextview_camera_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
-# The robot simulator: in-process over real DDS domains 184-187, plus `nextview run robot_sim`
-# with a bad option (domain 188).
+# The robot simulator: in-process over real DDS domains 184-188, plus `nextview run robot_sim`
+# with a bad option (domain 189).
 add_executable(nextview_robot_sim_tests robot_sim_test.cpp)
 target_compile_definitions(nextview_robot_sim_tests PRIVATE NEXTVIEW_BINARY="$<TARGET_FILE:nextview>")
 target_link_libraries(nextview_robot_sim_tests PRIVATE nextview_robot_sim_node nextview_test_support GTest::gtest_main

@@ -1,4 +1,4 @@
-// The robot simulator over real DDS domains 184-188 (in-process: one participant, the
+// The robot simulator over real DDS domains 184-189 (in-process: one participant, the
 // component's Run() on a thread), and its configuration errors through `nextview run`.
 #include "components/robot_sim/robot_sim.hpp"
 
@@ -12,6 +12,7 @@
 #include "common/sim/motion_noise.hpp"
 #include "dds_test_util.hpp"
 #include "process.hpp"
+#include "std_msgs/msg/Empty.h"
 
 namespace nextview::robot_sim {
 namespace {
@@ -289,8 +290,25 @@ TEST(RobotSimComponent, AStalledGoalIsNeverAnsweredUntilTheNextGoalPreemptsIt) {
   EXPECT_EQ(rig.Count("preempted"), 1u);
 }
 
+TEST(RobotSimComponent, AResetStandsTheCameraAtTheStartViewpointAgain) {
+  Rig rig(188, FastRobot());
+  const Eigen::Isometry3d X_flange_camera = rig.StaticHandEye();
+  rig.goals.Write(Goal(Viewpoint(5), 20));
+  const auto arrived = rig.WaitResult();
+  ASSERT_TRUE(arrived);
+  EXPECT_TRUE(arrived->success());
+  EXPECT_FALSE((rig.LatestFlange() * X_flange_camera).isApprox(Viewpoint(6), 1e-3));
+
+  dds::Writer<std_msgs::msg::Empty> reset(rig.participant, component::kResetTopic, dds::Qos::Default());
+  ASSERT_TRUE(reset.WaitForMatched(1, 5s));
+  reset.Write(std_msgs::msg::Empty{});
+  ASSERT_TRUE(rig.WaitCount("resets", 1));
+  rig.flange.clear();
+  EXPECT_TRUE((rig.LatestFlange() * X_flange_camera).isApprox(Viewpoint(6), 1e-9));
+}
+
 TEST(RobotSimProcess, AnUnknownViewpointIdExitsWithStatus2NamingTheField) {
-  test::Process p({NEXTVIEW_BINARY, "run", "robot_sim", "--set", "dds.domain_id=188", "--set",
+  test::Process p({NEXTVIEW_BINARY, "run", "robot_sim", "--set", "dds.domain_id=189", "--set",
                    "robot_sim.refuse_viewpoints=[2, 9]"});
   const auto code = p.Wait(30s);
   ASSERT_TRUE(code);

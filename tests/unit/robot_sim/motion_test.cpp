@@ -255,6 +255,19 @@ TEST(RobotMotion, AMoveThatArrivedBeforeTheNextGoalIsAnsweredAsArrived) {
   EXPECT_TRUE(Same(outcome.started->X_world_camera_from, Viewpoint(5)));
 }
 
+TEST(RobotMotion, ResetStandsItExactlyAtTheStartAndDropsTheMoveUnanswered) {
+  RobotMotion motion(RobotMotionConfig{}, Viewpoint(6));
+  const double duration_s = motion.Command(1, Viewpoint(5), 0.0).started->duration_s;
+  motion.Advance(0.5 * duration_s);
+  motion.Reset(Viewpoint(6));
+  EXPECT_TRUE(Same(motion.X_world_camera(), Viewpoint(6)));
+  EXPECT_FALSE(motion.move());
+  EXPECT_FALSE(motion.Advance(10 * duration_s));
+  const CommandOutcome outcome = motion.Command(2, Viewpoint(6), 11 * duration_s);
+  ASSERT_EQ(outcome.answers.size(), 1u);
+  EXPECT_EQ(outcome.answers[0].result, GoalResult::kAlreadyThere);
+}
+
 TEST(CheckGoal, NamesTheFieldOfEachKindOfBadGoal) {
   const Eigen::Vector3d p(0.1, 0.2, 0.3);
   const Eigen::Vector4d q(1, 0, 0, 0);
