@@ -2,7 +2,7 @@
 // kitchen-fig4 (camera, recognizer, scene model and planner each in its own process), its
 // recording read by Foxglove's readers, the recording replayed into a fresh scene-model
 // server, a 3-scene `nextview eval`, and a second table after a reset. DDS domains 177-181,
-// 184-185.
+// 224-225.
 #include <fastdds/rtps/common/SerializedPayload.h>
 #include <gtest/gtest.h>
 
@@ -291,7 +291,7 @@ TEST(Reset, TheSecondTableEndsAsAFreshRunOfItDoes) {
   const std::string out = ::testing::TempDir() + "/reset_" + std::to_string(getpid());
   std::filesystem::remove_all(out);
   std::filesystem::create_directories(out);
-  const std::vector<std::string> common{"--profile", "explore", "--set", Domain(184)};
+  const std::vector<std::string> common{"--profile", "explore", "--set", Domain(224)};
   auto with = [&](std::vector<std::string> argv, const std::vector<std::string>& more) {
     argv.insert(argv.end(), common.begin(), common.end());
     argv.insert(argv.end(), more.begin(), more.end());
@@ -305,7 +305,7 @@ TEST(Reset, TheSecondTableEndsAsAFreshRunOfItDoes) {
         {"--set", "camera.scene=" + scene, "--set", "camera.capture_at_start=false", "--set", "camera.rate_hz=0"}));
   };
   auto attach = [&](const std::string& dir) {
-    Process demo({kNextview, "demo", "--attach", "--no-record", "--out", dir, "--set", Domain(184)});
+    Process demo({kNextview, "demo", "--attach", "--no-record", "--out", dir, "--set", Domain(224)});
     const auto code = demo.Wait(std::chrono::seconds(400));
     EXPECT_EQ(code, 0) << demo.Stdout() << demo.Stderr();
   };
@@ -314,14 +314,14 @@ TEST(Reset, TheSecondTableEndsAsAFreshRunOfItDoes) {
   camera->Signal(SIGTERM);
   ASSERT_TRUE(camera->Wait(std::chrono::seconds(20)));
 
-  Process reset({kNextview, "reset", "--set", Domain(184)});
+  Process reset({kNextview, "reset", "--set", Domain(224)});
   ASSERT_EQ(reset.Wait(std::chrono::seconds(30)), 0) << reset.Stdout() << reset.Stderr();
   EXPECT_NE(reset.Stdout().find("sent to 3 components"), std::string::npos) << reset.Stdout();
   camera = camera_on("random:5:4");
   attach(out + "/second");
 
   Process fresh(
-      {kNextview, "demo", "--scene", "random:5:4", "--no-record", "--out", out + "/fresh", "--set", Domain(185)});
+      {kNextview, "demo", "--scene", "random:5:4", "--no-record", "--out", out + "/fresh", "--set", Domain(225)});
   ASSERT_EQ(fresh.Wait(std::chrono::seconds(400)), 0) << fresh.Stdout() << fresh.Stderr();
   EXPECT_EQ(Tour(out + "/second"), Tour(out + "/fresh"));
   EXPECT_NE(Tour(out + "/first"), Tour(out + "/second"));
