@@ -91,7 +91,17 @@ CameraPlace WhereTheCameraStands(const PlanInput& input) {
       if (IsFinite(c.X_world_camera) && SamePose(c.X_world_camera, place.X_world_camera))
         place.viewpoint_id = c.viewpoint_id;
   }
+  if (place.viewpoint_id != 0) {
+    for (std::size_t i = 0; i < input.candidates.size() && !place.candidate_index; ++i)
+      if (input.candidates[i].viewpoint_id == place.viewpoint_id) place.candidate_index = i;
+  }
   return place;
+}
+
+double MoveCost(const PlanContext& context, const CameraPlace& from, std::size_t to) {
+  const PlanInput& input = context.input;
+  return TravelCost(context.config, input.travel_cost, from.candidate_index, from.X_world_camera, to,
+                    input.candidates[to].X_world_camera);
 }
 
 std::string UnavailableReason(const PlanContext& context, const Candidate& candidate, const CameraPlace& from) {
@@ -99,6 +109,7 @@ std::string UnavailableReason(const PlanContext& context, const Candidate& candi
   const auto& unreachable = context.unreachable_ids;
   if (std::find(unreachable.begin(), unreachable.end(), candidate.viewpoint_id) != unreachable.end())
     return "listed in planner.unreachable_viewpoints";
+  if (!candidate.reachable) return "not reachable (viewpoints file)";
   if (context.input.reachable && !context.input.reachable(candidate)) return "not reachable";
   const bool here = (from.viewpoint_id != 0 && candidate.viewpoint_id == from.viewpoint_id) ||
                     (from.viewpoint_id == 0 && SamePose(candidate.X_world_camera, from.X_world_camera));
@@ -126,8 +137,8 @@ CandidateEvaluations EvaluateOneStep(const PlanContext& context, WorkerPool& poo
       continue;
     }
     std::vector<ObjectPrediction> objects(at(predicted.predictions, i, 0), at(predicted.predictions, i, m - 1));
-    out.rows[i] = CandidateRow(context.config, belief, input.candidates[i], from.X_world_camera, std::move(objects),
-                               predicted.unknown_m3[i]);
+    out.rows[i] = CandidateRow(context.config, belief, input.candidates[i], MoveCost(context, from, i),
+                               std::move(objects), predicted.unknown_m3[i]);
     out.rows[i].status = CandidateStatus::kOk;
   }
   out.unknown_m3 = std::move(predicted.unknown_m3);
@@ -147,8 +158,7 @@ CandidateEvaluations EvaluateByLookahead(const PlanContext& context, WorkerPool&
     try {
       std::mt19937_64 rng(sim::CombineSeeds(
           sim::CombineSeeds(context.config.seed, static_cast<std::uint64_t>(input.step)), candidate.viewpoint_id));
-      LookaheadValue(context, belief, candidate, from.X_world_camera, context.config.lookahead_horizon, rng,
-                     &out.rows[i]);
+      LookaheadValue(context, belief, i, from, context.config.lookahead_horizon, rng, &out.rows[i]);
       out.rows[i].status = CandidateStatus::kOk;
     } catch (const std::exception& e) {
       out.rows[i] = FailedRow(candidate, e.what());

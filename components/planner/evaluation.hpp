@@ -5,7 +5,9 @@
 /// Each step reads the plan's fixed inputs (PlanContext) const& from the worker threads.
 
 #include <Eigen/Geometry>
+#include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -33,16 +35,22 @@ struct PlanContext {
 };
 
 /// Where the camera stands: the given viewpoint id, else (0) the candidate at the camera's
-/// pose (SamePose; 0 when none is); the pose, identity when not finite.
+/// pose (SamePose; 0 when none is); the pose, identity when not finite; the index of the
+/// candidate with that id (nullopt when none has it).
 struct CameraPlace {
   std::uint32_t viewpoint_id{0};
   Eigen::Isometry3d X_world_camera{Eigen::Isometry3d::Identity()};
+  std::optional<std::size_t> candidate_index;
 };
 [[nodiscard]] CameraPlace WhereTheCameraStands(const PlanInput& input);
 
+/// The movement cost from `from` to input.candidates[to] (TravelCost: PlanInput::travel_cost
+/// when the camera stands at a candidate, else MovementCost).
+[[nodiscard]] double MoveCost(const PlanContext& context, const CameraPlace& from, std::size_t to);
+
 /// Why a candidate cannot be evaluated from `from`, or empty: a pose not finite, listed in
-/// unreachable_viewpoints, not reachable (PlanInput::reachable), or where the camera stands
-/// (unless allow_stay).
+/// unreachable_viewpoints, not reachable (Candidate::reachable, PlanInput::reachable), or
+/// where the camera stands (unless allow_stay).
 [[nodiscard]] std::string UnavailableReason(const PlanContext& context, const Candidate& candidate,
                                             const CameraPlace& from);
 

@@ -4,6 +4,7 @@
 /// the occupancy map) and what it says (Plan: a row of Table II per candidate, the choice,
 /// the termination).
 
+#include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstddef>
 #include <cstdint>
@@ -21,6 +22,8 @@ namespace nextview::planner {
 struct Candidate {
   std::uint32_t viewpoint_id{0};
   Eigen::Isometry3d X_world_camera{Eigen::Isometry3d::Identity()};  ///< left optical frame
+  /// false: never planned to, reported unreachable (a viewpoints file's `reachable: false`).
+  bool reachable{true};
 };
 
 /// The same numbers as nextview_msgs/ViewpointEvaluation's STATUS_ constants.
@@ -94,6 +97,11 @@ struct PlanInput {
   /// Optional: false for a candidate the robot cannot reach now (reported unreachable).
   /// Called from the worker threads concurrently: it must be safe for that.
   std::function<bool(const Candidate&)> reachable;
+  /// Optional movement costs between candidates: (*travel_cost)(i, j) from candidates[i] to
+  /// candidates[j] (e.g. measured travel times), in place of MovementCost's angle and
+  /// distance. From a pose at no candidate the cost stays MovementCost.
+  /// @pre square, of candidates.size() (Planner::MakePlan throws std::invalid_argument).
+  const Eigen::MatrixXd* travel_cost{nullptr};
 };
 
 struct Plan {

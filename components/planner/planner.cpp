@@ -2,6 +2,8 @@
 
 #include <chrono>
 #include <optional>
+#include <stdexcept>
+#include <string>
 
 #include "components/planner/belief.hpp"
 #include "components/planner/evaluation.hpp"
@@ -117,6 +119,11 @@ const estimation::EstimationConfig& Planner::estimation_config() const { return 
 
 Plan Planner::MakePlan(const PlanInput& input) {
   const auto started = std::chrono::steady_clock::now();
+  const auto n = static_cast<Eigen::Index>(input.candidates.size());
+  if (input.travel_cost && (input.travel_cost->rows() != n || input.travel_cost->cols() != n))
+    throw std::invalid_argument("PlanInput::travel_cost is " + std::to_string(input.travel_cost->rows()) + " x " +
+                                std::to_string(input.travel_cost->cols()) + " for " + std::to_string(n) +
+                                " candidates");
   Impl& impl = *impl_;
   Plan plan;
   plan.strategy = impl.config.strategy;
@@ -152,6 +159,8 @@ Plan Planner::MakePlan(const PlanInput& input) {
         .rows = plan.candidates,
         .ok = ok,
         .X_world_from = from.X_world_camera,
+        .from_candidate = from.candidate_index,
+        .travel_cost = input.travel_cost,
         .step = input.step,
         .only_unknown_space_left =
             progress.exploring && belief.all_satisfied && nothing_skipped && impl.config.explore_until_m3 > 0.0,

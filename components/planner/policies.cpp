@@ -72,9 +72,10 @@ std::vector<std::size_t> ExplorationTourOverCandidates(const PolicyInput& input)
   std::vector<TourSight> sight(chosen.size());
   for (std::size_t a = 0; a < chosen.size(); ++a) {
     const auto& X_a = input.candidates[chosen[a]].X_world_camera;
-    from[a] = MovementCost(config, input.X_world_from, X_a);
+    from[a] = TravelCost(config, input.travel_cost, input.from_candidate, input.X_world_from, chosen[a], X_a);
     for (std::size_t b = 0; b < chosen.size(); ++b)
-      between[a][b] = MovementCost(config, X_a, input.candidates[chosen[b]].X_world_camera);
+      between[a][b] =
+          TravelCost(config, input.travel_cost, chosen[a], X_a, chosen[b], input.candidates[chosen[b]].X_world_camera);
     sight[a] = input.in_sight[chosen[a]];
   }
   const UnknownSpace& unknown = input.unknown;

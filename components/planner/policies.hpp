@@ -27,6 +27,10 @@ struct PolicyInput {
   std::span<const std::size_t> ok{};
   /// Where the camera stands.
   Eigen::Isometry3d X_world_from{Eigen::Isometry3d::Identity()};
+  /// The candidate it stands at (nullopt: none) and the plan's travel costs
+  /// (PlanInput::travel_cost; nullptr: MovementCost), for the exploration tour's costs.
+  std::optional<std::size_t> from_candidate{};
+  const Eigen::MatrixXd* travel_cost{nullptr};
   /// Moves made so far (the random policy's seed).
   int step{0};
   /// Every object satisfied, none skipped, and the plan explores with explore_until_m3: only

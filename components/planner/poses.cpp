@@ -35,4 +35,10 @@ double MovementCost(const PlannerConfig& config, const Eigen::Isometry3d& X_worl
   return config.cost_per_rad * std::abs(turn.angle()) + config.cost_per_m * distance_m;
 }
 
+double TravelCost(const PlannerConfig& config, const Eigen::MatrixXd* travel_cost, std::optional<std::size_t> from,
+                  const Eigen::Isometry3d& X_world_from, std::size_t to, const Eigen::Isometry3d& X_world_to) {
+  if (travel_cost && from) return (*travel_cost)(static_cast<Eigen::Index>(*from), static_cast<Eigen::Index>(to));
+  return MovementCost(config, X_world_from, X_world_to);
+}
+
 }  // namespace nextview::planner

@@ -3,7 +3,10 @@
 /// Camera poses as the planner compares them: the same place, the movement cost between two,
 /// the azimuth about the table.
 
+#include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstddef>
+#include <optional>
 
 #include "components/planner/planner_config.hpp"
 
@@ -30,5 +33,11 @@ inline constexpr double kSamePlaceAngleRad = 0.01;
 /// Movement cost between two camera poses (PlannerConfig::cost_per_rad / cost_per_m).
 double MovementCost(const PlannerConfig& config, const Eigen::Isometry3d& X_world_from,
                     const Eigen::Isometry3d& X_world_to);
+
+/// Movement cost of a plan's move to candidate `to` (at X_world_to) from candidate `from`
+/// (nullopt: a pose at no candidate, X_world_from): (*travel_cost)(from, to) where there is a
+/// matrix and a `from`, else MovementCost. @pre travel_cost, when given, covers both indices.
+double TravelCost(const PlannerConfig& config, const Eigen::MatrixXd* travel_cost, std::optional<std::size_t> from,
+                  const Eigen::Isometry3d& X_world_from, std::size_t to, const Eigen::Isometry3d& X_world_to);
 
 }  // namespace nextview::planner

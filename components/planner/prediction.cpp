@@ -241,11 +241,10 @@ ObjectPrediction ObservationPredictor::PredictObject(const Belief& belief, std::
 }
 
 CandidateEvaluation CandidateRow(const PlannerConfig& config, const Belief& belief, const Candidate& candidate,
-                                 const Eigen::Isometry3d& X_world_from, std::vector<ObjectPrediction> objects,
-                                 double unknown_volume_m3) {
+                                 double cost, std::vector<ObjectPrediction> objects, double unknown_volume_m3) {
   CandidateEvaluation e;
   e.viewpoint_id = candidate.viewpoint_id;
-  e.cost = MovementCost(config, X_world_from, candidate.X_world_camera);
+  e.cost = cost;
   double expected_total = 0;
   for (const auto& p : objects) expected_total += p.expected_entropy;
   e.objects = std::move(objects);

@@ -104,10 +104,10 @@ class ObservationPredictor {
   DiscriminationTables discrimination_;
 };
 
-/// The row of Table II from the objects' predictions (summed in object order: the same sum
-/// however the predictions were computed) and the unknown volume in view.
+/// The row of Table II from the move's cost, the objects' predictions (summed in object
+/// order: the same sum however the predictions were computed) and the unknown volume in view.
 [[nodiscard]] CandidateEvaluation CandidateRow(const PlannerConfig& config, const Belief& belief,
-                                               const Candidate& candidate, const Eigen::Isometry3d& X_world_from,
+                                               const Candidate& candidate, double cost,
                                                std::vector<ObjectPrediction> objects, double unknown_volume_m3);
 
 }  // namespace nextview::planner
