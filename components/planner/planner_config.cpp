@@ -7,9 +7,8 @@ namespace nextview::planner {
 
 namespace {
 
-/// Viewpoint ids are small positive integers (sim::MakeViewpoints numbers them from 1); a
-/// larger one in unreachable_viewpoints is a typo.
-constexpr long long kMaxViewpointId = 1'000'000;
+/// Viewpoint ids are positive 32-bit integers (world::Viewpoint; the ring numbers them from 1).
+constexpr long long kMaxViewpointId = 4'294'967'295;
 /// A support test's step (exploration_ and unexplained_support_step_m) at least this (m), or
 /// 0: a step near 0 would march a column of the box in billions of steps.
 constexpr double kMinSupportStepM = 0.001;

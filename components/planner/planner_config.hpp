@@ -3,6 +3,7 @@
 /// The planner's options (PlannerConfig, with its defaults and the one table that declares
 /// them for YAML) and its strategies.
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -128,9 +129,11 @@ struct PlannerConfig {
   /// and the one that reveals the most now goes first. 0: the cheapest (ties: candidate
   /// order). Measured: objects found sooner, but the way after costs more (README).
   double tour_tie_margin{0.0};
-  double workspace_half_x_m{0.6};
-  double workspace_half_y_m{0.4};
-  double workspace_height_m{0.3};
+  /// The exploration box (world frame; its bottom face is the table top). Not an option of
+  /// the planner's: the world's workspace (world.workspace_*), which the node sets; the
+  /// defaults are the default world's.
+  Eigen::Vector3d workspace_min_world_m{-0.6, -0.4, 0.0};
+  Eigen::Vector3d workspace_max_world_m{0.6, 0.4, 0.3};
 
   // predicted observation
   sim::StereoCameraConfig camera;  ///< camera_*: intrinsics of the left camera
@@ -247,11 +250,6 @@ void PlannerConfig::Visit(V& v) {
   v("tour_tie_margin", tour_tie_margin,
     "exploration tour: first moves within this cost of the cheapest tour's are tied, the most revealing goes first",
     Range<double>{0.0, 1e6});
-  v("workspace_half_x_m", workspace_half_x_m, "exploration box: half length along world x (m)",
-    Range<double>{0.01, 10.0});
-  v("workspace_half_y_m", workspace_half_y_m, "exploration box: half width along world y (m)",
-    Range<double>{0.01, 10.0});
-  v("workspace_height_m", workspace_height_m, "exploration box: height above the table (m)", Range<double>{0.01, 10.0});
   config::Prefixed<V> cam{v, "camera_"};
   camera.Visit(cam);
   v("max_range_m", max_range_m, "predicted observation: features further away are not seen (m)",

@@ -19,8 +19,8 @@ constexpr double kSightNearPlaneM = 0.05;
 /// sides of the workspace box.
 constexpr double kParallelToSideM = 1e-12;
 
-/// The samples of the exploration grid: cell centres from -half + g/2 below half, x outermost,
-/// z innermost (TakenView::saw_through's order).
+/// The samples of the exploration grid: cell centres from the workspace box's min + g/2
+/// below its max, x outermost, z innermost (TakenView::saw_through's order).
 struct ExplorationGrid {
   int nx{0}, ny{0}, nz{0};
   std::vector<Eigen::Vector3d> samples;
@@ -34,9 +34,11 @@ ExplorationGrid MakeExplorationGrid(const PlannerConfig& c) {
     for (double v = from + g / 2; v < below; v += g) out.push_back(v);
     return out;
   };
-  const auto xs = centres(-c.workspace_half_x_m, c.workspace_half_x_m);
-  const auto ys = centres(-c.workspace_half_y_m, c.workspace_half_y_m);
-  const auto zs = centres(0.0, c.workspace_height_m);
+  const Eigen::Vector3d& lo = c.workspace_min_world_m;
+  const Eigen::Vector3d& hi = c.workspace_max_world_m;
+  const auto xs = centres(lo.x(), hi.x());
+  const auto ys = centres(lo.y(), hi.y());
+  const auto zs = centres(lo.z(), hi.z());
   ExplorationGrid grid;
   grid.nx = static_cast<int>(xs.size());
   grid.ny = static_cast<int>(ys.size());
@@ -48,11 +50,11 @@ ExplorationGrid MakeExplorationGrid(const PlannerConfig& c) {
   return grid;
 }
 
-/// Whether nothing straight below p down to the table top was seen free, tested every
-/// `step` (true when step is 0).
-bool NothingFreeBelow(const Eigen::Vector3d& p, double step, const OccupancyMap& occupancy) {
+/// Whether nothing straight below p down to the table top (at table_z_m) was seen free,
+/// tested every `step` (true when step is 0).
+bool NothingFreeBelow(const Eigen::Vector3d& p, double step, double table_z_m, const OccupancyMap& occupancy) {
   if (step <= 0.0) return true;
-  for (double z = p.z() - step; z > 0.0; z -= step)
+  for (double z = p.z() - step; z > table_z_m; z -= step)
     if (occupancy.Free({p.x(), p.y(), z})) return false;
   return true;
 }
@@ -86,18 +88,20 @@ UnexplainedMask UnexplainedCells(const PlannerConfig& c, const Belief& belief, c
             {comp.X_world_object.translation(), comp.object_class->shape.BoundingRadius() + c.unexplained_margin_m});
   const double g = c.exploration_grid_m;
   const double edge = c.unexplained_edge_margin_m;
-  const Eigen::Vector3d lo(-c.workspace_half_x_m + edge, -c.workspace_half_y_m + edge, c.unexplained_min_height_m);
-  const Eigen::Vector3d hi(c.workspace_half_x_m - edge, c.workspace_half_y_m - edge, c.workspace_height_m);
+  const Eigen::Vector3d& box_lo = c.workspace_min_world_m;
+  const Eigen::Vector3d& box_hi = c.workspace_max_world_m;
+  const Eigen::Vector3d lo(box_lo.x() + edge, box_lo.y() + edge, box_lo.z() + c.unexplained_min_height_m);
+  const Eigen::Vector3d hi(box_hi.x() - edge, box_hi.y() - edge, box_hi.z());
   if ((hi - lo).minCoeff() <= 0.0) return out;
   for (const Eigen::Vector3d& p : occupancy.OccupiedCells(lo, hi)) {
     if (!p.allFinite() || (p.array() < lo.array()).any() || (p.array() > hi.array()).any()) continue;
-    if (!NothingFreeBelow(p, c.unexplained_support_step_m, occupancy)) continue;
+    if (!NothingFreeBelow(p, c.unexplained_support_step_m, box_lo.z(), occupancy)) continue;
     const bool own = std::any_of(explained.begin(), explained.end(),
                                  [&](const Sphere& s) { return (p - s.centre).squaredNorm() < s.radius * s.radius; });
     if (own) continue;
-    const long i = std::lround(std::floor((p.x() + c.workspace_half_x_m) / g));
-    const long j = std::lround(std::floor((p.y() + c.workspace_half_y_m) / g));
-    const long k = std::lround(std::floor(p.z() / g));
+    const long i = std::lround(std::floor((p.x() - box_lo.x()) / g));
+    const long j = std::lround(std::floor((p.y() - box_lo.y()) / g));
+    const long k = std::lround(std::floor((p.z() - box_lo.z()) / g));
     if (i < 0 || j < 0 || k < 0 || i >= nx || j >= ny || k >= nz) continue;
     auto& count = counts[(static_cast<std::size_t>(i) * ny + static_cast<std::size_t>(j)) * nz + k];
     if (count < std::numeric_limits<std::uint8_t>::max()) ++count;
@@ -129,7 +133,9 @@ GridSamples ClassifySamples(const PlannerConfig& c, const ExplorationGrid& grid,
     if (!unknown && !unexplained[k]) continue;
     if (unknown) ++out.unknown_samples;
     // With free space below it, no undiscovered object can stand there.
-    if (unknown && !unexplained[k] && !NothingFreeBelow(p, c.exploration_support_step_m, occupancy)) continue;
+    if (unknown && !unexplained[k] &&
+        !NothingFreeBelow(p, c.exploration_support_step_m, c.workspace_min_world_m.z(), occupancy))
+      continue;
     out.open.push_back({k, unknown});
   }
   return out;
@@ -202,8 +208,8 @@ std::vector<RevealableSample> Revealable(const PlannerConfig& c, const Explorati
 /// Distance along eye -> p at which the segment enters the workspace box (0 when the eye
 /// is inside; slab method).
 double EnterWorkspace(const PlannerConfig& c, const Eigen::Vector3d& eye, const Eigen::Vector3d& p) {
-  const Eigen::Vector3d lo(-c.workspace_half_x_m, -c.workspace_half_y_m, 0.0);
-  const Eigen::Vector3d hi(c.workspace_half_x_m, c.workspace_half_y_m, c.workspace_height_m);
+  const Eigen::Vector3d& lo = c.workspace_min_world_m;
+  const Eigen::Vector3d& hi = c.workspace_max_world_m;
   const Eigen::Vector3d d = p - eye;
   const double length = d.norm();
   double t_enter = 0.0;
