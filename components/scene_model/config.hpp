@@ -4,6 +4,7 @@
 /// options (prefix `estimation_`), when the camera counts as moved, negative information,
 /// the OctoMap and the snapshot file. One struct, documented defaults, one Validate().
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 
@@ -60,13 +61,15 @@ struct ServerConfig {
   /// behind them is resolved, and one stereo cloud inserts in about 20 ms; 1 cm costs about
   /// 10x that (tests/bench/scene_model, README).
   double octomap_resolution_m{0.02};
-  /// Table workspace (world frame): only voxels inside it are updated.
-  double workspace_min_x_m{-0.6};
-  double workspace_max_x_m{0.6};
-  double workspace_min_y_m{-0.4};
-  double workspace_max_y_m{0.4};
-  double workspace_min_z_m{-0.02};
-  double workspace_max_z_m{0.5};
+  /// The OctoMap's bounds (only voxels inside them are updated) are the world's workspace box
+  /// grown by these: below, so stereo's noise on the table top stays in the map; above, so
+  /// what rises over the box (a tall object's top) is mapped too. x and y: no margin.
+  double octomap_margin_below_m{0.02};
+  double octomap_margin_above_m{0.2};
+  /// The world's workspace box (world frame). Not options of the scene model's: the world's
+  /// (world.workspace_*), which the node sets; the defaults are the default world's.
+  Eigen::Vector3d workspace_min_world_m{-0.6, -0.4, 0.0};
+  Eigen::Vector3d workspace_max_world_m{0.6, 0.4, 0.3};
   /// Rays longer than this are cut (points further away only clear free space up to it).
   double octomap_max_range_m{3.0};
 
@@ -138,12 +141,11 @@ struct ServerConfig {
     v("occlusion_shrink_m", occlusion_shrink_m, "occluders shrink by this in the ray test (m)",
       Range<double>{0.0, 0.1});
     v("octomap_resolution_m", octomap_resolution_m, "OctoMap voxel edge (m)", Range<double>{0.001, 1.0});
-    v("workspace_min_x_m", workspace_min_x_m, "OctoMap workspace (world, m)", Range<double>{-100.0, 100.0});
-    v("workspace_max_x_m", workspace_max_x_m, "OctoMap workspace (world, m)", Range<double>{-100.0, 100.0});
-    v("workspace_min_y_m", workspace_min_y_m, "OctoMap workspace (world, m)", Range<double>{-100.0, 100.0});
-    v("workspace_max_y_m", workspace_max_y_m, "OctoMap workspace (world, m)", Range<double>{-100.0, 100.0});
-    v("workspace_min_z_m", workspace_min_z_m, "OctoMap workspace (world, m)", Range<double>{-100.0, 100.0});
-    v("workspace_max_z_m", workspace_max_z_m, "OctoMap workspace (world, m)", Range<double>{-100.0, 100.0});
+    v("octomap_margin_below_m", octomap_margin_below_m,
+      "OctoMap bounds: the world's workspace box grown this far below its bottom (the table top; m)",
+      Range<double>{0.0, 10.0});
+    v("octomap_margin_above_m", octomap_margin_above_m,
+      "OctoMap bounds: the world's workspace box grown this far above its top (m)", Range<double>{0.0, 10.0});
     v("octomap_max_range_m", octomap_max_range_m, "OctoMap: rays are cut at this length (m)",
       Range<double>{0.1, 100.0});
     v("snapshot_file", snapshot_file, "model snapshot, written after each update and restored on start; empty: none");

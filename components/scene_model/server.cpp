@@ -63,9 +63,6 @@ void ServerConfig::Validate() const {
   auto ordered = [](const char* field, double lo, double hi) {
     if (!(lo < hi)) throw config::ConfigError(field, "must be above the matching minimum");
   };
-  ordered("workspace_max_x_m", workspace_min_x_m, workspace_max_x_m);
-  ordered("workspace_max_y_m", workspace_min_y_m, workspace_max_y_m);
-  ordered("workspace_max_z_m", workspace_min_z_m, workspace_max_z_m);
   ordered("max_range_m", min_range_m, max_range_m);
   if (existence_threshold >= initial_existence && negative_information)
     throw config::ConfigError("existence_threshold", "must be below initial_existence");
@@ -109,8 +106,8 @@ SceneModelServer::SceneModelServer(ServerConfig config) : config_(std::move(conf
     return it == table->end() ? nullptr : &it->second;
   };
   MapBounds bounds;
-  bounds.min_world_m = {config_.workspace_min_x_m, config_.workspace_min_y_m, config_.workspace_min_z_m};
-  bounds.max_world_m = {config_.workspace_max_x_m, config_.workspace_max_y_m, config_.workspace_max_z_m};
+  bounds.min_world_m = config_.workspace_min_world_m - Eigen::Vector3d(0.0, 0.0, config_.octomap_margin_below_m);
+  bounds.max_world_m = config_.workspace_max_world_m + Eigen::Vector3d(0.0, 0.0, config_.octomap_margin_above_m);
   map_ = std::make_unique<OccupancyMap>(config_.octomap_resolution_m, bounds, config_.octomap_max_range_m);
 }
 
