@@ -5,6 +5,7 @@ gtest_discover_tests(nextview_common_tests DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(estimation)
 add_subdirectory(sim)
+add_subdirectory(world)
 add_subdirectory(perception)
 add_subdirectory(evaluator)
 add_subdirectory(nextview)
