@@ -48,11 +48,6 @@ Eigen::Isometry3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& targ
   return X;
 }
 
-void ViewpointConfig::Validate() const {
-  if (start_viewpoint > count * rings)
-    throw config::ConfigError("start_viewpoint", "exceeds the number of viewpoints (count * rings)");
-}
-
 std::vector<Viewpoint> MakeViewpoints(const ViewpointConfig& c) {
   std::vector<Viewpoint> viewpoints;
   for (int ring = 0; ring < c.rings; ++ring) {

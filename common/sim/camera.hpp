@@ -89,8 +89,6 @@ struct ViewpointConfig {
   /// More candidates: further rings, each `ring_height_step_m` higher.
   int rings{1};
   double ring_height_step_m{0.2};
-  /// The robot starts here (1-based, as the paper's VP1..VP8).
-  int start_viewpoint{6};
 
   template <class V>
   void Visit(V& v) {
@@ -102,10 +100,7 @@ struct ViewpointConfig {
     v("first_azimuth_rad", first_azimuth_rad, "azimuth of viewpoint 1", Range<double>{-6.2832, 6.2832});
     v("rings", rings, "number of rings", Range<int>{1, 10});
     v("ring_height_step_m", ring_height_step_m, "height between rings (m)", Range<double>{0.0, 5.0});
-    v("start_viewpoint", start_viewpoint, "viewpoint id to start at (1-based)", Range<int>{1, 3600});
   }
-  /// @throws config::ConfigError when start_viewpoint exceeds count * rings.
-  void Validate() const;
 };
 
 struct Viewpoint {

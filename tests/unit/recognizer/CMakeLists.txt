@@ -18,4 +18,4 @@ target_link_libraries(recognizer_calibrate PRIVATE nextview_recognizer nextview_
 
 # One-off tool: what the recognizer finds of an evaluation's scenes from every viewpoint (not a test).
 add_executable(recognizer_eval_views eval_views_main.cpp)
-target_link_libraries(recognizer_eval_views PRIVATE nextview_recognizer nextview_warnings)
+target_link_libraries(recognizer_eval_views PRIVATE nextview_recognizer nextview_world nextview_warnings)

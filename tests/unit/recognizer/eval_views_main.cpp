@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "common/sim/rng.hpp"
+#include "common/world/world.hpp"
 #include "components/recognizer/calibrate.hpp"
 
 namespace {
@@ -266,6 +267,7 @@ int main(int argc, char** argv) {
   for (const auto& [index, spec] : *specs) scenes.push_back({index, spec, {}, {}});
   if (!RecogniseScenes(setup, scenes)) return 1;
 
-  WriteRowsAndPrintRecall(scenes, argv[2], ring.start_viewpoint);
-  PrintTourShares(scenes, *tours, ring.start_viewpoint, static_cast<int>(setup.viewpoints.size()));
+  const int start_viewpoint = static_cast<int>(world::WorldConfig{}.start_viewpoint);
+  WriteRowsAndPrintRecall(scenes, argv[2], start_viewpoint);
+  PrintTourShares(scenes, *tours, start_viewpoint, static_cast<int>(setup.viewpoints.size()));
 }

@@ -24,7 +24,6 @@ TEST(SimConfig, DefaultsAreTheDocumentedOnes) {
   EXPECT_EQ(camera.height, 480);
   const auto viewpoints = config::Load<ViewpointConfig>(YAML::Load("{}"), "viewpoints");
   EXPECT_EQ(viewpoints.count, 8);
-  EXPECT_EQ(viewpoints.start_viewpoint, 6);
   EXPECT_EQ(config::Load<RendererConfig>(YAML::Load("{}"), "renderer").platform, "auto");
   EXPECT_EQ(config::Load<SceneGeneratorConfig>(YAML::Load("{}"), "scenes").object_count, 6);
   EXPECT_FALSE(config::Describe<StereoCameraConfig>("camera").empty());
@@ -35,7 +34,7 @@ TEST(SimConfig, BadValuesNameTheField) {
   EXPECT_NE(LoadError<StereoCameraConfig>("camera: {near_m: 2, far_m: 1}", "camera").find("far_m"), std::string::npos);
   EXPECT_NE(LoadError<RendererConfig>("renderer: {platform: x11}", "renderer").find("renderer.platform"),
             std::string::npos);
-  EXPECT_NE(LoadError<ViewpointConfig>("viewpoints: {start_viewpoint: 9}", "viewpoints").find("start_viewpoint"),
+  EXPECT_NE(LoadError<ViewpointConfig>("viewpoints: {count: 0}", "viewpoints").find("viewpoints.count"),
             std::string::npos);
   EXPECT_NE(
       LoadError<SceneGeneratorConfig>("scenes: {stack_probability: 2}", "scenes").find("scenes.stack_probability"),

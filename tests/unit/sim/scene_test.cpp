@@ -129,11 +129,10 @@ TEST(SceneGenerator, PlacesNonIntersectingObjectsSomeStackedDeterministically) {
   EXPECT_GE(stacked, 3);
 }
 
-TEST(Viewpoints, EightOnACircleLookAtTheTableCentreStartingAtSix) {
+TEST(Viewpoints, EightOnACircleLookAtTheTableCentre) {
   const ViewpointConfig config;
   const auto viewpoints = MakeViewpoints(config);
   ASSERT_EQ(viewpoints.size(), 8u);
-  EXPECT_EQ(config.start_viewpoint, 6);
   const CameraIntrinsics k;
   for (std::size_t i = 0; i < viewpoints.size(); ++i) {
     const Viewpoint& v = viewpoints[i];
