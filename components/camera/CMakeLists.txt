@@ -16,5 +16,5 @@ add_library(nextview_camera STATIC
 target_include_directories(nextview_camera PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(nextview_camera SYSTEM PRIVATE ${NEXTVIEW_OPENCV_VIDEOIO_INCLUDE_DIR})
 target_link_libraries(nextview_camera
-  PUBLIC nextview_component nextview_sim
+  PUBLIC nextview_component nextview_sim nextview_world
   PRIVATE nextview_msg_convert nextview_sim_opencv ${NEXTVIEW_OPENCV_VIDEOIO_LIBRARY} nextview_warnings)

@@ -64,11 +64,6 @@ void Camera::Config::Validate() const {
   } catch (const config::ConfigError& e) {
     Rethrow("camera_", e);
   }
-  try {
-    viewpoints.Validate();
-  } catch (const config::ConfigError& e) {
-    Rethrow("viewpoint_", e);
-  }
   if (source == "files" && files_dir.empty())
     throw config::ConfigError("files_dir", "must be set when source is files");
   if (source == "v4l2" && v4l2_device.empty())
@@ -86,7 +81,8 @@ Camera::Camera(const std::string& name, component::Context& context)
         }
         return std::unique_ptr<CameraSource>();
       }()),
-      viewpoints_(sim::MakeViewpoints(config_.viewpoints)),
+      world_(world::LoadWorld(context.config_root)),
+      viewpoints_(world::LoadViewpoints(world_)),
       motion_noise_(config_.motion_noise_seed, config_.motion_noise_xy_sigma_m, config_.motion_noise_yaw_sigma_rad),
       left_image_(participant(), "camera/left/image_raw", dds::Qos::Default().KeepLast(2)),
       right_image_(participant(), "camera/right/image_raw", dds::Qos::Default().KeepLast(2)),
@@ -99,7 +95,8 @@ Camera::Camera(const std::string& name, component::Context& context)
   if (source_->scene() && config_.publish_ground_truth)
     ground_truth_ = std::make_unique<dds::Writer<nextview_msgs::msg::GroundTruth>>(participant(), "sim/ground_truth",
                                                                                    dds::Qos::Latched());
-  const auto& start = viewpoints_.at(static_cast<std::size_t>(config_.viewpoints.start_viewpoint - 1));
+  // LoadViewpoints checked that the start viewpoint is one of the set.
+  const world::Viewpoint& start = *viewpoints_.Find(world_.start_viewpoint);
   viewpoint_id_ = start.id;
   X_world_camera_commanded_ = start.X_world_camera;
   X_world_camera_true_ = start.X_world_camera;  // the robot starts exactly where it believes it is
@@ -109,8 +106,8 @@ Camera::Camera(const std::string& name, component::Context& context)
     loop().Every(std::chrono::duration_cast<dds::WaitSetLoop::Clock::duration>(
                      std::chrono::duration<double>(1.0 / config_.rate_hz)),
                  [this] { CaptureAndPublish(); });
-  log().info("camera: source {}, {} viewpoints, starting at viewpoint {}", config_.source, viewpoints_.size(),
-             viewpoint_id_);
+  log().info("camera: source {}, {} viewpoints, starting at viewpoint {}", config_.source,
+             viewpoints_.viewpoints.size(), viewpoint_id_);
 }
 
 Camera::~Camera() = default;
@@ -145,13 +142,14 @@ void Camera::OnCommands() {
       X_world_target = Eigen::Translation3d(position) * Eigen::Quaterniond(q(0), q(1), q(2), q(3)).normalized();
     } else {
       const auto id = command.viewpoint_id();
-      if (id > viewpoints_.size()) {
-        status().Reject("unknown_viewpoint", "viewpoint " + std::to_string(id) + " is not one of 1.." +
-                                                 std::to_string(viewpoints_.size()) + " or " +
+      const world::Viewpoint* viewpoint = viewpoints_.Find(id);
+      if (!viewpoint) {
+        status().Reject("unknown_viewpoint", "viewpoint " + std::to_string(id) + " is not one of the world's " +
+                                                 std::to_string(viewpoints_.viewpoints.size()) + " or " +
                                                  std::to_string(kCustomViewpoint) + " (custom target)");
         return;
       }
-      X_world_target = viewpoints_[id - 1].X_world_camera;
+      X_world_target = viewpoint->X_world_camera;
     }
     viewpoint_id_ = command.viewpoint_id();
     // A command to where the robot already is moves nothing: no new motion noise.
@@ -187,7 +185,7 @@ void Camera::CaptureAndPublish() {
 
 void Camera::PublishPose(const builtin_interfaces::msg::Time* capture_stamp) {
   geometry_msgs::msg::PoseStamped pose;
-  pose.header().frame_id("world");
+  pose.header().frame_id(world_.frame);
   if (capture_stamp) {
     pose.header().stamp(*capture_stamp);
   } else {
@@ -204,7 +202,7 @@ void Camera::PublishPose(const builtin_interfaces::msg::Time* capture_stamp) {
 void Camera::PublishGroundTruth(const builtin_interfaces::msg::Time& stamp) {
   const sim::Scene& scene = *source_->scene();
   nextview_msgs::msg::GroundTruth truth;
-  truth.header().frame_id("world");
+  truth.header().frame_id(world_.frame);
   truth.header().stamp(stamp);
   truth.scene_name(scene.name);
   for (std::size_t i = 0; i < scene.objects.size(); ++i) {

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "common/component/component.hpp"
+#include "common/world/world.hpp"
 #include "components/camera/source.hpp"
 #include "geometry_msgs/msg/PoseStamped.h"
 #include "nextview_msgs/msg/GroundTruth.h"
@@ -46,9 +47,8 @@ class Camera final : public component::Component {
     double motion_noise_xy_sigma_m{0.0168};
     double motion_noise_yaw_sigma_rad{0.019};
     bool publish_ground_truth{true};
-    sim::StereoCameraConfig camera;   ///< camera_* options
-    sim::RendererConfig renderer;     ///< renderer_* options
-    sim::ViewpointConfig viewpoints;  ///< viewpoint_* options (ids, start viewpoint)
+    sim::StereoCameraConfig camera;  ///< camera_* options
+    sim::RendererConfig renderer;    ///< renderer_* options
 
     // files
     std::string files_dir;
@@ -91,8 +91,6 @@ class Camera final : public component::Component {
       camera.Visit(cam);
       config::Prefixed<V> ren{v, "renderer_"};
       renderer.Visit(ren);
-      config::Prefixed<V> vp{v, "viewpoint_"};
-      viewpoints.Visit(vp);
       v("files_dir", files_dir, "files: folder of <name>_left.png / <name>_right.png pairs (+ calibration.yaml)");
       v("calibration_file", calibration_file,
         "files, v4l2: calibration YAML (width, height, fx, fy, cx, cy, baseline_m); empty: files: "
@@ -110,8 +108,8 @@ class Camera final : public component::Component {
   ~Camera() override;
   void Run() override;
 
-  /// The viewpoints commands may name (ids 1..N; kCustomViewpoint is a free target pose).
-  const std::vector<sim::Viewpoint>& viewpoints() const { return viewpoints_; }
+  /// The viewpoints commands may name (the world's; kCustomViewpoint is a free target pose).
+  const std::vector<world::Viewpoint>& viewpoints() const { return viewpoints_.viewpoints; }
 
  private:
   void OnCommands();
@@ -123,7 +121,8 @@ class Camera final : public component::Component {
 
   Config config_;
   std::unique_ptr<CameraSource> source_;
-  std::vector<sim::Viewpoint> viewpoints_;
+  world::WorldConfig world_;
+  world::ViewpointSet viewpoints_;
   MotionNoise motion_noise_;
   Eigen::Isometry3d X_world_camera_commanded_{Eigen::Isometry3d::Identity()};
   Eigen::Isometry3d X_world_camera_true_{Eigen::Isometry3d::Identity()};

@@ -4,6 +4,7 @@
 #include <fmt/ranges.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -15,6 +16,7 @@
 #include "common/dds/participant.hpp"
 #include "common/sim/camera.hpp"
 #include "common/sim/image.hpp"
+#include "common/world/world.hpp"
 #include "components/evaluator/plots.hpp"
 #include "components/nextview/episode.hpp"
 #include "components/recognizer/recognizer_node.hpp"
@@ -207,8 +209,12 @@ class Recording {
 /// pair and the Fig. 5 plot.
 class StepFiles {
  public:
-  StepFiles(const std::filesystem::path& out, const sim::ObjectDatabase& db)
-      : out_(out), db_(db), viewpoints_(sim::MakeViewpoints(sim::ViewpointConfig{})) {
+  StepFiles(const std::filesystem::path& out, const sim::ObjectDatabase& db, const world::ViewpointSet& viewpoints)
+      : out_(out), db_(db) {
+    for (const auto& vp : viewpoints.viewpoints) {
+      const Eigen::Vector3d p = vp.X_world_camera.translation();
+      viewpoints_.push_back({vp.id, std::atan2(p.y(), p.x()), vp.X_world_camera});
+    }
     tables_ << "# Plan tables (paper Table II) of the demo run\n\n";
   }
   void Write(const StepRecord& step, const std::vector<evaluator::TrueObject>& truth) {
@@ -321,7 +327,7 @@ int RunDemo(const DemoOptions& options) {
   std::optional<Recording> recording;
   if (options.record) recording.emplace(dds_config, out / "demo.mcap");
   const EpisodeOptions episode = DemoEpisode(options, dds_config.domain_id, out, recording ? &*recording : nullptr);
-  StepFiles files(out, db);
+  StepFiles files(out, db, world::LoadViewpoints(world::LoadWorld(options.config_root)));
   if (!options.attach) {
     // Built once per machine (minutes): before the loop, whose steps have deadlines.
     transcript.Say("preparing the recognizer's feature model (cached after the first run)\n");

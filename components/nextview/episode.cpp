@@ -17,6 +17,7 @@
 #include "common/dds/qos.hpp"
 #include "common/log/log.hpp"
 #include "common/sim/camera.hpp"
+#include "common/world/world.hpp"
 #include "components/nextview/children.hpp"
 #include "components/nextview/registry.hpp"
 #include "components/planner/planner_node.hpp"
@@ -227,13 +228,13 @@ class GroundTruthTaker {
 /// while no step has come. Later views are the planner's to repeat (command_repeat_s).
 class FirstView {
  public:
-  FirstView(dds::Writer<nextview_msgs::msg::ViewpointCommand>& go_to, int viewpoint,
+  FirstView(dds::Writer<nextview_msgs::msg::ViewpointCommand>& go_to, std::uint32_t viewpoint,
             std::chrono::milliseconds repeat_after)
       : go_to_(go_to), repeat_after_(repeat_after) {
     component::StampNow(command_.header().stamp());
     command_.header().frame_id("world");
     command_.sequence_number(1);
-    command_.viewpoint_id(static_cast<std::uint32_t>(viewpoint));
+    command_.viewpoint_id(viewpoint);
     go_to_.Write(command_);
     ask_again_at_ = Clock::now() + repeat_after_;
   }
@@ -398,11 +399,7 @@ double EpisodeResult::TotalMovementCost() const {
   return total;
 }
 
-int StartViewpoint(const YAML::Node& config_root) {
-  if (config_root["camera"] && config_root["camera"]["viewpoint_start_viewpoint"])
-    return config_root["camera"]["viewpoint_start_viewpoint"].as<int>();
-  return sim::ViewpointConfig{}.start_viewpoint;
-}
+std::uint32_t StartViewpoint(const YAML::Node& config_root) { return world::LoadWorld(config_root).start_viewpoint; }
 
 sim::ObjectDatabase LoadSceneDatabase(const YAML::Node& config_root) {
   std::string database_dir;

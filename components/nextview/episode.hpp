@@ -10,6 +10,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <chrono>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -106,9 +107,9 @@ sim::ObjectDatabase LoadSceneDatabase(const YAML::Node& config_root);
 /// False for a planner configuration the planner would refuse (its episodes fail).
 bool PlannerExplores(const YAML::Node& config_root);
 
-/// The viewpoint an episode starts at: `camera.viewpoint_start_viewpoint` of the
-/// configuration, else the camera's default.
-int StartViewpoint(const YAML::Node& config_root);
+/// The viewpoint an episode starts at: `world.start_viewpoint` of the configuration.
+/// @throws config::ConfigError for a bad world section.
+std::uint32_t StartViewpoint(const YAML::Node& config_root);
 
 /// Ground truth of the scene as the evaluator reads it.
 std::vector<evaluator::TrueObject> TrueObjectsFromMsg(

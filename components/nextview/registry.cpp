@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "common/log/log.hpp"
+#include "common/world/world.hpp"
 #include "components/camera/camera.hpp"
 #include "components/diagnostics/link_check.hpp"
 #include "components/planner/planner_node.hpp"
@@ -84,7 +85,8 @@ const std::vector<Entry>& Entries() {
 
 /// The sections every component reads besides its own.
 const std::vector<Section>& SharedSections() {
-  static const std::vector<Section> sections{MakeSection<dds::DdsConfig>("dds"), MakeSection<log::LogConfig>("log")};
+  static const std::vector<Section> sections{MakeSection<world::WorldConfig>("world"),
+                                             MakeSection<dds::DdsConfig>("dds"), MakeSection<log::LogConfig>("log")};
   return sections;
 }
 

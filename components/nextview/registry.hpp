@@ -14,7 +14,7 @@ namespace nextview::app {
 /// The registry of all components, in the order `nextview run --list` shows them.
 const component::Registry& AllComponents();
 
-/// Every component's options, then dds: and log:, each with the value `config_root` gives it
+/// Every component's options, then world:, dds: and log:, each with the value `config_root` gives it
 /// (loaded and checked as the component loads its section), its range and documentation: what
 /// `nextview run --list` prints.
 /// @throws config::ConfigError naming a bad value.

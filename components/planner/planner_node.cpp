@@ -55,11 +55,6 @@ nextview_msgs::msg::ViewpointEvaluation ToMsg(const CandidateEvaluation& e) {
 
 void PlannerNode::Config::Validate() const {
   planner.Validate();
-  try {
-    viewpoints.Validate();
-  } catch (const config::ConfigError& e) {
-    throw config::ConfigError("viewpoint_" + e.field(), std::string(e.what()).substr(e.field().size() + 2));
-  }
   Estimation().Validate();
 }
 
@@ -76,7 +71,8 @@ PlannerNode::PlannerNode(const std::string& name, component::Context& context)
     : Component(name, context),
       config_(LoadConfig(context.config_root, name)),
       database_(OpenDatabase(config_)),
-      viewpoints_(sim::MakeViewpoints(config_.viewpoints)),
+      world_(world::LoadWorld(context.config_root)),
+      viewpoints_(world::LoadViewpoints(world_)),
       scene_(participant(), "scene_model/objects", dds::Qos::Latched()),
       pose_(participant(), "camera/pose", dds::Qos::Latched()),
       plan_(participant(), "planner/plan", dds::Qos::Default().KeepLast(10)),
@@ -92,9 +88,13 @@ PlannerNode::PlannerNode(const std::string& name, component::Context& context)
   perception::MeasurementModel model = perception::MeasurementModel::Default();
   if (!config_.measurement_model_file.empty())
     model = perception::MeasurementModel::Load(config_.measurement_model_file);
-  planner_ = std::make_unique<Planner>(config_.planner, config_.Estimation(), model, database_);
-  for (const auto& vp : viewpoints_) candidates_.push_back({vp.id, vp.X_world_camera});
-  const auto& start = viewpoints_.at(static_cast<std::size_t>(config_.viewpoints.start_viewpoint - 1));
+  PlannerConfig planner_config = config_.planner;
+  planner_config.workspace_min_world_m = world_.WorkspaceMin();  // the exploration box
+  planner_config.workspace_max_world_m = world_.WorkspaceMax();
+  planner_ = std::make_unique<Planner>(std::move(planner_config), config_.Estimation(), model, database_);
+  for (const auto& vp : viewpoints_.viewpoints) candidates_.push_back({vp.id, vp.X_world_camera, vp.reachable});
+  // LoadViewpoints checked that the start viewpoint is one of the set.
+  const world::Viewpoint& start = *viewpoints_.Find(world_.start_viewpoint);
   X_world_camera_ = start.X_world_camera;  // until camera/pose says otherwise
   commanded_viewpoint_ = start.id;
   if (config_.use_octomap) {
@@ -212,8 +212,16 @@ PlanInput PlannerNode::PlanInputFor(const estimation::Scene& belief) const {
   input.belief = &belief;
   input.candidates = candidates_;
   input.X_world_camera = X_world_camera_;
-  // The camera's pose names the viewpoint it stands at; before any pose, the commanded one.
-  input.current_viewpoint_id = have_pose_ ? 0 : commanded_viewpoint_;
+  // The camera's pose names the viewpoint it stands at (within the world's tolerance); before
+  // any pose, the commanded one.
+  if (have_pose_) {
+    const world::Viewpoint* at =
+        viewpoints_.At(X_world_camera_, world_.viewpoint_tolerance_m, world_.viewpoint_tolerance_rad);
+    input.current_viewpoint_id = at ? at->id : 0;
+  } else {
+    input.current_viewpoint_id = commanded_viewpoint_;
+  }
+  input.travel_cost = viewpoints_.travel_cost ? &*viewpoints_.travel_cost : nullptr;
   input.step = steps_;
   input.occupancy = occupancy_.get();
   // The view just measured was taken where the camera stands now (when its pose is known).
@@ -237,7 +245,7 @@ void PlannerNode::CountPlan(const Plan& plan) {
 void PlannerNode::PublishPlan(const nextview_msgs::msg::SceneModel& msg, const Plan& plan) {
   nextview_msgs::msg::PlanResult result;
   component::StampNow(result.header().stamp());
-  result.header().frame_id("world");
+  result.header().frame_id(world_.frame);
   result.scene_sequence(msg.sequence_number());
   result.strategy(plan.strategy);
   for (const auto& c : plan.candidates) result.candidates().push_back(ToMsg(c));
@@ -253,7 +261,7 @@ void PlannerNode::SendCommand(std::uint32_t viewpoint_id) {
   command.header().frame_id("world");
   command.sequence_number(++command_sequence_);
   command.viewpoint_id(viewpoint_id);
-  command.target(convert::ToPoseMsg(viewpoints_.at(viewpoint_id - 1).X_world_camera));
+  command.target(convert::ToPoseMsg(viewpoints_.Find(viewpoint_id)->X_world_camera));  // a candidate's id
   commands_.fetch_add(1);  // counted first: whoever gets the command may read the counter
   goto_.Write(command);
   unanswered_command_ = command;

@@ -16,6 +16,7 @@
 #include "common/component/component.hpp"
 #include "common/sim/camera.hpp"
 #include "common/sim/database.hpp"
+#include "common/world/world.hpp"
 #include "components/planner/planner.hpp"
 #include "geometry_msgs/msg/PoseStamped.h"
 #include "nextview_msgs/msg/PlanResult.h"
@@ -39,8 +40,6 @@ class PlannerNode final : public component::Component {
     std::vector<std::string> database_classes;
     /// The recognizer's measurement model (YAML, `nextview calibrate`); empty: the built-in default.
     std::string measurement_model_file;
-    /// The candidate viewpoints: the camera's (keep equal to camera.viewpoint_*).
-    sim::ViewpointConfig viewpoints;
     /// Use scene_model/octomap for occlusion (and exploration) when it is published.
     bool use_octomap{true};
     /// How long a plan waits for the OctoMap that holds the view just measured (its header
@@ -67,8 +66,6 @@ class PlannerNode final : public component::Component {
       v("database_classes", database_classes, "catalogue class names to build (small test databases); empty: all");
       v("measurement_model_file", measurement_model_file,
         "the recognizer's measurement model (YAML); empty: the built-in default");
-      config::Prefixed<V> vp{v, "viewpoint_"};
-      viewpoints.Visit(vp);
       v("use_octomap", use_octomap, "let occupied space in scene_model/octomap occlude (and unknown space explore)");
       v("octomap_wait_s", octomap_wait_s,
         "a plan waits this long for the OctoMap holding the view just measured, then uses the map it has (s)",
@@ -92,7 +89,8 @@ class PlannerNode final : public component::Component {
   PlannerNode(const std::string& name, component::Context& context);
   ~PlannerNode() override;
 
-  [[nodiscard]] const std::vector<sim::Viewpoint>& viewpoints() const { return viewpoints_; }
+  /// The candidate viewpoints: the world's.
+  [[nodiscard]] const std::vector<world::Viewpoint>& viewpoints() const { return viewpoints_.viewpoints; }
 
  private:
   void OnScene();
@@ -118,7 +116,8 @@ class PlannerNode final : public component::Component {
 
   Config config_;
   sim::ObjectDatabase database_;
-  std::vector<sim::Viewpoint> viewpoints_;
+  world::WorldConfig world_;
+  world::ViewpointSet viewpoints_;
   std::vector<Candidate> candidates_;
   std::unique_ptr<Planner> planner_;
 

@@ -43,5 +43,5 @@ target_link_libraries(nextview_recognizer
 
 add_library(nextview_recognizer_node STATIC recognizer_node.cpp recognizer_node.hpp)
 target_link_libraries(nextview_recognizer_node
-  PUBLIC nextview_recognizer nextview_component nextview_msg_convert
+  PUBLIC nextview_recognizer nextview_component nextview_msg_convert nextview_world
   PRIVATE nextview_warnings)

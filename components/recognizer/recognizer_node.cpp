@@ -105,7 +105,6 @@ std::unique_ptr<Recognizer> MakeRecognizer(const std::string& name, const Recogn
 
 void RecognizerNode::Config::Validate() const {
   recognizer.Validate();
-  viewpoints.Validate();
   if (cloud.min_range_m >= cloud.max_range_m)
     throw config::ConfigError("cloud_min_range_m", "must be below cloud_max_range_m");
 }
@@ -123,7 +122,8 @@ RecognizerNode::RecognizerNode(const std::string& name, component::Context& cont
       // send it images and expect it to keep up.
       db_(LoadDatabase(config_)),
       recognizer_(MakeRecognizer(name, config_, *db_)),
-      viewpoints_(sim::MakeViewpoints(config_.viewpoints)),
+      world_(world::LoadWorld(context.config_root)),
+      viewpoints_(world::LoadViewpoints(world_)),
       left_image_reader_(participant(), "camera/left/image_raw", dds::Qos::Default().KeepLast(2)),
       right_image_reader_(participant(), "camera/right/image_raw", dds::Qos::Default().KeepLast(2)),
       left_info_reader_(participant(), "camera/left/camera_info", dds::Qos::Default().KeepLast(2)),
@@ -243,7 +243,7 @@ void RecognizerNode::Process(const StampKey& key, const Pending& frame, const ge
 
   nextview_msgs::msg::Measurement measurement;
   measurement.header().stamp(frame.left->header().stamp());
-  measurement.header().frame_id("world");
+  measurement.header().frame_id(world_.frame);
   measurement.sequence_number(++sequence_);
   measurement.viewpoint_id(ViewpointOf(X_world_camera));
   measurement.camera_pose(pose.pose());
@@ -257,7 +257,7 @@ void RecognizerNode::Process(const StampKey& key, const Pending& frame, const ge
     const auto points = StereoCloud(left_grey, right_grey, calibration, X_world_camera, config_.cloud);
     sensor_msgs::msg::PointCloud2 cloud;
     cloud.header().stamp(frame.left->header().stamp());
-    cloud.header().frame_id("world");
+    cloud.header().frame_id(world_.frame);
     cloud.height(1);
     cloud.width(static_cast<std::uint32_t>(points.size()));
     const char* names[3] = {"x", "y", "z"};
@@ -280,11 +280,11 @@ void RecognizerNode::Process(const StampKey& key, const Pending& frame, const ge
 }
 
 std::uint32_t RecognizerNode::ViewpointOf(const Eigen::Isometry3d& X_world_camera) const {
-  for (const auto& vp : viewpoints_) {
-    const Eigen::Isometry3d d = vp.X_world_camera.inverse() * X_world_camera;
-    if (d.translation().norm() < 1e-3 && Eigen::AngleAxisd(d.rotation()).angle() < 1e-3) return vp.id;
-  }
-  return 0;
+  // The camera publishes a viewpoint's own pose when it stands there (the commanded pose, not
+  // the noisy true one), so a tight match names it; anything further off is a custom target.
+  constexpr double kAtViewpointM = 1e-3, kAtViewpointRad = 1e-3;
+  const world::Viewpoint* viewpoint = viewpoints_.At(X_world_camera, kAtViewpointM, kAtViewpointRad);
+  return viewpoint ? viewpoint->id : 0;
 }
 
 }  // namespace nextview::recognizer

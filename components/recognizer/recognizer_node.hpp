@@ -18,6 +18,7 @@
 
 #include "common/component/component.hpp"
 #include "common/sim/camera.hpp"
+#include "common/world/world.hpp"
 #include "components/recognizer/recognizer.hpp"
 #include "components/recognizer/stereo_cloud.hpp"
 #include "geometry_msgs/msg/PoseStamped.h"
@@ -38,9 +39,8 @@ class RecognizerNode final : public component::Component {
     bool publish_cloud{true};
     double pair_timeout_s{1.0};
     int max_pending_frames{8};
-    RecognizerConfig recognizer;      ///< options without prefix
-    StereoCloudConfig cloud;          ///< cloud_* options
-    sim::ViewpointConfig viewpoints;  ///< viewpoint_* options: must match the camera's
+    RecognizerConfig recognizer;  ///< options without prefix
+    StereoCloudConfig cloud;      ///< cloud_* options
 
     template <class V>
     void Visit(V& v) {
@@ -60,8 +60,6 @@ class RecognizerNode final : public component::Component {
       recognizer.Visit(v);
       config::Prefixed<V> cl{v, "cloud_"};
       cloud.Visit(cl);
-      config::Prefixed<V> vp{v, "viewpoint_"};
-      viewpoints.Visit(vp);
     }
     /// @throws config::ConfigError naming the field.
     void Validate() const;
@@ -90,7 +88,8 @@ class RecognizerNode final : public component::Component {
   Config config_;
   std::unique_ptr<sim::ObjectDatabase> db_;
   std::unique_ptr<Recognizer> recognizer_;
-  std::vector<sim::Viewpoint> viewpoints_;
+  world::WorldConfig world_;
+  world::ViewpointSet viewpoints_;
   std::map<StampKey, Pending> pending_;
   std::map<StampKey, geometry_msgs::msg::PoseStamped> poses_;
   std::optional<sensor_msgs::msg::CameraInfo> left_info_, right_info_;

@@ -24,5 +24,5 @@ target_link_libraries(nextview_scene_model_core
 add_library(nextview_scene_model STATIC node.cpp node.hpp)
 target_include_directories(nextview_scene_model PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(nextview_scene_model
-  PUBLIC nextview_scene_model_core nextview_component
+  PUBLIC nextview_scene_model_core nextview_component nextview_world
   PRIVATE nextview_msg_convert nextview_sim nextview_warnings)

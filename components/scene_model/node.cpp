@@ -90,21 +90,27 @@ geometry_msgs::msg::Point ToPoint(const Eigen::Vector3d& p) {
   return point;
 }
 
-ServerConfig LoadConfig(const YAML::Node& root, const std::string& name) {
+/// The section's options, with the world's workspace box.
+ServerConfig LoadConfig(const YAML::Node& root, const std::string& name, const world::WorldConfig& world) {
+  ServerConfig config;
   try {
-    return config::Load<ServerConfig>(root, name);
+    config = config::Load<ServerConfig>(root, name);
   } catch (const config::ConfigError& e) {
     // Load names fields inside the section; Validate's cross-field errors lack the prefix.
     if (e.field().rfind(name + ".", 0) == 0) throw;
     throw config::ConfigError(name + "." + e.field(), std::string(e.what()).substr(e.field().size() + 2));
   }
+  config.workspace_min_world_m = world.WorkspaceMin();
+  config.workspace_max_world_m = world.WorkspaceMax();
+  return config;
 }
 
 }  // namespace
 
 SceneModelNode::SceneModelNode(const std::string& name, component::Context& context)
     : Component(name, context),
-      server_(LoadConfig(context.config_root, name)),
+      world_(world::LoadWorld(context.config_root)),
+      server_(LoadConfig(context.config_root, name, world_)),
       measurements_(participant(), "recognizer/measurement", dds::Qos::Default().KeepLast(10)),
       clouds_(participant(), "recognizer/points", dds::Qos::Default().KeepLast(2)),
       camera_pose_(participant(), "camera/pose", dds::Qos::Latched().KeepLast(16)),
@@ -211,9 +217,9 @@ void SceneModelNode::OnClouds() {
 }
 
 void SceneModelNode::HandleCloud(const sensor_msgs::msg::PointCloud2& msg) {
-  if (msg.header().frame_id() != "world") {
-    status().Reject("invalid_argument", "recognizer/points: header.frame_id '" + msg.header().frame_id() +
-                                            "' is not world (clouds must be in the world frame)");
+  if (msg.header().frame_id() != world_.frame) {
+    status().Reject("invalid_argument", "recognizer/points: header.frame_id '" + msg.header().frame_id() + "' is not " +
+                                            world_.frame + " (clouds must be in the world frame)");
     return;
   }
   CloudLayout layout;
@@ -269,7 +275,7 @@ void SceneModelNode::Snapshot(bool with_map) {
 void SceneModelNode::PublishModel() {
   nextview_msgs::msg::SceneModel msg;
   convert::ToSceneModelMsg(server_.scene(), server_.config().estimation, msg);
-  msg.header().frame_id("world");
+  msg.header().frame_id(world_.frame);
   msg.header().stamp(convert::NowMsg());
   msg.sequence_number(server_.state().model_sequence);
   msg.measurement_sequence(server_.state().measurement_sequence);

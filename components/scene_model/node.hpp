@@ -12,6 +12,7 @@
 #include <string>
 
 #include "common/component/component.hpp"
+#include "common/world/world.hpp"
 #include "components/scene_model/server.hpp"
 #include "geometry_msgs/msg/PoseStamped.h"
 #include "nextview_msgs/msg/Measurement.h"
@@ -51,6 +52,7 @@ class SceneModelNode final : public component::Component {
   void PublishMap();
   void Snapshot(bool with_map);
 
+  world::WorldConfig world_;
   SceneModelServer server_;
   std::optional<Eigen::Isometry3d> X_world_camera_latest_;
   /// Recent camera poses by header stamp (ns): a cloud's rays start at the pose of its own

@@ -206,16 +206,16 @@ TEST(CameraTargetPose, RejectsNanAndNonUnitQuaternions) {
   EXPECT_TRUE(CheckTargetPose({0, 0, 0}, {0, 0, 0, 0}));
 }
 
-TEST(CameraConfig, BadStartViewpointNamesTheField) {
+TEST(CameraConfig, BadValuesNameTheField) {
   YAML::Node root;
-  root["camera"]["viewpoint_start_viewpoint"] = 9;
+  root["camera"]["viewpoint_start_viewpoint"] = 6;  // a world option (world.start_viewpoint), not the camera's
   try {
     config::Load<Camera::Config>(root, "camera");
     FAIL() << "no error";
   } catch (const config::ConfigError& e) {
-    EXPECT_EQ(e.field(), "viewpoint_start_viewpoint");
+    EXPECT_EQ(e.field(), "camera.viewpoint_start_viewpoint");
   }
-  root["camera"]["viewpoint_start_viewpoint"] = 6;
+  root["camera"].remove("viewpoint_start_viewpoint");
   root["camera"]["rate_hz"] = -1;
   EXPECT_THROW(config::Load<Camera::Config>(root, "camera"), config::ConfigError);
   root["camera"]["rate_hz"] = 0;

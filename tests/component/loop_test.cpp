@@ -243,19 +243,11 @@ TEST(Eval, StopsAtASignalKeepingTheRunsItFinished) {
 }
 
 // Another start viewpoint: the episodes take their first view there, and the report says so.
-TEST(Eval, StartsWhereTheCameraIsConfiguredToStart) {
+TEST(Eval, StartsAtTheWorldsStartViewpoint) {
   const std::string out = ::testing::TempDir() + "/eval_start_" + std::to_string(getpid());
   std::filesystem::remove_all(out);
-  Process eval({kNextview,       "eval",
-                "--scenes",      "1",
-                "--max-objects", "2",
-                "--strategies",  "incremental",
-                "--max-steps",   "2",
-                "--out",         out,
-                "--set",         Domain(179),
-                "--set",         "camera.viewpoint_start_viewpoint=4",
-                "--set",         "recognizer.viewpoint_start_viewpoint=4",
-                "--set",         "planner.viewpoint_start_viewpoint=4"});
+  Process eval({kNextview, "eval", "--scenes", "1", "--max-objects", "2", "--strategies", "incremental", "--max-steps",
+                "2", "--out", out, "--set", Domain(179), "--set", "world.start_viewpoint=4"});
   // Minutes only on a machine whose recognizer caches are not built yet.
   ASSERT_EQ(eval.Wait(std::chrono::seconds(600)), 0) << eval.Stdout() << eval.Stderr();
   const auto steps = Lines(ReadText(out + "/steps.csv"));

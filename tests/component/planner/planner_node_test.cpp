@@ -328,8 +328,7 @@ TEST(PlannerNodeTest, EveryOptionIsDescribedWithItsDefault) {
   const std::string help = config::Describe<PlannerNode::Config>("planner");
   for (const char* option :
        {"planner.strategy = \"greedy\"", "planner.alpha = 2", "planner.workers = 1", "planner.lookahead_horizon = 2",
-        "planner.exploration_weight = 0", "planner.camera_fx = 525", "planner.viewpoint_start_viewpoint = 6",
-        "planner.entropy_threshold = -12"})
+        "planner.exploration_weight = 0", "planner.camera_fx = 525", "planner.entropy_threshold = -12"})
     EXPECT_NE(help.find(option), std::string::npos) << option << " in\n" << help;
 }
 
