@@ -9,11 +9,13 @@
 #include <cstdlib>
 #include <functional>
 #include <iostream>
+#include <map>
 #include <thread>
 
 #include "common/component/runner.hpp"
 #include "common/dds/discovery.hpp"
 #include "common/sim/database.hpp"
+#include "common/world/world.hpp"
 #include "components/nextview/children.hpp"
 #include "components/nextview/demo.hpp"
 #include "components/nextview/eval.hpp"
@@ -52,7 +54,8 @@ YAML::Node LoadConfig(const app::ConfigLayers* layers) {
 }
 
 void AddConfigOptions(CLI::App& command, app::ConfigLayers& layers) {
-  command.add_option("-c,--config", layers.file, "YAML config file (sections per component, plus dds: and log:)");
+  command.add_option("-c,--config", layers.file,
+                     "YAML config file (sections per component, plus world:, dds: and log:)");
   command.add_option("-s,--set", layers.overrides, "override one option: section.key=value (repeatable)")
       ->allow_extra_args(false);
 }
@@ -434,6 +437,82 @@ Command AddDb(CLI::App& cli, DbArgs& args) {
   return {build, nullptr, [&args](const YAML::Node&) { return BuildDb(args); }};
 }
 
+// ---- viewpoints ring | check ----
+struct ViewpointsRingArgs {
+  /// The flags' values; only those given override the configuration's world.ring_*.
+  nextview::sim::ViewpointConfig ring;
+  std::vector<std::pair<CLI::Option*, const char*>> flags;  // flag, its world.ring_* key
+  std::string out;
+  app::ConfigLayers layers;
+};
+
+int ViewpointsRing(const ViewpointsRingArgs& args, const YAML::Node& root) {
+  // The flags go in as world.ring_* overrides, so they are range-checked as the option is.
+  YAML::Node config = YAML::Clone(root);
+  const auto& ring = args.ring;
+  const std::map<std::string, YAML::Node> given_values{
+      {"ring_count", YAML::Node(ring.count)},
+      {"ring_radius_m", YAML::Node(ring.radius_m)},
+      {"ring_height_m", YAML::Node(ring.height_m)},
+      {"ring_target_z_m", YAML::Node(ring.target_z_m)},
+      {"ring_first_azimuth_rad", YAML::Node(ring.first_azimuth_rad)},
+      {"ring_rings", YAML::Node(ring.rings)},
+      {"ring_ring_height_step_m", YAML::Node(ring.ring_height_step_m)}};
+  for (const auto& [flag, key] : args.flags)
+    if (flag->count() > 0) config["world"][key] = given_values.at(key);
+  const auto world = nextview::world::LoadWorld(config);
+  const auto set = nextview::world::RingViewpoints(world.ring, world.TableTopCenter());
+  nextview::world::WriteViewpointsFile(args.out, set);
+  const Eigen::Vector3d center = world.TableTopCenter();
+  std::cout << fmt::format(
+      "{}: {} viewpoints ({} ring(s) of {}, radius {} m, {} m above the table top at ({}, {}, {}))\n", args.out,
+      set.viewpoints.size(), world.ring.rings, world.ring.count, world.ring.radius_m, world.ring.height_m, center.x(),
+      center.y(), center.z());
+  return 0;
+}
+
+int ViewpointsCheck(const std::string& file) {
+  const auto set = nextview::world::ReadViewpointsFile(file);
+  const auto unreachable = std::count_if(set.viewpoints.begin(), set.viewpoints.end(),
+                                         [](const nextview::world::Viewpoint& vp) { return !vp.reachable; });
+  std::vector<std::string> ids;
+  for (const auto& vp : set.viewpoints) ids.push_back(std::to_string(vp.id));
+  std::cout << fmt::format(
+      "{}: {} viewpoints (ids {}), {} unreachable, {}\n", file, set.viewpoints.size(), fmt::join(ids, " "), unreachable,
+      set.travel_cost ? "with travel costs" : "no travel costs (the planner's angle and distance)");
+  return 0;
+}
+
+CLI::App* AddViewpoints(CLI::App& cli) {
+  auto* viewpoints = cli.add_subcommand("viewpoints", "viewpoints files: write the ring as one, check one");
+  viewpoints->require_subcommand(1);
+  return viewpoints;
+}
+
+Command AddViewpointsRing(CLI::App& viewpoints, ViewpointsRingArgs& args) {
+  auto* ring = viewpoints.add_subcommand(
+      "ring", "write the ring of viewpoints (world.ring_*, around the workspace's table-top centre) as a file");
+  const auto flag = [&](const char* name, auto& value, const char* key, const char* doc) {
+    args.flags.emplace_back(ring->add_option(name, value, doc), key);
+  };
+  flag("--count", args.ring.count, "ring_count", "viewpoints per ring (default: world.ring_count)");
+  flag("--radius-m", args.ring.radius_m, "ring_radius_m", "distance from the table-top centre (m)");
+  flag("--height-m", args.ring.height_m, "ring_height_m", "camera height above the table top (m)");
+  flag("--target-z-m", args.ring.target_z_m, "ring_target_z_m", "height of the point looked at (m)");
+  flag("--first-azimuth-rad", args.ring.first_azimuth_rad, "ring_first_azimuth_rad", "azimuth of viewpoint 1");
+  flag("--rings", args.ring.rings, "ring_rings", "number of rings");
+  flag("--ring-height-step-m", args.ring.ring_height_step_m, "ring_ring_height_step_m", "height between rings (m)");
+  ring->add_option("-o,--out", args.out, "viewpoints file to write")->required();
+  AddConfigOptions(*ring, args.layers);
+  return {ring, &args.layers, [&args](const YAML::Node& root) { return ViewpointsRing(args, root); }};
+}
+
+Command AddViewpointsCheck(CLI::App& viewpoints, std::string& file) {
+  auto* check = viewpoints.add_subcommand("check", "read a viewpoints file and say what it holds, or what is wrong");
+  check->add_option("file", file, "viewpoints file (YAML)")->required();
+  return {check, nullptr, [&file](const YAML::Node&) { return ViewpointsCheck(file); }};
+}
+
 /// Runs the chosen command; errors become the exit status (2: bad configuration or usage).
 int RunReportingErrors(const Command& command) {
   try {
@@ -471,11 +550,23 @@ int main(int argc, char** argv) {
   RecordArgs record;
   ReplayArgs replay;
   DbArgs db;
+  ViewpointsRingArgs viewpoints_ring;
+  std::string viewpoints_file;
   app::ConfigLayers config_layers;
+  CLI::App& viewpoints = *AddViewpoints(cli);
   const std::vector<Command> commands = {
-      AddRun(cli, run),   AddLaunch(cli, launch),        AddTopics(cli, topics), AddDemo(cli, demo),
-      AddEval(cli, eval), AddCalibrate(cli, calibrate),  AddRecord(cli, record), AddReplay(cli, replay),
-      AddDb(cli, db),     AddConfig(cli, config_layers),
+      AddRun(cli, run),
+      AddLaunch(cli, launch),
+      AddTopics(cli, topics),
+      AddDemo(cli, demo),
+      AddEval(cli, eval),
+      AddCalibrate(cli, calibrate),
+      AddRecord(cli, record),
+      AddReplay(cli, replay),
+      AddDb(cli, db),
+      AddConfig(cli, config_layers),
+      AddViewpointsRing(viewpoints, viewpoints_ring),
+      AddViewpointsCheck(viewpoints, viewpoints_file),
   };
 
   try {

@@ -129,6 +129,56 @@ const std::map<std::string, std::string> kExplorePlanner = {{"exploration_weight
                                                             {"tour_deep_share", "0.5"},
                                                             {"tour_hedge", "true"}};
 
+// ---- viewpoints files ----
+
+TEST(Cli, ViewpointsRingWritesTodaysRingAndCheckReadsIt) {
+  const std::string path = ::testing::TempDir() + "/ring_" + std::to_string(getpid()) + ".yaml";
+  Process ring({kNextview, "viewpoints", "ring", "-o", path});
+  ASSERT_EQ(ring.Wait(std::chrono::seconds(10)), 0) << ring.Stderr();
+  Process check({kNextview, "viewpoints", "check", path});
+  ASSERT_EQ(check.Wait(std::chrono::seconds(10)), 0) << check.Stderr();
+  EXPECT_NE(check.Stdout().find(path + ": 8 viewpoints (ids 1 2 3 4 5 6 7 8), 0 unreachable, no travel costs"),
+            std::string::npos)
+      << check.Stdout();
+  Process more({kNextview, "viewpoints", "ring", "--count", "12", "--rings", "2", "-o", path});
+  ASSERT_EQ(more.Wait(std::chrono::seconds(10)), 0) << more.Stderr();
+  Process check_more({kNextview, "viewpoints", "check", path});
+  ASSERT_EQ(check_more.Wait(std::chrono::seconds(10)), 0) << check_more.Stderr();
+  EXPECT_NE(check_more.Stdout().find(": 24 viewpoints"), std::string::npos) << check_more.Stdout();
+  std::filesystem::remove(path);
+}
+
+TEST(Cli, ViewpointsRingFlagIsRangeCheckedAsItsOption) {
+  Process ring({kNextview, "viewpoints", "ring", "--count", "0", "-o", ::testing::TempDir() + "/never.yaml"});
+  EXPECT_EQ(ring.Wait(std::chrono::seconds(10)), 2);
+  EXPECT_NE(ring.Stderr().find("world.ring_count: 0 is outside the allowed range [1, 360]"), std::string::npos)
+      << ring.Stderr();
+}
+
+TEST(Cli, ViewpointsCheckOfABadFileExits2NamingFileLineAndField) {
+  const std::string path = ::testing::TempDir() + "/bad_views_" + std::to_string(getpid()) + ".yaml";
+  std::ofstream(path) << "viewpoints:\n  - id: 3\n    position: [1, 0, 0.5]\n    orientation: [0, 0, 0.5, 0.66]\n";
+  Process check({kNextview, "viewpoints", "check", path});
+  EXPECT_EQ(check.Wait(std::chrono::seconds(10)), 2);
+  EXPECT_NE(check.Stderr().find(path + ":4: viewpoints[0].orientation: quaternion norm 0.828 is not 1 (within 0.001)"),
+            std::string::npos)
+      << check.Stderr();
+  std::filesystem::remove(path);
+}
+
+TEST(Cli, ConfigShowsTheWorldSectionAndNoComponentHasViewpointOptions) {
+  const YAML::Node root = EffectiveConfig({"--set", "world.ring_count=12"});
+  ASSERT_TRUE(root["world"]) << YAML::Dump(root);
+  EXPECT_EQ(root["world"]["ring_count"].as<int>(), 12);
+  EXPECT_EQ(root["world"]["start_viewpoint"].as<int>(), 6);
+  EXPECT_EQ(root["world"]["frame"].as<std::string>(), "world");
+  for (const char* component : {"camera", "recognizer", "planner"})
+    for (const auto& option : root[component])
+      EXPECT_NE(option.first.as<std::string>().rfind("viewpoint_", 0), 0u) << component;
+  EXPECT_FALSE(root["scene_model"]["workspace_min_x_m"]);
+  EXPECT_EQ(root["scene_model"]["octomap_margin_below_m"].as<double>(), 0.02);
+}
+
 TEST(Cli, UnknownProfileExitsWith2NamingTheKnownOnes) {
   for (const char* sub : {"run", "demo", "eval", "config"}) {
     Process p({kNextview, sub, "--profile", "explor"});
