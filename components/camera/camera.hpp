@@ -19,6 +19,7 @@
 
 #include "common/component/camera_pose_input.hpp"
 #include "common/component/component.hpp"
+#include "common/world/world.hpp"
 #include "components/camera/arrival.hpp"
 #include "components/camera/source.hpp"
 #include "geometry_msgs/msg/PoseStamped.h"
@@ -61,9 +62,8 @@ class Camera final : public component::Component {
     double motion_noise_xy_sigma_m{0.0168};
     double motion_noise_yaw_sigma_rad{0.019};
     bool publish_ground_truth{true};
-    sim::StereoCameraConfig camera;   ///< camera_* options
-    sim::RendererConfig renderer;     ///< renderer_* options
-    sim::ViewpointConfig viewpoints;  ///< viewpoint_* options (ids, start viewpoint)
+    sim::StereoCameraConfig camera;  ///< camera_* options
+    sim::RendererConfig renderer;    ///< renderer_* options
 
     // files
     std::string files_dir;
@@ -114,8 +114,6 @@ class Camera final : public component::Component {
       camera.Visit(cam);
       config::Prefixed<V> ren{v, "renderer_"};
       renderer.Visit(ren);
-      config::Prefixed<V> vp{v, "viewpoint_"};
-      viewpoints.Visit(vp);
       v("files_dir", files_dir, "files: folder of <name>_left.png / <name>_right.png pairs (+ calibration.yaml)");
       v("calibration_file", calibration_file,
         "files, v4l2: calibration YAML (width, height, fx, fy, cx, cy, baseline_m); empty: files: "
@@ -133,8 +131,8 @@ class Camera final : public component::Component {
   ~Camera() override;
   void Run() override;
 
-  /// The viewpoints commands may name (ids 1..N; kCustomViewpoint is a free target pose).
-  const std::vector<sim::Viewpoint>& viewpoints() const { return viewpoints_; }
+  /// The viewpoints commands may name (the world's; kCustomViewpoint is a free target pose).
+  const std::vector<world::Viewpoint>& viewpoints() const { return viewpoints_.viewpoints; }
 
  private:
   void OnCommands();
@@ -152,7 +150,8 @@ class Camera final : public component::Component {
 
   Config config_;
   std::unique_ptr<CameraSource> source_;
-  std::vector<sim::Viewpoint> viewpoints_;
+  world::WorldConfig world_;
+  world::ViewpointSet viewpoints_;
   MotionNoise motion_noise_;
   Eigen::Isometry3d X_world_camera_commanded_{Eigen::Isometry3d::Identity()};
   Eigen::Isometry3d X_world_camera_true_{Eigen::Isometry3d::Identity()};

@@ -111,7 +111,6 @@ std::unique_ptr<Recognizer> MakeRecognizer(const std::string& name, const Recogn
 
 void RecognizerNode::Config::Validate() const {
   recognizer.Validate();
-  viewpoints.Validate();
   if (cloud.min_range_m >= cloud.max_range_m)
     throw config::ConfigError("cloud_min_range_m", "must be below cloud_max_range_m");
 }
@@ -129,7 +128,8 @@ RecognizerNode::RecognizerNode(const std::string& name, component::Context& cont
       // send it images and expect it to keep up.
       db_(LoadDatabase(config_)),
       recognizer_(MakeRecognizer(name, config_, *db_)),
-      viewpoints_(sim::MakeViewpoints(config_.viewpoints)),
+      world_(world::LoadWorld(context.config_root)),
+      viewpoints_(world::LoadViewpoints(world_)),
       left_image_reader_(participant(), "camera/left/image_raw", ImageQos(config_)),
       right_image_reader_(participant(), "camera/right/image_raw", ImageQos(config_)),
       left_info_reader_(participant(), "camera/left/camera_info", ImageQos(config_)),
@@ -241,7 +241,7 @@ void RecognizerNode::Process(const Pending& frame, const Eigen::Isometry3d& X_wo
 
   nextview_msgs::msg::Measurement measurement;
   measurement.header().stamp(frame.left->header().stamp());
-  measurement.header().frame_id("world");
+  measurement.header().frame_id(world_.frame);
   measurement.sequence_number(++sequence_);
   measurement.viewpoint_id(ViewpointOf(X_world_camera));
   measurement.camera_pose(convert::ToPoseMsg(X_world_camera));
@@ -255,7 +255,7 @@ void RecognizerNode::Process(const Pending& frame, const Eigen::Isometry3d& X_wo
     const auto points = StereoCloud(left_grey, right_grey, calibration, X_world_camera, config_.cloud);
     sensor_msgs::msg::PointCloud2 cloud;
     cloud.header().stamp(frame.left->header().stamp());
-    cloud.header().frame_id("world");
+    cloud.header().frame_id(world_.frame);
     cloud.height(1);
     cloud.width(static_cast<std::uint32_t>(points.size()));
     const char* names[3] = {"x", "y", "z"};
@@ -278,11 +278,11 @@ void RecognizerNode::Process(const Pending& frame, const Eigen::Isometry3d& X_wo
 }
 
 std::uint32_t RecognizerNode::ViewpointOf(const Eigen::Isometry3d& X_world_camera) const {
-  for (const auto& vp : viewpoints_) {
-    const Eigen::Isometry3d d = vp.X_world_camera.inverse() * X_world_camera;
-    if (d.translation().norm() < 1e-3 && Eigen::AngleAxisd(d.rotation()).angle() < 1e-3) return vp.id;
-  }
-  return 0;
+  // A simulated camera that moves itself publishes the viewpoint's own pose; a robot's
+  // measured pose is off by its error: within the world's tolerance it stands at the viewpoint.
+  const world::Viewpoint* viewpoint =
+      viewpoints_.At(X_world_camera, world_.viewpoint_tolerance_m, world_.viewpoint_tolerance_rad);
+  return viewpoint ? viewpoint->id : 0;
 }
 
 }  // namespace nextview::recognizer

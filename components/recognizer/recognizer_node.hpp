@@ -5,8 +5,8 @@
 /// robot's /tf: pose_* options); pairs left and right by header stamp with the pose at that
 /// stamp (within pose_tolerance_s); publishes nextview_msgs/Measurement on
 /// recognizer/measurement and the voxel-filtered stereo cloud on recognizer/points (world).
-/// The viewpoint id is recovered from the pose: the camera publishes the commanded pose,
-/// which equals one of the configured viewpoints exactly (else 0, a custom target).
+/// The viewpoint id is recovered from the pose: the configured viewpoint within the world's
+/// tolerance (else 0, a custom target).
 /// Bad input (size or encoding disagreeing with camera_info, empty image, missing
 /// camera_info or pose, images that never pair) skips the frame, counted by reason.
 
@@ -20,6 +20,7 @@
 #include "common/component/camera_pose_input.hpp"
 #include "common/component/component.hpp"
 #include "common/sim/camera.hpp"
+#include "common/world/world.hpp"
 #include "components/recognizer/recognizer.hpp"
 #include "components/recognizer/stereo_cloud.hpp"
 #include "geometry_msgs/msg/PoseStamped.h"
@@ -45,9 +46,8 @@ class RecognizerNode final : public component::Component {
     bool images_reliable{false};
     /// Where the camera's pose at each image's stamp comes from (pose_* options).
     component::CameraPoseInputConfig pose;
-    RecognizerConfig recognizer;      ///< options without prefix
-    StereoCloudConfig cloud;          ///< cloud_* options
-    sim::ViewpointConfig viewpoints;  ///< viewpoint_* options: must match the camera's
+    RecognizerConfig recognizer;  ///< options without prefix
+    StereoCloudConfig cloud;      ///< cloud_* options
 
     template <class V>
     void Visit(V& v) {
@@ -72,8 +72,6 @@ class RecognizerNode final : public component::Component {
       recognizer.Visit(v);
       config::Prefixed<V> cl{v, "cloud_"};
       cloud.Visit(cl);
-      config::Prefixed<V> vp{v, "viewpoint_"};
-      viewpoints.Visit(vp);
     }
     /// @throws config::ConfigError naming the field.
     void Validate() const;
@@ -102,7 +100,8 @@ class RecognizerNode final : public component::Component {
   Config config_;
   std::unique_ptr<sim::ObjectDatabase> db_;
   std::unique_ptr<Recognizer> recognizer_;
-  std::vector<sim::Viewpoint> viewpoints_;
+  world::WorldConfig world_;
+  world::ViewpointSet viewpoints_;
   std::map<StampKey, Pending> pending_;
   std::optional<sensor_msgs::msg::CameraInfo> left_info_, right_info_;
   std::uint64_t sequence_{0};

@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <cmath>
-#include <set>
 
 #include "common/component/robot_contract.hpp"
 #include "common/sim/camera.hpp"
@@ -14,16 +13,9 @@ namespace {
 /// Viewpoint ids are small positive integers; a larger one in a list is a typo.
 constexpr long long kMaxViewpointId = 1'000'000;
 
-/// Where viewpoint `id` puts the left optical frame, or nullopt for an id that names none. The
-/// one place that knows where viewpoint poses come from.
-std::optional<Eigen::Isometry3d> ViewpointPose(long long id) {
-  static const std::vector<sim::Viewpoint> viewpoints = sim::MakeViewpoints(sim::ViewpointConfig{});
-  if (id < 1 || id > static_cast<long long>(viewpoints.size())) return std::nullopt;
-  return viewpoints[static_cast<std::size_t>(id - 1)].X_world_camera;
-}
-
 /// The pose of the viewpoint `text` names. @throws config::ConfigError naming `field`.
-Eigen::Isometry3d ParseViewpoint(const std::string& text, const std::string& field) {
+Eigen::Isometry3d ParseViewpoint(const world::ViewpointSet& viewpoints, const std::string& text,
+                                 const std::string& field) {
   std::size_t used = 0;
   long long id = -1;
   try {
@@ -33,15 +25,16 @@ Eigen::Isometry3d ParseViewpoint(const std::string& text, const std::string& fie
   }
   if (used != text.size() || id < 1 || id > kMaxViewpointId)
     throw config::ConfigError(field, "'" + text + "' is not a viewpoint id (an integer >= 1)");
-  const auto pose = ViewpointPose(id);
-  if (!pose) throw config::ConfigError(field, "viewpoint " + text + " does not exist");
-  return *pose;
+  const world::Viewpoint* viewpoint = viewpoints.Find(static_cast<std::uint32_t>(id));
+  if (!viewpoint) throw config::ConfigError(field, "viewpoint " + text + " does not exist");
+  return viewpoint->X_world_camera;
 }
 
-std::vector<Eigen::Isometry3d> ParseViewpoints(const std::vector<std::string>& ids, const std::string& field) {
+std::vector<Eigen::Isometry3d> ParseViewpoints(const world::ViewpointSet& viewpoints,
+                                               const std::vector<std::string>& ids, const std::string& field) {
   std::vector<Eigen::Isometry3d> poses;
   for (std::size_t i = 0; i < ids.size(); ++i)
-    poses.push_back(ParseViewpoint(ids[i], field + "[" + std::to_string(i) + "]"));
+    poses.push_back(ParseViewpoint(viewpoints, ids[i], field + "[" + std::to_string(i) + "]"));
   return poses;
 }
 
@@ -55,14 +48,15 @@ RobotSim::Config LoadConfig(const YAML::Node& root, const std::string& section) 
   }
 }
 
-RobotMotionConfig MotionConfig(const RobotSim::Config& c) {
+RobotMotionConfig MotionConfig(const RobotSim::Config& c, const world::ViewpointSet& viewpoints,
+                               const std::string& section) {
   RobotMotionConfig motion;
   motion.limits = {c.linear_speed_m_s, c.angular_speed_rad_s};
   motion.noise_seed = c.motion_noise_seed;
   motion.noise_xy_sigma_m = c.motion_noise_xy_sigma_m;
   motion.noise_yaw_sigma_rad = c.motion_noise_yaw_sigma_rad;
-  motion.refused_goals = ParseViewpoints(c.refuse_viewpoints, "refuse_viewpoints");
-  motion.stalled_goals = ParseViewpoints(c.stall_viewpoints, "stall_viewpoints");
+  motion.refused_goals = ParseViewpoints(viewpoints, c.refuse_viewpoints, section + ".refuse_viewpoints");
+  motion.stalled_goals = ParseViewpoints(viewpoints, c.stall_viewpoints, section + ".stall_viewpoints");
   return motion;
 }
 
@@ -105,21 +99,19 @@ Eigen::Isometry3d PoseOptions::Isometry() const {
 }
 
 void RobotSim::Config::Validate() const {
-  for (const auto& [field, frame] : {std::pair{"world_frame", &world_frame}, std::pair{"flange_frame", &flange_frame},
-                                     std::pair{"camera_frame", &camera_frame}})
+  for (const auto& [field, frame] :
+       {std::pair{"flange_frame", &flange_frame}, std::pair{"camera_frame", &camera_frame}})
     if (frame->empty()) throw config::ConfigError(field, "must not be empty");
-  if (std::set<std::string>{world_frame, flange_frame, camera_frame}.size() != 3)
-    throw config::ConfigError("camera_frame", "world_frame, flange_frame and camera_frame must differ");
-  ParseViewpoint(std::to_string(start_viewpoint), "start_viewpoint");
-  ParseViewpoints(refuse_viewpoints, "refuse_viewpoints");
-  ParseViewpoints(stall_viewpoints, "stall_viewpoints");
+  if (flange_frame == camera_frame) throw config::ConfigError("camera_frame", "must differ from flange_frame");
 }
 
 RobotSim::RobotSim(const std::string& name, component::Context& context)
     : Component(name, context),
       config_(LoadConfig(context.config_root, name)),
+      world_(world::LoadWorld(context.config_root)),
+      viewpoints_(world::LoadViewpoints(world_)),
       X_flange_camera_(config_.hand_eye.Isometry()),
-      motion_(MotionConfig(config_), *ViewpointPose(config_.start_viewpoint)),
+      motion_(MotionConfig(config_, viewpoints_, name), StartPose()),
       goals_(participant(), component::kGoalPoseTopic, dds::Qos::Default()),
       results_(participant(), component::kMoveResultTopic, dds::Qos::Default()),
       // tf2_ros's broadcasters: dynamic keep last 100; static latched (transient local, keep last 1).
@@ -135,14 +127,18 @@ RobotSim::RobotSim(const std::string& name, component::Context& context)
   loop().OnData(goals_, [this] { OnGoals(); });
   // A new episode starts where every episode starts, as the evaluation's runs do.
   OnReset([this] {
-    motion_.Reset(*ViewpointPose(config_.start_viewpoint));
+    motion_.Reset(StartPose());
     goal_stamps_.clear();
   });
   loop().Every(std::chrono::duration_cast<dds::WaitSetLoop::Clock::duration>(
                    std::chrono::duration<double>(1.0 / config_.tf_rate_hz)),
                [this] { Tick(); });
-  log().info("robot_sim: standing at viewpoint {}: {}; {} m/s, {} rad/s", config_.start_viewpoint,
+  log().info("robot_sim: standing at viewpoint {}: {}; {} m/s, {} rad/s", world_.start_viewpoint,
              Describe(motion_.X_world_camera()), config_.linear_speed_m_s, config_.angular_speed_rad_s);
+}
+
+Eigen::Isometry3d RobotSim::StartPose() const {
+  return viewpoints_.Find(world_.start_viewpoint)->X_world_camera;  // LoadViewpoints checked it is there
 }
 
 void RobotSim::Run() {
@@ -166,7 +162,7 @@ void RobotSim::OnGoals() {
     const Eigen::Vector4d q(o.w(), o.x(), o.y(), o.z());
     const std::uint64_t goal_id = next_goal_id_++;
     goal_stamps_[goal_id] = goal.header().stamp();
-    if (auto problem = CheckGoal(goal.header().frame_id(), config_.world_frame, position, q)) {
+    if (auto problem = CheckGoal(goal.header().frame_id(), world_.frame, position, q)) {
       status().Reject(problem->kind, std::string(component::kGoalPoseTopic) + ": " + problem->message);
       // Answered too, so a planner need not wait for its timeout to learn the goal was unusable.
       Answer({goal_id, GoalResult::kRejected, "rejected: " + problem->message});
@@ -210,7 +206,7 @@ void RobotSim::Answer(const GoalAnswer& answer) {
   }
   nextview_msgs::msg::MoveResult result;
   component::StampNow(result.header().stamp());
-  result.header().frame_id(config_.world_frame);
+  result.header().frame_id(world_.frame);
   result.goal_sequence(0);  // a goal_pose carries no sequence number; the stamp identifies it
   const auto stamp = goal_stamps_.find(answer.goal_id);
   if (stamp != goal_stamps_.end()) {
@@ -228,7 +224,7 @@ void RobotSim::Answer(const GoalAnswer& answer) {
 void RobotSim::PublishTf(const builtin_interfaces::msg::Time& stamp) {
   const Eigen::Isometry3d X_world_flange = motion_.X_world_camera() * X_flange_camera_.inverse();
   tf2_msgs::msg::TFMessage message;
-  message.transforms().push_back(ToTransformMsg(X_world_flange, config_.world_frame, config_.flange_frame, stamp));
+  message.transforms().push_back(ToTransformMsg(X_world_flange, world_.frame, config_.flange_frame, stamp));
   tf_.Write(message);
 }
 

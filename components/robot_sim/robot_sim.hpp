@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "common/component/component.hpp"
+#include "common/world/world.hpp"
 #include "components/robot_sim/motion.hpp"
 #include "geometry_msgs/msg/PoseStamped.h"
 #include "nextview_msgs/msg/MoveResult.h"
@@ -54,7 +55,6 @@ class RobotSim final : public component::Component {
     std::uint64_t motion_noise_seed{1};
     double motion_noise_xy_sigma_m{0.0168};
     double motion_noise_yaw_sigma_rad{0.019};
-    std::string world_frame{"world"};
     std::string flange_frame{"robot_flange"};
     std::string camera_frame{"camera_left_optical"};
     /// X_flange_camera: where the camera sits on the flange (hand_eye_* options).
@@ -62,7 +62,6 @@ class RobotSim final : public component::Component {
     /// Viewpoint ids (integers >= 1) whose goals are refused, and whose goals stall halfway.
     std::vector<std::string> refuse_viewpoints;
     std::vector<std::string> stall_viewpoints;
-    int start_viewpoint{6};
 
     template <class V>
     void Visit(V& v) {
@@ -78,15 +77,12 @@ class RobotSim final : public component::Component {
       v("motion_noise_yaw_sigma_rad", motion_noise_yaw_sigma_rad,
         "transition noise, standard deviation about world z through the camera per move (rad; paper V.C: 0.019)",
         Range<double>{0.0, 3.2});
-      v("world_frame", world_frame, "tf parent frame, and the frame goals must be in");
       v("flange_frame", flange_frame, "tf frame of the robot's flange (world -> flange on tf)");
       v("camera_frame", camera_frame, "tf frame of the left optical frame (flange -> camera on tf_static)");
       config::Prefixed<V> he{v, "hand_eye_"};
       hand_eye.Visit(he);
       v("refuse_viewpoints", refuse_viewpoints, "viewpoint ids whose goals are answered with a failure");
       v("stall_viewpoints", stall_viewpoints, "viewpoint ids whose goals stop halfway and are never answered");
-      v("start_viewpoint", start_viewpoint, "viewpoint id the camera stands at when the robot starts",
-        Range<int>{1, 3600});
     }
     /// @throws config::ConfigError naming the field (unknown viewpoint ids, empty or equal frames).
     void Validate() const;
@@ -104,7 +100,12 @@ class RobotSim final : public component::Component {
   void PublishStaticTf();
   void LogMove(const Move& move);
 
+  /// Where the robot stands at its start and after a reset: world.start_viewpoint.
+  [[nodiscard]] Eigen::Isometry3d StartPose() const;
+
   Config config_;
+  world::WorldConfig world_;
+  world::ViewpointSet viewpoints_;
   Eigen::Isometry3d X_flange_camera_;
   RobotMotion motion_;
   std::chrono::steady_clock::time_point started_{std::chrono::steady_clock::now()};

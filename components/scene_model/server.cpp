@@ -63,9 +63,6 @@ void ServerConfig::Validate() const {
   auto ordered = [](const char* field, double lo, double hi) {
     if (!(lo < hi)) throw config::ConfigError(field, "must be above the matching minimum");
   };
-  ordered("workspace_max_x_m", workspace_min_x_m, workspace_max_x_m);
-  ordered("workspace_max_y_m", workspace_min_y_m, workspace_max_y_m);
-  ordered("workspace_max_z_m", workspace_min_z_m, workspace_max_z_m);
   ordered("max_range_m", min_range_m, max_range_m);
   if (existence_threshold >= initial_existence && negative_information)
     throw config::ConfigError("existence_threshold", "must be below initial_existence");
@@ -103,8 +100,8 @@ bool ServerState::operator==(const ServerState& other) const {
 namespace {
 std::unique_ptr<OccupancyMap> MakeMap(const ServerConfig& config) {
   MapBounds bounds;
-  bounds.min_world_m = {config.workspace_min_x_m, config.workspace_min_y_m, config.workspace_min_z_m};
-  bounds.max_world_m = {config.workspace_max_x_m, config.workspace_max_y_m, config.workspace_max_z_m};
+  bounds.min_world_m = config.workspace_min_world_m - Eigen::Vector3d(0.0, 0.0, config.octomap_margin_below_m);
+  bounds.max_world_m = config.workspace_max_world_m + Eigen::Vector3d(0.0, 0.0, config.octomap_margin_above_m);
   return std::make_unique<OccupancyMap>(config.octomap_resolution_m, bounds, config.octomap_max_range_m);
 }
 }  // namespace
