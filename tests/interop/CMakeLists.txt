@@ -22,7 +22,7 @@ gtest_discover_tests(nextview_cyclone_interop_tests DISCOVERY_TIMEOUT 60 PROPERT
 
 # 3. A robot on Cyclone DDS: the peer alone (its moves, as our Fast DDS endpoints see them),
 #    then the whole loop with the camera on it (a whole demo: half a minute on an idle machine, minutes on a
-#    busy one; so alone, and labelled long for `ctest -LE long`).
+#    busy one; so alone).
 add_executable(nextview_cyclone_robot_tests cyclone_robot_test.cpp)
 target_compile_definitions(nextview_cyclone_robot_tests PRIVATE ROBOT_PEER="$<TARGET_FILE:cyclone_robot_peer>")
 target_include_directories(nextview_cyclone_robot_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/component)
@@ -35,8 +35,8 @@ add_executable(nextview_cyclone_robot_loop_tests cyclone_robot_loop_test.cpp)
 target_compile_definitions(nextview_cyclone_robot_loop_tests PRIVATE
   ROBOT_PEER="$<TARGET_FILE:cyclone_robot_peer>" NEXTVIEW_BINARY="$<TARGET_FILE:nextview>")
 target_include_directories(nextview_cyclone_robot_loop_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/component)
-target_link_libraries(nextview_cyclone_robot_loop_tests PRIVATE nextview_dds nextview_sim nextview_test_support
+target_link_libraries(nextview_cyclone_robot_loop_tests PRIVATE nextview_dds nextview_world nextview_test_support
   GTest::gtest_main nextview_warnings)
 add_dependencies(nextview_cyclone_robot_loop_tests cyclone_robot_peer nextview)
 gtest_discover_tests(nextview_cyclone_robot_loop_tests DISCOVERY_TIMEOUT 60
-  PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE LABELS long)
+  PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)

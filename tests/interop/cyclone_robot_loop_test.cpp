@@ -1,7 +1,7 @@
 // The whole loop with a robot on another DDS implementation: `nextview demo` with the camera's
 // motion external, the Cyclone DDS robot (tests/interop/cyclone/robot_peer.c) carrying it to
 // each goal the planner sends. The robot answers with its pose on /tf alone, so the camera must
-// see each arrival in the pose. DDS domain 185.
+// see each arrival in the pose. DDS domain 229.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,7 +12,7 @@
 #include <sstream>
 
 #include "common/dds/discovery.hpp"
-#include "common/sim/camera.hpp"
+#include "common/world/world.hpp"
 #include "dds_test_util.hpp"
 #include "process.hpp"
 #include "robot_peer.hpp"
@@ -24,7 +24,7 @@ using std::chrono::milliseconds;
 using std::chrono::minutes;
 using std::chrono::seconds;
 
-constexpr int kDomain = 185;
+constexpr int kDomain = 229;
 
 /// A fresh folder under the temp directory, removed with everything in it at the end.
 struct TempDir {
@@ -42,9 +42,8 @@ int CountMatches(const std::string& text, const std::regex& pattern) {
 
 TEST(CycloneRobotLoop, DemoWithTheCameraOnTheCycloneRobotFindsEveryObject) {
   // The camera starts where the loop starts: the default start viewpoint (the paper's VP6).
-  const sim::ViewpointConfig viewpoints;
-  const Eigen::Isometry3d X_world_start =
-      sim::MakeViewpoints(viewpoints).at(static_cast<std::size_t>(viewpoints.start_viewpoint - 1)).X_world_camera;
+  const world::WorldConfig world;
+  const Eigen::Isometry3d X_world_start = world::LoadViewpoints(world).Find(world.start_viewpoint)->X_world_camera;
   Process robot(RobotPeerArgv(kDomain, X_world_start, 600.0));
 
   // Who publishes what on the domain.

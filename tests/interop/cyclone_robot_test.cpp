@@ -2,7 +2,7 @@
 // tests/interop/cyclone/robot_peer.c (its own IDL, ROS 2's type names) takes goals from our
 // Fast DDS writer on nextview/goal_pose and moves the camera, its pose read by our reader on
 // /tf. These tests check the robot itself, so that the loop test's robot can be trusted.
-// DDS domains 186-189.
+// DDS domains 226-228.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -106,7 +106,7 @@ TEST(CycloneRobot, MovesToAGoalOverASecondOrMoreAndHoldsItExactly) {
   // 0.4 m and 0.6 rad: 0.4 / 0.3 m/s sets the move's time, 1.33 s.
   const Eigen::Isometry3d X_goal =
       Pose(p_start + Eigen::Vector3d(0.24, -0.32, 0.0), q_start * Eigen::AngleAxisd(0.6, Eigen::Vector3d::UnitX()));
-  Rig rig(186, X_start);
+  Rig rig(226, X_start);
   ASSERT_TRUE(rig.Ready());
 
   const auto before = rig.CollectFor(milliseconds(500));
@@ -173,7 +173,7 @@ TEST(CycloneRobot, ANewGoalDuringAMoveStartsFromWhereTheCameraIs) {
   const Eigen::Isometry3d X_first = Pose(p_start + Eigen::Vector3d(0.6, 0.0, 0.0), q_start);  // 2 s
   const Eigen::Isometry3d X_second =
       Pose(p_start + Eigen::Vector3d(0.2, 0.3, -0.1), q_start * Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()));
-  Rig rig(187, X_start);
+  Rig rig(227, X_start);
   ASSERT_TRUE(rig.Ready());
 
   ASSERT_TRUE(rig.goals.Write(GoalPose(X_first, std::chrono::system_clock::now())));
@@ -204,7 +204,7 @@ TEST(CycloneRobot, AnswersEachGoalOnMoveResultWhenAsked) {
   const Eigen::Isometry3d X_start = Pose(Eigen::Vector3d(0.1, 0.2, 0.5), Eigen::Quaterniond(0.5, 0.5, -0.5, 0.5));
   Eigen::Isometry3d X_goal = X_start;
   X_goal.translation().z() += 0.1;  // a short move: the least time, 1 s
-  Rig rig(188, X_start, /*move_result=*/true);
+  Rig rig(228, X_start, /*move_result=*/true);
   ASSERT_TRUE(rig.Ready());
   ASSERT_TRUE(rig.move_results.WaitForMatched(1, seconds(20)));
 
@@ -239,13 +239,13 @@ TEST(CycloneRobot, AnswersEachGoalOnMoveResultWhenAsked) {
 }
 
 TEST(CycloneRobot, ExitsZeroAfterItsTimeoutAndOneOnABadCommandLine) {
-  Process timed(RobotPeerArgv(189, Eigen::Isometry3d::Identity(), 1.0));
+  Process timed(RobotPeerArgv(228, Eigen::Isometry3d::Identity(), 1.0));
   EXPECT_EQ(timed.Wait(seconds(15)), 0) << timed.Stdout() << timed.Stderr();
   EXPECT_NE(timed.Stdout().find("timed out"), std::string::npos) << timed.Stdout();
 
-  Process not_a_number({ROBOT_PEER, "189", "0", "0", "x", "0", "0", "0", "1"});
+  Process not_a_number({ROBOT_PEER, "228", "0", "0", "x", "0", "0", "0", "1"});
   EXPECT_EQ(not_a_number.Wait(seconds(15)), 1);
-  Process no_rotation({ROBOT_PEER, "189", "0", "0", "0", "0", "0", "0", "0"});
+  Process no_rotation({ROBOT_PEER, "228", "0", "0", "0", "0", "0", "0", "0"});
   EXPECT_EQ(no_rotation.Wait(seconds(15)), 1);
   EXPECT_NE(no_rotation.Stderr().find("not a rotation"), std::string::npos) << no_rotation.Stderr();
 }
