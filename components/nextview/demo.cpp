@@ -300,6 +300,9 @@ std::string OutcomeText(const DemoOptions& options, const EpisodeResult& result,
                         : "did NOT terminate",
       result.steps.size(), result.wall_s, result.TotalMovementCost(), last.metrics.recognized,
       last.metrics.true_objects, last.metrics.class_right, last.metrics.false_hypotheses);
+  if (result.replans > 0)
+    text += fmt::format("{} plan{} made again after a move failed (the plan tables say why)\n", result.replans,
+                        result.replans == 1 ? "" : "s");
   if (!result.failure.empty()) text += "failure: " + result.failure + "\n";
   if (!result.steps.empty()) {
     text += fmt::format("measurements: {} fused by the scene model, sequence {} to {}, {} lost{}\n",

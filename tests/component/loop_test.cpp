@@ -1,8 +1,8 @@
 // The perception loop end to end: `nextview demo --processes` on
 // kitchen-fig4 (camera, recognizer, scene model and planner each in its own process), its
 // recording read by Foxglove's readers, the recording replayed into a fresh scene-model
-// server, a 3-scene `nextview eval`, and a second table after a reset. DDS domains 177-181,
-// 224-225.
+// server, a 3-scene `nextview eval`, the loop on the simulated robot, and a second table after
+// a reset. DDS domains 177-182, 224-225.
 #include <fastdds/rtps/common/SerializedPayload.h>
 #include <gtest/gtest.h>
 
@@ -321,6 +321,30 @@ TEST(Reset, TheSecondTableEndsAsAFreshRunOfItDoes) {
             << "\nfresh run of it: " << Tour(out + "/fresh") << std::endl;
   loop.Signal(SIGTERM);
   EXPECT_EQ(loop.Wait(std::chrono::seconds(20)), 0) << loop.Stderr();
+  std::filesystem::remove_all(out);
+}
+
+// The camera on the simulated robot, every component in its own process: moves take time,
+// poses come on /tf, and a refused viewpoint and one the robot never reaches are planned
+// around, reported in the plans, and the loop still terminates with every object found.
+TEST(Demo, OnTheSimulatedRobotPlansAroundARefusedAndALostMove) {
+  const std::string out = ::testing::TempDir() + "/robot_" + std::to_string(getpid());
+  std::filesystem::remove_all(out);
+  Process demo({kNextview, "demo", "--robot", "--processes", "--no-record", "--out", out, "--set", Domain(182), "--set",
+                "robot_sim.refuse_viewpoints=[\"5\"]", "--set", "robot_sim.stall_viewpoints=[\"7\"]", "--set",
+                "planner.move_timeout_s=5"});
+  ASSERT_EQ(demo.Wait(std::chrono::seconds(600)), 0) << demo.Stdout() << demo.Stderr();
+  const std::string text = demo.Stdout();
+  EXPECT_NE(text.find("the camera on the simulated robot"), std::string::npos) << text;
+  EXPECT_NE(text.find("terminated, every object satisfied"), std::string::npos) << text;
+  EXPECT_NE(text.find("11 of 11 objects recognized"), std::string::npos) << text;
+  EXPECT_NE(text.find("5   not evaluated: move failed: refused"), std::string::npos) << text;
+  EXPECT_NE(text.find("7   not evaluated: no arrival within 5 s"), std::string::npos) << text;
+  EXPECT_NE(text.find("2 plans made again after a move failed"), std::string::npos) << text;
+  const std::string tour = Tour(out);
+  EXPECT_EQ(tour.find(" 5 "), std::string::npos) << tour;
+  EXPECT_EQ(tour.find(" 7 "), std::string::npos) << tour;
+  std::cout << "on the robot, 5 refused and 7 never reached: " << tour << std::endl;
   std::filesystem::remove_all(out);
 }
 
