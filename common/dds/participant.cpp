@@ -55,7 +55,7 @@ std::string DdsConfig::DefaultProfilesFile() {
 
 std::string DefaultSecurityIdentity(const std::string& participant_name) {
   std::string role = participant_name.rfind("nextview_", 0) == 0 ? participant_name.substr(9) : participant_name;
-  if (role == "topics") return "observer";
+  if (role == "topics" || role == "reset") return "observer";
   if (role == "record") return "recorder";
   return role;
 }

@@ -23,7 +23,7 @@ options:
   --days N                    validity of CAs, certificates and permissions (default 3650)
   --domains LO-HI             DDS domain ids covered, LO-HI or one id (default 0-232)
   --only NAME,NAME            create only these default identities
-                              (camera, recognizer, scene_model, planner, observer,
+                              (camera, recognizer, scene_model, planner, robot_sim, observer,
                               recorder, replay, loop)
   --identity NAME:PUB:SUB     one more identity; PUB and SUB are comma-separated DDS topic
                               names or fnmatch patterns (e.g. rt/camera/*), either may be
@@ -49,19 +49,23 @@ die() {
 # Every identity also publishes rt/nextview/status (added below).
 # ---------------------------------------------------------------------------------------
 STATUS_TOPIC=rt/nextview/status
-DEFAULT_NAMES=(camera recognizer scene_model planner observer recorder replay loop)
+DEFAULT_NAMES=(camera recognizer scene_model planner robot_sim observer recorder replay loop)
 declare -A PUB SUB
-PUB[camera]=rt/camera/left/image_raw,rt/camera/right/image_raw,rt/camera/left/camera_info,rt/camera/right/camera_info,rt/camera/pose,rt/sim/ground_truth
-SUB[camera]=rt/camera/goto
+# Every component reads rt/nextview/reset (a new episode).
+PUB[camera]=rt/camera/left/image_raw,rt/camera/right/image_raw,rt/camera/left/camera_info,rt/camera/right/camera_info,rt/camera/pose,rt/sim/ground_truth,rt/nextview/move_result
+SUB[camera]=rt/camera/goto,rt/nextview/move_result,rt/tf,rt/tf_static,rt/nextview/reset
 PUB[recognizer]=rt/recognizer/measurement,rt/recognizer/points
-SUB[recognizer]=rt/camera/left/image_raw,rt/camera/right/image_raw,rt/camera/left/camera_info,rt/camera/right/camera_info,rt/camera/pose
+SUB[recognizer]=rt/camera/left/image_raw,rt/camera/right/image_raw,rt/camera/left/camera_info,rt/camera/right/camera_info,rt/camera/pose,rt/tf,rt/tf_static,rt/nextview/reset
 PUB[scene_model]=rt/scene_model/objects,rt/scene_model/octomap,rt/scene_model/markers
-SUB[scene_model]=rt/recognizer/measurement,rt/recognizer/points,rt/camera/pose
-PUB[planner]=rt/planner/plan,rt/camera/goto
-SUB[planner]=rt/scene_model/objects,rt/scene_model/octomap,rt/camera/pose
+SUB[scene_model]=rt/recognizer/measurement,rt/recognizer/points,rt/camera/pose,rt/nextview/reset
+PUB[planner]=rt/planner/plan,rt/camera/goto,rt/nextview/goal_pose
+SUB[planner]=rt/scene_model/objects,rt/scene_model/octomap,rt/camera/pose,rt/nextview/move_result,rt/nextview/reset
+# The simulated robot (a real robot's adapter needs the same).
+PUB[robot_sim]=rt/tf,rt/tf_static,rt/nextview/move_result
+SUB[robot_sim]=rt/nextview/goal_pose,rt/nextview/reset
 # The demo/episode observer and the tools; in the one-process demo it also carries the
 # recorder in the same participant, which "*" covers.
-PUB[observer]=rt/camera/goto
+PUB[observer]=rt/camera/goto,rt/nextview/reset
 SUB[observer]='*'
 PUB[recorder]=
 SUB[recorder]='*'
