@@ -5,4 +5,5 @@ target_link_libraries(nextview_robot_sim PUBLIC nextview_sim Eigen3::Eigen PRIVA
 
 add_library(nextview_robot_sim_node STATIC robot_sim.cpp robot_sim.hpp)
 target_include_directories(nextview_robot_sim_node PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(nextview_robot_sim_node PUBLIC nextview_robot_sim nextview_component PRIVATE nextview_warnings)
+target_link_libraries(nextview_robot_sim_node PUBLIC nextview_robot_sim nextview_component
+  PRIVATE nextview_msg_convert nextview_warnings)

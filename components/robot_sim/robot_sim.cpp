@@ -6,6 +6,7 @@
 #include <set>
 
 #include "common/component/robot_contract.hpp"
+#include "common/convert/msg_convert.hpp"
 #include "common/sim/camera.hpp"
 
 namespace nextview::robot_sim {
@@ -66,21 +67,14 @@ RobotMotionConfig MotionConfig(const RobotSim::Config& c) {
   return motion;
 }
 
-geometry_msgs::msg::TransformStamped ToTransformMsg(const Eigen::Isometry3d& X_parent_child, const std::string& parent,
-                                                    const std::string& child,
-                                                    const builtin_interfaces::msg::Time& stamp) {
+geometry_msgs::msg::TransformStamped ToTransformStamped(const Eigen::Isometry3d& X_parent_child,
+                                                        const std::string& parent, const std::string& child,
+                                                        const builtin_interfaces::msg::Time& stamp) {
   geometry_msgs::msg::TransformStamped msg;
   msg.header().stamp(stamp);
   msg.header().frame_id(parent);
   msg.child_frame_id(child);
-  const Eigen::Quaterniond q(X_parent_child.rotation());
-  msg.transform().translation().x(X_parent_child.translation().x());
-  msg.transform().translation().y(X_parent_child.translation().y());
-  msg.transform().translation().z(X_parent_child.translation().z());
-  msg.transform().rotation().w(q.w());
-  msg.transform().rotation().x(q.x());
-  msg.transform().rotation().y(q.y());
-  msg.transform().rotation().z(q.z());
+  msg.transform() = convert::ToTransformMsg(X_parent_child);
   return msg;
 }
 
@@ -228,7 +222,7 @@ void RobotSim::Answer(const GoalAnswer& answer) {
 void RobotSim::PublishTf(const builtin_interfaces::msg::Time& stamp) {
   const Eigen::Isometry3d X_world_flange = motion_.X_world_camera() * X_flange_camera_.inverse();
   tf2_msgs::msg::TFMessage message;
-  message.transforms().push_back(ToTransformMsg(X_world_flange, config_.world_frame, config_.flange_frame, stamp));
+  message.transforms().push_back(ToTransformStamped(X_world_flange, config_.world_frame, config_.flange_frame, stamp));
   tf_.Write(message);
 }
 
@@ -236,7 +230,8 @@ void RobotSim::PublishStaticTf() {
   builtin_interfaces::msg::Time stamp;
   component::StampNow(stamp);
   tf2_msgs::msg::TFMessage message;
-  message.transforms().push_back(ToTransformMsg(X_flange_camera_, config_.flange_frame, config_.camera_frame, stamp));
+  message.transforms().push_back(
+      ToTransformStamped(X_flange_camera_, config_.flange_frame, config_.camera_frame, stamp));
   tf_static_.Write(message);
 }
 
