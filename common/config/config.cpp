@@ -2,6 +2,8 @@
 
 #include <filesystem>
 
+#include "common/config/viewpoint_id.hpp"
+
 namespace nextview::config {
 
 YAML::Node LoadFile(const std::string& path) {
@@ -45,6 +47,19 @@ void ApplyOverride(YAML::Node& root, const std::string& assignment) {
     current.reset(current[part]);
     start = dot + 1;
   }
+}
+
+std::uint32_t ParseViewpointId(const std::string& text, const std::string& field) {
+  std::size_t used = 0;
+  long long id = -1;
+  try {
+    id = std::stoll(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || id < 1 || static_cast<std::uint64_t>(id) > kMaxViewpointId)
+    throw ConfigError(field, "'" + text + "' is not a viewpoint id (an integer >= 1)");
+  return static_cast<std::uint32_t>(id);
 }
 
 }  // namespace nextview::config

@@ -29,69 +29,67 @@ void Prefixed(const std::string& field, F&& check) {
 
 }  // namespace
 
+namespace {
+
+/// A point and a (w, x, y, z) quaternion as an isometry; refuses a non-finite value (`field`)
+/// and a quaternion whose norm is off 1 by more than `norm_tolerance` (`rotation_field`),
+/// then normalises it.
+Eigen::Isometry3d IsometryFrom(double x, double y, double z, Eigen::Quaterniond q, double norm_tolerance,
+                               const std::string& field, const std::string& rotation_field) {
+  for (double v : {x, y, z, q.w(), q.x(), q.y(), q.z()}) {
+    if (!std::isfinite(v)) Fail(InvalidInputKind::kNonFinite, field, "NaN or infinite value");
+  }
+  const double norm = q.norm();
+  if (std::abs(norm - 1.0) > norm_tolerance) {
+    Fail(InvalidInputKind::kInvalidArgument, rotation_field, "quaternion norm " + std::to_string(norm) + " is not 1");
+  }
+  q.normalize();
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = q.toRotationMatrix();
+  X.translation() = Eigen::Vector3d(x, y, z);
+  return X;
+}
+
+/// Writes X's translation and rotation into a message's point-like and quaternion fields.
+template <class Point, class Quaternion>
+void SetFrom(const Eigen::Isometry3d& X, Point& point, Quaternion& rotation) {
+  const Eigen::Quaterniond q(X.rotation());
+  point.x(X.translation().x());
+  point.y(X.translation().y());
+  point.z(X.translation().z());
+  rotation.w(q.w());
+  rotation.x(q.x());
+  rotation.y(q.y());
+  rotation.z(q.z());
+}
+
+}  // namespace
+
 geometry_msgs::msg::Pose ToPoseMsg(const Eigen::Isometry3d& X) {
   geometry_msgs::msg::Pose pose;
-  const Eigen::Quaterniond q(X.rotation());
-  pose.position().x(X.translation().x());
-  pose.position().y(X.translation().y());
-  pose.position().z(X.translation().z());
-  pose.orientation().w(q.w());
-  pose.orientation().x(q.x());
-  pose.orientation().y(q.y());
-  pose.orientation().z(q.z());
+  SetFrom(X, pose.position(), pose.orientation());
   return pose;
 }
 
 Eigen::Isometry3d FromPoseMsg(const geometry_msgs::msg::Pose& pose, const std::string& field) {
   const auto& p = pose.position();
   const auto& o = pose.orientation();
-  const double values[] = {p.x(), p.y(), p.z(), o.w(), o.x(), o.y(), o.z()};
-  for (double v : values) {
-    if (!std::isfinite(v)) Fail(InvalidInputKind::kNonFinite, field, "NaN or infinite value");
-  }
-  Eigen::Quaterniond q(o.w(), o.x(), o.y(), o.z());
-  const double norm = q.norm();
-  if (norm < 0.9 || norm > 1.1) {
-    Fail(InvalidInputKind::kInvalidArgument, field + ".orientation",
-         "quaternion norm " + std::to_string(norm) + " is not 1");
-  }
-  q.normalize();
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = q.toRotationMatrix();
-  X.translation() = Eigen::Vector3d(p.x(), p.y(), p.z());
-  return X;
+  // A pose's quaternion passes within 0.1 (then normalised): peers round differently.
+  return IsometryFrom(p.x(), p.y(), p.z(), Eigen::Quaterniond(o.w(), o.x(), o.y(), o.z()), 0.1, field,
+                      field + ".orientation");
 }
 
 geometry_msgs::msg::Transform ToTransformMsg(const Eigen::Isometry3d& X) {
   geometry_msgs::msg::Transform msg;
-  const Eigen::Quaterniond q(X.rotation());
-  msg.translation().x(X.translation().x());
-  msg.translation().y(X.translation().y());
-  msg.translation().z(X.translation().z());
-  msg.rotation().w(q.w());
-  msg.rotation().x(q.x());
-  msg.rotation().y(q.y());
-  msg.rotation().z(q.z());
+  SetFrom(X, msg.translation(), msg.rotation());
   return msg;
 }
 
 Eigen::Isometry3d FromTransformMsg(const geometry_msgs::msg::Transform& msg, const std::string& field) {
   const auto& p = msg.translation();
   const auto& o = msg.rotation();
-  for (double v : {p.x(), p.y(), p.z(), o.w(), o.x(), o.y(), o.z()}) {
-    if (!std::isfinite(v)) Fail(InvalidInputKind::kNonFinite, field, "NaN or infinite value");
-  }
-  Eigen::Quaterniond q(o.w(), o.x(), o.y(), o.z());
-  const double norm = q.norm();
-  if (std::abs(norm - 1.0) > kTransformNormTolerance) {
-    Fail(InvalidInputKind::kInvalidArgument, field + ".rotation",
-         "quaternion norm " + std::to_string(norm) + " is not 1");
-  }
-  q.normalize();
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = q.toRotationMatrix();
-  X.translation() = Eigen::Vector3d(p.x(), p.y(), p.z());
-  return X;
+  return IsometryFrom(p.x(), p.y(), p.z(), Eigen::Quaterniond(o.w(), o.x(), o.y(), o.z()), kTransformNormTolerance,
+                      field, field + ".rotation");
 }
 
 nextview_msgs::msg::PoseGaussian ToPoseGaussianMsg(const estimation::MixtureComponent& component) {

@@ -358,7 +358,10 @@ YAML::Node EpisodeConfig(const EpisodeOptions& options) {
   // component listens.
   config::ApplyOverride(root, "camera.capture_at_start=false");
   config::ApplyOverride(root, "camera.rate_hz=0");  // one capture per command: a step per view
-  if (options.robot) config::ApplyOverride(root, "camera.motion=external");
+  if (options.robot) {
+    config::ApplyOverride(root, "camera.motion=external");
+    config::ApplyOverride(root, "planner.pose_source=tf");  // a plan after a failed move starts where it stopped
+  }
   config::ApplyOverride(root, "planner.strategy=" + options.strategy);
   config::ApplyOverride(root, "planner.max_steps=" + std::to_string(options.max_steps));
   config::ApplyOverride(root, "scene_model.snapshot_file=" + (options.work_dir / "scene_model.snapshot").string());

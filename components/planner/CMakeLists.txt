@@ -42,5 +42,6 @@ add_library(nextview_planner STATIC
 target_include_directories(nextview_planner PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(nextview_planner SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(nextview_planner
-  PUBLIC nextview_planner_core nextview_component nextview_msg_convert nextview_idl nextview_world
+  PUBLIC nextview_planner_core nextview_component nextview_camera_pose_input nextview_msg_convert nextview_idl
+         nextview_world
   PRIVATE ${OCTOMAP_LIBRARIES} nextview_warnings)

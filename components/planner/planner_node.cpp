@@ -118,6 +118,8 @@ PlannerNode::PlannerNode(const std::string& name, component::Context& context)
   }
   WatchDecoding(scene_, "scene_model/objects");
   WatchDecoding(pose_, "camera/pose");
+  if (config_.pose.source == "tf")
+    robot_pose_ = std::make_unique<component::CameraPoseInput>(participant(), loop(), status(), config_.pose);
   WatchDecoding(move_result_, component::kMoveResultTopic);
   loop().OnData(move_result_, [this] { OnMoveResult(); });
   OnReset([this] { Reset(); });
@@ -220,6 +222,13 @@ void PlannerNode::GiveUpMove(const std::string& why) {
   unreachable_this_episode_[viewpoint] = why;
   unanswered_command_.reset();
   --steps_;  // the move was not made
+  // Plan from where the robot stopped (a failed move may end anywhere on the way).
+  if (robot_pose_) {
+    if (const auto latest = robot_pose_->Latest()) {
+      X_world_camera_ = latest->first;
+      have_pose_ = true;
+    }
+  }
   log().warn("planner: viewpoint {} unreachable this episode ({}); planning again without it", viewpoint, why);
   if (!planned_scene_) return;
   const nextview_msgs::msg::SceneModel scene = *planned_scene_;

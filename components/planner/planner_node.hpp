@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "common/component/camera_pose_input.hpp"
 #include "common/component/component.hpp"
 #include "common/sim/camera.hpp"
 #include "common/sim/database.hpp"
@@ -56,6 +57,10 @@ class PlannerNode final : public component::Component {
     /// A move that neither arrives (nextview/move_result success) nor brings a measurement
     /// within this long makes its viewpoint unreachable for the episode; 0: wait forever.
     double move_timeout_s{60.0};
+    /// Where the camera stands: `topic` (camera/pose, the pose of each capture) or also the
+    /// robot's `tf` (pose_* options), so that a plan made again after a failed move starts
+    /// where the robot stopped.
+    component::CameraPoseInputConfig pose;
     // The estimation settings a "what if" update needs (keep equal to the scene model's).
     double entropy_threshold{-12.0};
     double motion_sigma_xy_m{0.0168};
@@ -85,6 +90,8 @@ class PlannerNode final : public component::Component {
         "a move with no arrival (nextview/move_result) and no measurement within this long makes its viewpoint "
         "unreachable for the episode (s; 0: wait forever)",
         Range<double>{0.0, 86400.0});
+      config::Prefixed<V> pose_options{v, "pose_"};
+      pose.Visit(pose_options);
       v("entropy_threshold", entropy_threshold, "an object is satisfied under this Eq. 13 bound (nats; as scene_model)",
         Range<double>{-100.0, 100.0});
       v("motion_sigma_xy_m", motion_sigma_xy_m, "transition noise per move, world x and y (m; paper V.C)",
@@ -139,6 +146,8 @@ class PlannerNode final : public component::Component {
   sim::ObjectDatabase database_;
   world::WorldConfig world_;
   world::ViewpointSet viewpoints_;
+  /// With pose_source tf: the robot's pose between captures (camera/pose comes with captures).
+  std::unique_ptr<component::CameraPoseInput> robot_pose_;
   std::vector<Candidate> candidates_;
   std::unique_ptr<Planner> planner_;
 

@@ -5,28 +5,17 @@
 #include <cmath>
 
 #include "common/component/robot_contract.hpp"
+#include "common/config/viewpoint_id.hpp"
 #include "common/convert/msg_convert.hpp"
 #include "common/sim/camera.hpp"
 
 namespace nextview::robot_sim {
 namespace {
 
-/// Viewpoint ids are small positive integers; a larger one in a list is a typo.
-constexpr long long kMaxViewpointId = 1'000'000;
-
 /// The pose of the viewpoint `text` names. @throws config::ConfigError naming `field`.
 Eigen::Isometry3d ParseViewpoint(const world::ViewpointSet& viewpoints, const std::string& text,
                                  const std::string& field) {
-  std::size_t used = 0;
-  long long id = -1;
-  try {
-    id = std::stoll(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size() || id < 1 || id > kMaxViewpointId)
-    throw config::ConfigError(field, "'" + text + "' is not a viewpoint id (an integer >= 1)");
-  const world::Viewpoint* viewpoint = viewpoints.Find(static_cast<std::uint32_t>(id));
+  const world::Viewpoint* viewpoint = viewpoints.Find(config::ParseViewpointId(text, field));
   if (!viewpoint) throw config::ConfigError(field, "viewpoint " + text + " does not exist");
   return viewpoint->X_world_camera;
 }

@@ -12,8 +12,10 @@
 #include <thread>
 
 #include "common/convert/msg_convert.hpp"
+#include "components/planner/poses.hpp"
 #include "dds_test_util.hpp"
 #include "planner_test_util.hpp"
+#include "tf2_msgs/msg/TFMessage.h"
 
 namespace nextview::planner {
 namespace {
@@ -326,6 +328,44 @@ TEST(PlannerNodeTest, FailedAndLateMovesArePlannedAroundUntilAReset) {
   EXPECT_EQ(fresh->candidates()[first->viewpoint_id() - 1].status(),
             nextview_msgs::msg::ViewpointEvaluation_Constants::STATUS_OK);
   EXPECT_EQ(fresh->chosen_viewpoint(), first_plan->chosen_viewpoint());
+}
+
+// With pose_source tf the plan made again after a failed move starts where the robot stopped
+// (on /tf), not where the last capture was taken: its costs are from there.
+TEST(PlannerNodeTest, APlanAfterAFailedMoveStartsWhereTheRobotStopped) {
+  YAML::Node root = NodeConfig();
+  root["planner"]["pose_source"] = "tf";
+  Rig rig(167, root);
+  dds::Writer<tf2_msgs::msg::TFMessage> tf(rig.participant, "tf", dds::Qos::Default().KeepLast(100));
+  ASSERT_TRUE(tf.WaitForMatched(1, 5s));
+  rig.SendPose(6);
+  rig.SendScene(testing::KitchenBelief(Db()), 1, 1);
+  const auto first_plan = rig.plans.WaitTakeOne(20s);
+  const auto command = rig.commands.WaitTakeOne(20s);
+  ASSERT_TRUE(first_plan && command);
+  // The robot stopped halfway to the goal and says so.
+  const Eigen::Isometry3d six = rig.node->viewpoints().at(5).X_world_camera;
+  const Eigen::Isometry3d goal = convert::FromPoseMsg(command->target());
+  Eigen::Isometry3d halfway = six;
+  halfway.translation() = 0.5 * (six.translation() + goal.translation());
+  geometry_msgs::msg::TransformStamped t;
+  component::StampNow(t.header().stamp());
+  t.header().frame_id("world");
+  t.child_frame_id("camera_left_optical");
+  t.transform() = convert::ToTransformMsg(halfway);
+  tf2_msgs::msg::TFMessage msg;
+  msg.transforms().push_back(t);
+  tf.Write(msg);
+  std::this_thread::sleep_for(300ms);
+  rig.SendMoveResult(*command, false, "stopped by a person");
+  const auto replan = rig.plans.WaitTakeOne(20s);
+  ASSERT_TRUE(replan);
+  PlannerConfig costs;
+  for (const auto& c : replan->candidates()) {
+    if (c.status() != nextview_msgs::msg::ViewpointEvaluation_Constants::STATUS_OK) continue;
+    const Eigen::Isometry3d to = rig.node->viewpoints().at(c.viewpoint_id() - 1).X_world_camera;
+    EXPECT_NEAR(c.cost(), MovementCost(costs, halfway, to), 1e-9) << "viewpoint " << c.viewpoint_id();
+  }
 }
 
 TEST(PlannerNodeTest, SatisfiedModelTerminatesWithoutACommand) {
