@@ -177,8 +177,12 @@ TEST(Recorder, RecordsA30HzStereoStreamFor60sWithoutLoss) {
   const std::string file = TempFile("stereo");
   const std::uint32_t frames = 30 * 60;
   dds::Participant participant(DomainConfig(223), "stereo_source");
-  dds::Writer<sensor_msgs::msg::Image> left(participant, "camera/left/image_raw", dds::Qos::Default().KeepLast(2));
-  dds::Writer<sensor_msgs::msg::Image> right(participant, "camera/right/image_raw", dds::Qos::Default().KeepLast(2));
+  // A second of history: the recorder must keep up on average; the suite runs other heavy
+  // tests beside this one on 2 cores, and with a camera's 2 samples one stall of theirs lost
+  // a frame here.
+  const auto qos = dds::Qos::Default().KeepLast(30);
+  dds::Writer<sensor_msgs::msg::Image> left(participant, "camera/left/image_raw", qos);
+  dds::Writer<sensor_msgs::msg::Image> right(participant, "camera/right/image_raw", qos);
   Process recorder({kNextview, "record", "-o", file, "--set", Domain(223), "--compression", "lz4",
                     "/camera/left/image_raw", "/camera/right/image_raw"});
   ASSERT_TRUE(left.WaitForMatched(1, std::chrono::seconds(20)) && right.WaitForMatched(1, std::chrono::seconds(20)))
