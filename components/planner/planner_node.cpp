@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "common/config/section.hpp"
 #include "common/convert/msg_convert.hpp"
 #include "common/estimation/errors.hpp"
 
@@ -19,16 +20,6 @@ std::string KindOf(const std::exception& e) {
   if (const auto* invalid = dynamic_cast<const estimation::InvalidInput*>(&e))
     return std::string(estimation::InvalidInputKindName(invalid->kind()));
   return "invalid";
-}
-
-/// Validate() errors name the field alone; the node's messages name the section too.
-PlannerNode::Config LoadConfig(const YAML::Node& root, const std::string& section) {
-  try {
-    return config::Load<PlannerNode::Config>(root, section);
-  } catch (const config::ConfigError& e) {
-    if (e.field().rfind(section + ".", 0) == 0) throw;
-    throw config::ConfigError(section + "." + e.field(), std::string(e.what()).substr(e.field().size() + 2));
-  }
 }
 
 sim::ObjectDatabase OpenDatabase(const PlannerNode::Config& c) {
@@ -78,7 +69,7 @@ estimation::EstimationConfig PlannerNode::Config::Estimation() const {
 
 PlannerNode::PlannerNode(const std::string& name, component::Context& context)
     : Component(name, context),
-      config_(LoadConfig(context.config_root, name)),
+      config_(config::LoadSection<Config>(context.config_root, name)),
       database_(OpenDatabase(config_)),
       world_(world::LoadWorld(context.config_root)),
       viewpoints_(world::LoadViewpoints(world_)),

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "common/component/robot_contract.hpp"
+#include "common/config/section.hpp"
 #include "common/config/viewpoint_id.hpp"
 #include "common/convert/msg_convert.hpp"
 #include "common/sim/camera.hpp"
@@ -26,16 +27,6 @@ std::vector<Eigen::Isometry3d> ParseViewpoints(const world::ViewpointSet& viewpo
   for (std::size_t i = 0; i < ids.size(); ++i)
     poses.push_back(ParseViewpoint(viewpoints, ids[i], field + "[" + std::to_string(i) + "]"));
   return poses;
-}
-
-/// Validate() errors name the field alone; the node's messages name the section too.
-RobotSim::Config LoadConfig(const YAML::Node& root, const std::string& section) {
-  try {
-    return config::Load<RobotSim::Config>(root, section);
-  } catch (const config::ConfigError& e) {
-    if (e.field().rfind(section + ".", 0) == 0) throw;
-    throw config::ConfigError(section + "." + e.field(), std::string(e.what()).substr(e.field().size() + 2));
-  }
 }
 
 RobotMotionConfig MotionConfig(const RobotSim::Config& c, const world::ViewpointSet& viewpoints,
@@ -90,7 +81,7 @@ void RobotSim::Config::Validate() const {
 
 RobotSim::RobotSim(const std::string& name, component::Context& context)
     : Component(name, context),
-      config_(LoadConfig(context.config_root, name)),
+      config_(config::LoadSection<Config>(context.config_root, name)),
       world_(world::LoadWorld(context.config_root)),
       viewpoints_(world::LoadViewpoints(world_)),
       X_flange_camera_(config_.hand_eye.Isometry()),
