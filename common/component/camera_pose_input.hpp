@@ -39,6 +39,8 @@ struct CameraPoseInputConfig {
   std::string topic{"camera/pose"};
   std::string tf_topic{"tf"};
   std::string tf_static_topic{"tf_static"};
+  /// Not an option: the world section's frame (world.frame), which the owner sets with
+  /// InWorldFrame, so that no component can disagree with the others about it.
   std::string world_frame{"world"};
   std::string camera_frame{"camera_left_optical"};
   double tolerance_s{0.05};
@@ -53,7 +55,6 @@ struct CameraPoseInputConfig {
     v("topic", topic, "PoseStamped topic of the camera's pose in the world frame (source topic)");
     v("tf_topic", tf_topic, "topic of dynamic transforms, tf2_msgs/TFMessage (source tf)");
     v("tf_static_topic", tf_static_topic, "topic of static transforms, latched (source tf)");
-    v("world_frame", world_frame, "frame the camera pose is expressed in");
     v("camera_frame", camera_frame, "the camera's optical frame: z forward, x right, y down (source tf)");
     v("tolerance_s", tolerance_s,
       "an image stamp this far from the pose data still gets the nearest pose (tf: outside the transforms' time "
@@ -64,6 +65,12 @@ struct CameraPoseInputConfig {
   /// @throws config::ConfigError for empty topic or frame names or world_frame == camera_frame.
   void Validate() const;
 };
+
+/// `config` with `world_frame`, the world section's frame.
+inline CameraPoseInputConfig InWorldFrame(CameraPoseInputConfig config, const std::string& world_frame) {
+  config.world_frame = world_frame;
+  return config;
+}
 
 /// X_world_camera by image stamp, from camera/pose or /tf and /tf_static.
 class CameraPoseInput {

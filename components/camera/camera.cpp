@@ -114,7 +114,8 @@ Camera::Camera(const std::string& name, component::Context& context)
         participant(), component::kMoveResultTopic, dds::Qos::Default().KeepLast(10));
     WatchDecoding(*move_result_reader_, component::kMoveResultTopic);
     loop().OnData(*move_result_reader_, [this] { OnMoveResult(); });
-    pose_input_ = std::make_unique<component::CameraPoseInput>(participant(), loop(), status(), config_.pose);
+    pose_input_ = std::make_unique<component::CameraPoseInput>(participant(), loop(), status(),
+                                                               component::InWorldFrame(config_.pose, world_.frame));
     pose_input_->OnUpdate([this] { OnMeasuredPose(); });
   }
   OnReset([this] {

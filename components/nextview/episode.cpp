@@ -236,13 +236,13 @@ class GroundTruthTaker {
 /// while no step has come. Later views are the planner's to repeat (command_repeat_s).
 class FirstView {
  public:
-  FirstView(dds::Writer<nextview_msgs::msg::ViewpointCommand>& go_to, std::uint32_t viewpoint,
+  FirstView(dds::Writer<nextview_msgs::msg::ViewpointCommand>& go_to, const world::WorldConfig& world,
             std::chrono::milliseconds repeat_after)
       : go_to_(go_to), repeat_after_(repeat_after) {
     component::StampNow(command_.header().stamp());
-    command_.header().frame_id("world");
+    command_.header().frame_id(world.frame);
     command_.sequence_number(1);
-    command_.viewpoint_id(viewpoint);
+    command_.viewpoint_id(world.start_viewpoint);
     go_to_.Write(command_);
     ask_again_at_ = Clock::now() + repeat_after_;
   }
@@ -462,7 +462,7 @@ EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabas
   if (!truth.Take(Clock::now() + options.latched_truth_wait, result.truth)) result.ground_truth_late = true;
 
   if (options.before_first_view) options.before_first_view();
-  FirstView first_view(observer.go_to, StartViewpoint(root), options.first_view_repeat);
+  FirstView first_view(observer.go_to, world::LoadWorld(root), options.first_view_repeat);
   StepCollector collector(observer);
   double pending_cost = 0.0;
   auto deadline = Clock::now() + options.step_timeout;

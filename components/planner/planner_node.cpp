@@ -110,7 +110,8 @@ PlannerNode::PlannerNode(const std::string& name, component::Context& context)
   WatchDecoding(scene_, "scene_model/objects");
   WatchDecoding(pose_, "camera/pose");
   if (config_.pose.source == "tf")
-    robot_pose_ = std::make_unique<component::CameraPoseInput>(participant(), loop(), status(), config_.pose);
+    robot_pose_ = std::make_unique<component::CameraPoseInput>(participant(), loop(), status(),
+                                                               component::InWorldFrame(config_.pose, world_.frame));
   WatchDecoding(move_result_, component::kMoveResultTopic);
   loop().OnData(move_result_, [this] { OnMoveResult(); });
   OnReset([this] { Reset(); });
@@ -331,7 +332,7 @@ void PlannerNode::PublishPlan(const nextview_msgs::msg::SceneModel& msg, const P
 void PlannerNode::SendCommand(std::uint32_t viewpoint_id) {
   nextview_msgs::msg::ViewpointCommand command;
   component::StampNow(command.header().stamp());
-  command.header().frame_id("world");
+  command.header().frame_id(world_.frame);
   command.sequence_number(++command_sequence_);
   command.viewpoint_id(viewpoint_id);
   command.target(convert::ToPoseMsg(viewpoints_.Find(viewpoint_id)->X_world_camera));  // a candidate's id

@@ -134,7 +134,7 @@ RecognizerNode::RecognizerNode(const std::string& name, component::Context& cont
       right_image_reader_(participant(), "camera/right/image_raw", ImageQos(config_)),
       left_info_reader_(participant(), "camera/left/camera_info", ImageQos(config_)),
       right_info_reader_(participant(), "camera/right/camera_info", ImageQos(config_)),
-      pose_input_(participant(), loop(), status(), config_.pose),
+      pose_input_(participant(), loop(), status(), component::InWorldFrame(config_.pose, world_.frame)),
       measurement_writer_(participant(), "recognizer/measurement", dds::Qos::Default().KeepLast(10)),
       cloud_writer_(participant(), "recognizer/points", dds::Qos::Default().KeepLast(2)),
       frames_(status().Counter("frames")),

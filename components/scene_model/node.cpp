@@ -290,12 +290,18 @@ void SceneModelNode::PublishModel() {
   msg.sequence_number(server_.state().model_sequence);
   msg.measurement_sequence(server_.state().measurement_sequence);
   objects_.Write(msg);
-  if (markers_) markers_->Write(MakeMarkers(server_.scene()));
+  if (markers_) {
+    auto markers = MakeMarkers(server_.scene());
+    for (auto& marker : markers.markers()) marker.header().frame_id(world_.frame);
+    markers_->Write(markers);
+  }
 }
 
 void SceneModelNode::PublishMap() {
   // Stamped zero until a cloud is in (a restored map's time is unknown).
-  octomap_.Write(MakeOctomapMsg(server_.map(), map_stamp_));
+  auto msg = MakeOctomapMsg(server_.map(), map_stamp_);
+  msg.header().frame_id(world_.frame);
+  octomap_.Write(msg);
 }
 
 octomap_msgs::msg::Octomap SceneModelNode::MakeOctomapMsg(const OccupancyMap& map,
