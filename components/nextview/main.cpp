@@ -225,7 +225,8 @@ Command AddTopics(CLI::App& cli, TopicsArgs& args) {
 
 // ---- reset ----
 struct ResetArgs {
-  double wait_s{2.0};
+  double wait_s{10.0};
+  int components{1};
   app::ConfigLayers layers;
 };
 
@@ -233,9 +234,11 @@ struct ResetArgs {
 int Reset(const ResetArgs& args, const YAML::Node& root) {
   nextview::dds::Participant participant(config::Load<nextview::dds::DdsConfig>(root, "dds"), "nextview_reset");
   nextview::dds::Writer<std_msgs::msg::Empty> writer(participant, nextview::component::kResetTopic);
-  // Every component has a reader: wait for the first, then a moment for the others to match.
-  if (!writer.WaitForMatched(1, Milliseconds(args.wait_s))) {
-    std::cerr << "nextview reset: no component on the domain within " << args.wait_s << " s\n";
+  // Every component has a reader: wait for as many as asked, then a moment for any others.
+  const auto wanted = static_cast<std::size_t>(args.components);
+  if (!writer.WaitForMatched(wanted, Milliseconds(args.wait_s))) {
+    std::cerr << "nextview reset: " << writer.Matched() << " of " << wanted << " components found on the domain within "
+              << args.wait_s << " s\n";
     return 1;
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
@@ -251,6 +254,8 @@ Command AddReset(CLI::App& cli, ResetArgs& args) {
       "reset", "start a new episode in every running component (nextview/reset): the next table, no restart");
   reset->add_option("--wait-s", args.wait_s, "longest wait for the components to be discovered")
       ->check(CLI::PositiveNumber);
+  reset->add_option("--components", args.components, "wait until this many components are found")
+      ->check(CLI::Range(1, 1000));
   AddConfigOptions(*reset, args.layers);
   return {reset, &args.layers, [&args](const YAML::Node& root) { return Reset(args, root); }};
 }

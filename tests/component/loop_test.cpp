@@ -306,8 +306,9 @@ TEST(Reset, TheSecondTableEndsAsAFreshRunOfItDoes) {
   camera->Signal(SIGTERM);
   ASSERT_TRUE(camera->Wait(std::chrono::seconds(20)));
 
-  Process reset({kNextview, "reset", "--set", Domain(224)});
-  ASSERT_EQ(reset.Wait(std::chrono::seconds(30)), 0) << reset.Stdout() << reset.Stderr();
+  ASSERT_FALSE(loop.Wait(std::chrono::milliseconds(0))) << "the loop stopped: " << loop.Stderr();
+  Process reset({kNextview, "reset", "--components", "3", "--wait-s", "60", "--set", Domain(224)});
+  ASSERT_EQ(reset.Wait(std::chrono::seconds(90)), 0) << reset.Stdout() << reset.Stderr();
   EXPECT_NE(reset.Stdout().find("sent to 3 components"), std::string::npos) << reset.Stdout();
   camera = camera_on("random:5:4");
   attach(out + "/second");
