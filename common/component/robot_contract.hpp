@@ -11,6 +11,9 @@
 /// | `tf`, `tf_static`     | tf2_msgs/TFMessage            | robot   | camera, recognizer  |
 /// | `nextview/reset`      | std_msgs/Empty                | anyone  | every component     |
 
+#include "nextview_msgs/msg/MoveResult.h"
+#include "nextview_msgs/msg/ViewpointCommand.h"
+
 namespace nextview::component {
 
 /// The left optical frame's desired pose in the world frame; its header stamp is that of the
@@ -20,5 +23,12 @@ inline constexpr const char* kGoalPoseTopic = "nextview/goal_pose";
 inline constexpr const char* kMoveResultTopic = "nextview/move_result";
 /// A new episode (another table) in every component, without a restart.
 inline constexpr const char* kResetTopic = "nextview/reset";
+
+/// Whether `result` answers `command`: by its sequence number, or (a robot that reads only
+/// goal_pose sends sequence 0) by the goal's stamp, which is the command's.
+inline bool Answers(const nextview_msgs::msg::MoveResult& result, const nextview_msgs::msg::ViewpointCommand& command) {
+  return result.goal_sequence() != 0 ? result.goal_sequence() == command.sequence_number()
+                                     : result.goal_stamp() == command.header().stamp();
+}
 
 }  // namespace nextview::component

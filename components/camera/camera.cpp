@@ -218,9 +218,7 @@ void Camera::OnMeasuredPose() {
 void Camera::OnMoveResult() {
   move_result_reader_->TakeAll([this](const nextview_msgs::msg::MoveResult& result, const auto&) {
     if (!pending_command_) return;
-    const bool ours = result.goal_sequence() != 0 ? result.goal_sequence() == pending_command_->sequence_number()
-                                                  : result.goal_stamp() == pending_command_->header().stamp();
-    if (!ours) return;
+    if (!component::Answers(result, *pending_command_)) return;
     if (!result.success()) {
       moves_failed_.fetch_add(1);
       log().warn("camera: the robot did not reach the goal of command {}: {}", pending_command_->sequence_number(),

@@ -188,9 +188,7 @@ void PlannerNode::OnMoveResult() {
   move_result_.TakeAll([this](const nextview_msgs::msg::MoveResult& result, const auto&) {
     if (!unanswered_command_ || command_arrived_) return;  // answered already, or not ours
     const auto& command = *unanswered_command_;
-    const bool ours = result.goal_sequence() != 0 ? result.goal_sequence() == command.sequence_number()
-                                                  : result.goal_stamp() == command.header().stamp();
-    if (!ours) return;  // an older goal's (late) answer
+    if (!component::Answers(result, command)) return;  // an older goal's (late) answer
     if (result.success()) {
       command_arrived_ = true;
       command_sent_at_ = std::chrono::steady_clock::now();  // images are due from now
