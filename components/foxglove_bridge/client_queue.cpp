@@ -47,8 +47,8 @@ bool ClientQueue::Push(Frame frame) {
   }
   while (bytes_ + frame_bytes > hard_cap_bytes_) {
     const auto own = reliable_samples_by_channel_.find(frame.channel);
-    const bool dropped = own != reliable_samples_by_channel_.end() ? DropOldestOf(own->second)
-                                                                    : DropOldestOf(reliable_samples_);
+    const bool dropped =
+        own != reliable_samples_by_channel_.end() ? DropOldestOf(own->second) : DropOldestOf(reliable_samples_);
     if (!dropped) break;  // only control frames left: keep the sample, the queue is as small as it gets
   }
   Insert(std::move(frame));

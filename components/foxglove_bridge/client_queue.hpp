@@ -29,9 +29,9 @@ enum class FrameKind : std::uint8_t {
 /// message, so one payload buffer serves every client and only the head is per client.
 struct Frame {
   FrameKind kind{FrameKind::kControl};
-  ChannelId channel{0};    ///< kData: the channel the sample is on
-  bool droppable{false};   ///< kData: the channel's ChannelInfo::droppable
-  std::string head;        ///< the JSON text, or a binary frame's opcode and header fields
+  ChannelId channel{0};   ///< kData: the channel the sample is on
+  bool droppable{false};  ///< kData: the channel's ChannelInfo::droppable
+  std::string head;       ///< the JSON text, or a binary frame's opcode and header fields
   std::shared_ptr<const std::vector<std::uint8_t>> payload;  ///< kData: the sample, shared
 
   [[nodiscard]] std::size_t bytes() const { return head.size() + (payload ? payload->size() : 0); }

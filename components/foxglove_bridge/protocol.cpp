@@ -275,8 +275,8 @@ BinaryRequest ParseBinaryMessage(const std::uint8_t* data, std::size_t size) {
                                                               std::to_string(size) +
                                                               " bytes, shorter than opcode and channel id (5)"};
     }
-    return ClientMessageData{static_cast<ClientChannelId>(ReadLittleEndian(data + 1, 4)),
-                             data + kMessageDataFixedBytes, size - kMessageDataFixedBytes};
+    return ClientMessageData{static_cast<ClientChannelId>(ReadLittleEndian(data + 1, 4)), data + kMessageDataFixedBytes,
+                             size - kMessageDataFixedBytes};
   }
   if (opcode == kServiceCallRequest) {
     return ParseError{ParseErrorKind::kUnsupportedBinaryOpcode,

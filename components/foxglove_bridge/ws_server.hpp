@@ -23,10 +23,10 @@ using ChannelId = std::uint32_t;
 
 /// One topic as Foxglove sees it.
 struct ChannelInfo {
-  std::string topic;                     ///< ROS name, "/camera/left/image_raw"
-  std::string encoding{"cdr"};           ///< message encoding
-  std::string schema_name;               ///< "sensor_msgs/msg/Image"
-  std::string schema;                    ///< the full .msg text with its dependencies
+  std::string topic;            ///< ROS name, "/camera/left/image_raw"
+  std::string encoding{"cdr"};  ///< message encoding
+  std::string schema_name;      ///< "sensor_msgs/msg/Image"
+  std::string schema;           ///< the full .msg text with its dependencies
   std::string schema_encoding{"ros2msg"};
   /// Large best-effort data (images, clouds): the first to go when a client falls behind.
   /// Others (status, plan, scene model) are kept as long as the hard limit allows.
@@ -35,8 +35,8 @@ struct ChannelInfo {
 
 struct ServerOptions {
   std::string address{"127.0.0.1"};  ///< what to bind; "0.0.0.0" for every interface
-  std::uint16_t port{8765};           ///< 0: an ephemeral port (port() tells which)
-  std::string name{"nextview"};       ///< serverInfo's name
+  std::uint16_t port{8765};          ///< 0: an ephemeral port (port() tells which)
+  std::string name{"nextview"};      ///< serverInfo's name
   /// Bytes queued per client beyond which droppable samples are dropped, oldest first.
   /// Non-droppable samples may fill the queue to twice this, then their channel's oldest go.
   std::size_t send_buffer_limit_bytes{10u << 20};
