@@ -43,6 +43,16 @@ std::string SessionId() {
   return std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(now).count());
 }
 
+/// Runs a handler of the server's user. One that throws loses that call only: the exception
+/// must not unwind through websocketpp, which would leave the connection unread.
+template <typename Call>
+void CallUserHandler(Call&& call) {
+  try {
+    call();
+  } catch (...) {
+  }
+}
+
 struct SubscribersChanged {
   ChannelId channel;
   bool has_subscribers;
@@ -181,7 +191,7 @@ Server::Impl::Impl(ServerOptions options)
         io_context_.run();
         return;
       } catch (const std::exception&) {
-        // A throwing handler (the user's included) ends one callback, not the server.
+        // Out of memory in one handler, say: that callback is lost, the server carries on.
       }
     }
   });
@@ -446,7 +456,7 @@ void Server::Impl::HandleBinary(const ClientPtr& client, const std::string& data
     publication.payload.assign(message.payload, message.payload + message.payload_bytes);
     handler = client_publication_handler_;
   }
-  if (handler) handler(publication);
+  if (handler) CallUserHandler([&] { handler(publication); });
 }
 
 void Server::Impl::Subscribe(Client& client, const protocol::Subscribe& request,
@@ -541,7 +551,9 @@ void Server::Impl::NotifySubscribersChanged(const std::vector<SubscribersChanged
     handler = subscribers_changed_handler_;
   }
   if (!handler) return;
-  for (const SubscribersChanged& change : changed) handler(change.channel, change.has_subscribers);
+  for (const SubscribersChanged& change : changed) {
+    CallUserHandler([&] { handler(change.channel, change.has_subscribers); });
+  }
 }
 
 // ---- Sending (IO thread, except Enqueue and PostFlushes) ----

@@ -108,7 +108,8 @@ class Server {
 
   /// Called on the IO thread when the first client subscribes to a channel or the last one
   /// unsubscribes or disconnects; not for a channel RemoveChannel ended. Set before clients
-  /// connect. The handler may call the other members.
+  /// connect. The handler may call the other members. Handlers should not throw; an exception
+  /// from one is swallowed, losing that call only.
   void OnSubscribersChanged(std::function<void(ChannelId, bool has_subscribers)> handler);
   /// Called on the IO thread for each client publication (client_publish only). Keep it short:
   /// every client waits while it runs.

@@ -23,3 +23,5 @@ add_subdirectory(robot_sim)
 add_executable(nextview_camera_unit_tests camera/arrival_test.cpp)
 target_link_libraries(nextview_camera_unit_tests PRIVATE nextview_camera GTest::gtest_main nextview_warnings)
 gtest_discover_tests(nextview_camera_unit_tests DISCOVERY_TIMEOUT 60)
+
+add_subdirectory(foxglove_bridge)
