@@ -101,7 +101,8 @@ class Server::Impl {
   void HandleText(const ClientPtr& client, const std::string& text);
   void HandleBinary(const ClientPtr& client, const std::string& data);
 
-  // Requests; each takes the lock and says which subscriber counts changed.
+  // Client requests (IO thread); each takes the lock. Subscribe and Unsubscribe add the channels
+  // whose subscriber count went to or from 0 to `changed`, for the handler to hear without the lock.
   void Subscribe(Client& client, const protocol::Subscribe& request, std::vector<SubscribersChanged>& changed);
   void Unsubscribe(Client& client, const protocol::Unsubscribe& request, std::vector<SubscribersChanged>& changed);
   void Advertise(Client& client, const protocol::ClientAdvertise& request);
@@ -135,6 +136,8 @@ class Server::Impl {
   bool retry_armed_{false};
   bool stopping_{false};
 
+  /// Guards what follows and every Client. Held briefly: never while calling websocketpp, copying
+  /// a payload into it, or calling a user handler, so Send() waits for nothing slow.
   mutable std::mutex mutex_;
   ClientMap clients_;
   std::atomic<ChannelId> next_channel_id_{1};

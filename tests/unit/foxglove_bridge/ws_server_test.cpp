@@ -259,6 +259,13 @@ class StalledClient {
   StalledClient& operator=(const StalledClient&) = delete;
 
   [[nodiscard]] const std::string& response() const { return response_; }
+  /// How the server names this client in ClientStats::remote.
+  [[nodiscard]] std::string remote() const {
+    sockaddr_in local{};
+    socklen_t size = sizeof local;
+    ::getsockname(fd_, reinterpret_cast<sockaddr*>(&local), &size);
+    return "127.0.0.1:" + std::to_string(ntohs(local.sin_port));
+  }
 
   /// A masked text frame, as clients must send.
   void SendText(const std::string& text) {
@@ -403,9 +410,10 @@ TEST(WsServer, ServerInfoWithoutOptionalCapabilitiesListsNone) {
 }
 
 TEST(WsServer, DeliversSamplesOfASubscriptionWithItsIdAndTimestamp) {
-  Server server(LocalOptions());
+  // Declared before the server: its IO thread calls the handler until the server is gone.
   std::mutex mutex;
   std::vector<std::pair<ChannelId, bool>> changes;
+  Server server(LocalOptions());
   server.OnSubscribersChanged([&](ChannelId channel, bool has_subscribers) {
     const std::lock_guard<std::mutex> lock(mutex);
     changes.emplace_back(channel, has_subscribers);
@@ -464,8 +472,8 @@ TEST(WsServer, SharedPayloadsReachEverySubscriber) {
 }
 
 TEST(WsServer, UnsubscribeStopsTheSamplesOfThatSubscription) {
-  Server server(LocalOptions());
   std::atomic<int> ended{0};
+  Server server(LocalOptions());
   server.OnSubscribersChanged([&](ChannelId, bool has_subscribers) { ended += has_subscribers ? 0 : 1; });
   const ChannelId a = server.AddChannel(Channel("/a"));
   const ChannelId b = server.AddChannel(Channel("/b"));
@@ -513,9 +521,10 @@ TEST(WsServer, RemoveChannelUnadvertisesAndEndsItsSubscriptions) {
 }
 
 TEST(WsServer, DisconnectEndsTheClientsSubscriptions) {
-  Server server(LocalOptions());
+  // Declared before the server: its IO thread calls the handler until the server is gone.
   std::mutex mutex;
   std::vector<std::pair<ChannelId, bool>> changes;
+  Server server(LocalOptions());
   server.OnSubscribersChanged([&](ChannelId channel, bool has_subscribers) {
     const std::lock_guard<std::mutex> lock(mutex);
     changes.emplace_back(channel, has_subscribers);
@@ -603,9 +612,9 @@ TEST(WsServer, MalformedRequestsGetAnErrorStatusOnlyToTheirClient) {
 TEST(WsServer, ClientPublicationsReachTheHandler) {
   ServerOptions options = LocalOptions();
   options.client_publish = true;
-  Server server(options);
   std::mutex mutex;
   std::vector<ClientPublication> publications;
+  Server server(options);
   server.OnClientPublication([&](const ClientPublication& publication) {
     const std::lock_guard<std::mutex> lock(mutex);
     publications.push_back(publication);
@@ -727,9 +736,9 @@ TEST(WsServer, StalledClientLosesItsOwnImagesAndNobodyElseWaits) {
 
   const ServerStats stats = server->Stats();
   ASSERT_EQ(stats.clients.size(), 2u);
-  const auto stalled_stats = std::max_element(
-      stats.clients.begin(), stats.clients.end(),
-      [](const ClientStats& a, const ClientStats& b) { return a.bytes_queued_peak < b.bytes_queued_peak; });
+  const auto stalled_stats = std::find_if(stats.clients.begin(), stats.clients.end(),
+                                          [&](const ClientStats& client) { return client.remote == stalled.remote(); });
+  ASSERT_NE(stalled_stats, stats.clients.end()) << stalled.remote();
   const auto image_drops = [](const std::map<std::string, std::uint64_t>& dropped) {
     const auto it = dropped.find("/camera/image");
     return it == dropped.end() ? std::uint64_t{0} : it->second;
