@@ -9,7 +9,7 @@ set(NEXTVIEW_IDL_TYPES
   std_msgs/Header std_msgs/ColorRGBA std_msgs/Empty
   geometry_msgs/Point geometry_msgs/Vector3 geometry_msgs/Quaternion geometry_msgs/Pose
   geometry_msgs/PoseStamped geometry_msgs/PoseWithCovariance geometry_msgs/PoseWithCovarianceStamped
-  geometry_msgs/Transform geometry_msgs/TransformStamped tf2_msgs/TFMessage
+  geometry_msgs/Transform geometry_msgs/TransformStamped tf2_msgs/TFMessage rosgraph_msgs/Clock
   sensor_msgs/RegionOfInterest sensor_msgs/Image sensor_msgs/CameraInfo sensor_msgs/PointField
   sensor_msgs/PointCloud2 sensor_msgs/CompressedImage
   visualization_msgs/UVCoordinate visualization_msgs/MeshFile visualization_msgs/Marker

@@ -1,34 +1,22 @@
 #include "components/recorder/recorder.hpp"
 
-#include "common/dds/duration.hpp"
 #include "common/dds/raw_type.hpp"
 #include "common/log/log.hpp"
 #include "components/recorder/ros2_schema.hpp"
+#include "components/recorder/topic_tap.hpp"
+#include "rosgraph_msgs/msg/Clock.h"
 
-#include <fastdds/dds/core/condition/GuardCondition.hpp>
-#include <fastdds/dds/core/condition/WaitSet.hpp>
-#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
-#include <deque>
-#include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
 
 namespace nextview::recorder {
-namespace fdds = eprosima::fastdds::dds;
-namespace rtps = eprosima::fastrtps::rtps;
 
 namespace {
-
-/// How long the recording thread waits for data before it checks for new writers and a stop.
-constexpr std::chrono::milliseconds kStopCheckInterval{200};
-
-std::uint64_t ToNs(const eprosima::fastrtps::rtps::Time_t& t) {
-  if (t.seconds() < 0) return 0;
-  return static_cast<std::uint64_t>(t.seconds()) * 1'000'000'000ull + t.nanosec();
-}
 
 std::string NormalizeRosTopic(const std::string& topic) {
   return topic.empty() || topic[0] == '/' ? topic : "/" + topic;
@@ -50,159 +38,59 @@ std::string OfferedQosYaml(const std::vector<std::pair<bool, bool>>& writers_rel
 
 }  // namespace
 
-class Recorder::Impl : public fdds::DomainParticipantListener {
+class Recorder::Impl {
  public:
   Impl(const dds::DdsConfig& dds_config, const RecordOptions& options, std::atomic<std::size_t>& subscribed)
-      : options_(options),
-        subscribed_(subscribed),
+      : subscribed_(subscribed),
         log_(log::Get("record")),
-        writer_(options.output_path, {options.compression, options.chunk_size_bytes, "ros2", "nextview"}) {
-    for (const auto& t : options.topics) wanted_.insert(NormalizeRosTopic(t));
-    dds::DdsConfig all_endpoints = dds_config;  // it records topics as it discovers them
-    all_endpoints.discovery_super_client = true;
-    participant_ = std::make_unique<dds::Participant>(all_endpoints, "nextview_record");
-    waitset_.attach_condition(wake_);
-    participant_->native().set_listener(this, fdds::StatusMask::none());
-  }
-
-  ~Impl() override {
-    participant_->native().set_listener(nullptr);
-    for (auto& s : subscriptions_) waitset_.detach_condition(s.reader->condition());
-    waitset_.detach_condition(wake_);
-    subscriptions_.clear();
-    participant_.reset();
-  }
-
-  // Discovery thread: only queue; readers are created on the recording thread.
-  void on_publisher_discovery(fdds::DomainParticipant*, rtps::WriterDiscoveryInfo&& info) override {
-    if (info.status != rtps::WriterDiscoveryInfo::DISCOVERED_WRITER) return;
-    Offer offer{info.info.topicName().to_string(), info.info.typeName().to_string(),
-                info.info.m_qos.m_reliability.kind == fdds::RELIABLE_RELIABILITY_QOS,
-                info.info.m_qos.m_durability.kind == fdds::TRANSIENT_LOCAL_DURABILITY_QOS};
-    {
-      std::lock_guard lock(mutex_);
-      offers_.push_back(std::move(offer));
-    }
-    wake_.set_trigger_value(true);
-  }
+        writer_(options.output_path, {options.compression, options.chunk_size_bytes, "ros2", "nextview"}),
+        tap_(dds_config, "nextview_record", {options.topics, true, 1000}) {}
 
   void Run(RecordStats& stats) {
-    // Give discovery a moment so every writer already on the domain is known before we pick
-    // each topic's reader QoS (a reader must not ask for more than any writer offers).
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
-    fdds::ConditionSeq active;
-    while (!stop_.load()) {
-      AdoptOffers();
-      active.clear();
-      waitset_.wait(active, dds::ToDdsDuration(kStopCheckInterval));
-      wake_.set_trigger_value(false);
-      for (auto& s : subscriptions_) Drain(s, stats);
-    }
-    for (auto& s : subscriptions_) Drain(s, stats);
+    TopicTapHandlers handlers;
+    handlers.topic_appeared = [&](std::size_t index, const TappedTopic& topic) {
+      if (index < channels_.size()) return;  // back after its writers had gone: same channel
+      if (!schema_ids_.count(topic.ros_type))
+        schema_ids_[topic.ros_type] = writer_.AddSchema(topic.ros_type, "ros2msg", topic.definition);
+      channels_.push_back(
+          {topic.ros_topic, writer_.AddChannel(schema_ids_[topic.ros_type], topic.ros_topic, "cdr",
+                                               {{"offered_qos_profiles", OfferedQosYaml(topic.writer_qos)}})});
+      subscribed_.fetch_add(1);
+      log_->info("recording {} ({}, {}{})", topic.ros_topic, topic.ros_type, topic.reliable ? "reliable" : "best effort",
+                 topic.transient_local ? ", transient local" : "");
+    };
+    handlers.sample = [&](const TappedSample& s) {
+      auto& channel = channels_[s.topic_index];
+      McapMessage m;
+      m.channel_id = channel.id;
+      m.sequence = channel.sequence++;
+      m.log_time_ns = s.log_time_ns;
+      m.publish_time_ns = s.publish_time_ns;
+      m.data = s.sample->bytes;
+      writer_.Write(m);
+      ++stats.messages_per_topic[channel.ros_topic];
+      ++stats.messages;
+    };
+    tap_.Run(handlers);
     writer_.Close();
   }
 
-  void Stop() {
-    stop_.store(true);
-    wake_.set_trigger_value(true);
-  }
+  void Stop() { tap_.Stop(); }
 
  private:
-  struct Offer {
-    std::string dds_topic, dds_type;
-    bool reliable, transient_local;
-  };
-  struct Subscription {
+  /// An MCAP channel per tapped topic, in the tap's order.
+  struct Channel {
     std::string ros_topic;
-    std::uint16_t channel;
+    std::uint16_t id;
     std::uint32_t sequence = 0;
-    std::unique_ptr<dds::RawReader> reader;
   };
 
-  void AdoptOffers() {
-    std::vector<Offer> offers;
-    {
-      std::lock_guard lock(mutex_);
-      offers.assign(offers_.begin(), offers_.end());
-      offers_.clear();
-    }
-    // Group this batch per topic: the reader asks only for what every writer offers.
-    std::map<std::string, std::vector<Offer>> by_topic;
-    for (auto& o : offers) by_topic[o.dds_topic].push_back(o);
-    for (auto& [dds_topic, topic_offers] : by_topic) {
-      const std::string ros_topic = dds::ToRosTopicName(dds_topic);
-      if (dds_topic.rfind("rt/", 0) != 0) continue;  // not a ROS topic
-      if (!wanted_.empty() && !wanted_.count(ros_topic)) continue;
-      if (subscribed_topics_.count(ros_topic)) {
-        for (const auto& o : topic_offers) {
-          if (o.reliable != topic_qos_[ros_topic].first && !topic_qos_[ros_topic].first) continue;
-          if (!o.reliable && topic_qos_[ros_topic].first)
-            log_->warn("{}: a best-effort writer joined a topic recorded as reliable; its samples are not recorded",
-                       ros_topic);
-        }
-        continue;
-      }
-      const std::string ros_type = dds::ToRosTypeName(topic_offers.front().dds_type);
-      const auto definition = Ros2MessageDefinition(ros_type);
-      if (!definition) {
-        if (!warned_types_.count(ros_type))
-          log_->warn("{}: type {} is unknown to nextview, not recorded", ros_topic, ros_type);
-        warned_types_.insert(ros_type);
-        continue;
-      }
-      bool reliable = true, transient_local = true;
-      std::vector<std::pair<bool, bool>> qos_list;
-      for (const auto& o : topic_offers) {
-        reliable &= o.reliable;
-        transient_local &= o.transient_local;
-        qos_list.emplace_back(o.reliable, o.transient_local);
-      }
-      topic_qos_[ros_topic] = {reliable, transient_local};
-      if (!schema_ids_.count(ros_type)) schema_ids_[ros_type] = writer_.AddSchema(ros_type, "ros2msg", *definition);
-      Subscription s;
-      s.ros_topic = ros_topic;
-      s.channel = writer_.AddChannel(schema_ids_[ros_type], ros_topic, "cdr",
-                                     {{"offered_qos_profiles", OfferedQosYaml(qos_list)}});
-      // Deep history: the recorder must never be the reason a sample is lost.
-      dds::Qos qos{reliable, transient_local, 1000};
-      s.reader = std::make_unique<dds::RawReader>(*participant_, ros_topic, topic_offers.front().dds_type, qos);
-      waitset_.attach_condition(s.reader->condition());
-      subscriptions_.push_back(std::move(s));
-      subscribed_topics_.insert(ros_topic);
-      subscribed_.fetch_add(1);
-      log_->info("recording {} ({}, {}{})", ros_topic, ros_type, reliable ? "reliable" : "best effort",
-                 transient_local ? ", transient local" : "");
-    }
-  }
-
-  void Drain(Subscription& s, RecordStats& stats) {
-    s.reader->TakeAll([&](const dds::RawSample& sample, const fdds::SampleInfo& info) {
-      McapMessage m;
-      m.channel_id = s.channel;
-      m.sequence = s.sequence++;
-      m.log_time_ns = ToNs(info.reception_timestamp);
-      m.publish_time_ns = ToNs(info.source_timestamp);
-      m.data = sample.bytes;
-      writer_.Write(m);
-      ++stats.messages_per_topic[s.ros_topic];
-      ++stats.messages;
-    });
-  }
-
-  RecordOptions options_;
   std::atomic<std::size_t>& subscribed_;
   std::shared_ptr<spdlog::logger> log_;
   McapWriter writer_;
-  std::unique_ptr<dds::Participant> participant_;
-  fdds::WaitSet waitset_;
-  fdds::GuardCondition wake_;
-  std::atomic<bool> stop_{false};
-  std::mutex mutex_;
-  std::deque<Offer> offers_;
-  std::set<std::string> wanted_, subscribed_topics_, warned_types_;
-  std::map<std::string, std::pair<bool, bool>> topic_qos_;
+  TopicTap tap_;
   std::map<std::string, std::uint16_t> schema_ids_;
-  std::vector<Subscription> subscriptions_;
+  std::vector<Channel> channels_;
 };
 
 Recorder::Recorder(const dds::DdsConfig& dds_config, const RecordOptions& options)
@@ -273,9 +161,24 @@ ReplayStats Replay(const dds::DdsConfig& dds_config, const ReplayOptions& option
   if (messages.empty() || writers.empty()) return stats;
   const std::uint64_t first_ns =
       messages.front().log_time_ns + static_cast<std::uint64_t>(options.start_offset_s * 1e9);
+  // The recording's time at `now` of a pass that started at `pass_start`, on /clock.
+  std::optional<dds::Writer<rosgraph_msgs::msg::Clock>> clock;
+  if (options.clock_hz > 0) clock.emplace(participant, "clock", dds::Qos::SensorData());
+  const auto clock_period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(options.clock_hz > 0 ? 1.0 / options.clock_hz : 1.0));
+  const auto publish_clock = [&](std::chrono::steady_clock::time_point pass_start,
+                                 std::chrono::steady_clock::time_point now) {
+    const double elapsed_ns = std::chrono::duration<double, std::nano>(now - pass_start).count() * options.rate;
+    const std::uint64_t t = first_ns + static_cast<std::uint64_t>(std::max(0.0, elapsed_ns));
+    rosgraph_msgs::msg::Clock c;
+    c.clock().sec(static_cast<std::int32_t>(t / 1'000'000'000ull));
+    c.clock().nanosec(static_cast<std::uint32_t>(t % 1'000'000'000ull));
+    clock->Write(c);
+  };
   const auto started = std::chrono::steady_clock::now();
   do {
     const auto pass_start = std::chrono::steady_clock::now();
+    auto next_clock = pass_start;
     for (const auto& m : messages) {
       if (stop.load()) break;
       if (m.log_time_ns < first_ns) continue;
@@ -283,6 +186,12 @@ ReplayStats Replay(const dds::DdsConfig& dds_config, const ReplayOptions& option
       if (it == writers.end()) continue;
       const auto due = pass_start + std::chrono::nanoseconds(static_cast<std::int64_t>(
                                         static_cast<double>(m.log_time_ns - first_ns) / options.rate));
+      // Ticks of the clock due before this message (the sleep is cut at each).
+      while (clock && next_clock <= due && !stop.load()) {
+        std::this_thread::sleep_until(next_clock);
+        publish_clock(pass_start, next_clock);
+        next_clock += clock_period;
+      }
       std::this_thread::sleep_until(due);
       it->second->Write({m.data});
       ++stats.published;

@@ -65,6 +65,8 @@ struct ReplayOptions {
   double start_offset_s{0.0};       ///< skip this much from the start of the recording
   /// Before playing, wait up to this long for every writer to match a reader (0: don't wait).
   double wait_for_readers_s{2.0};
+  /// Publish the recording's time on /clock this often (Hz; 0: not), as `ros2 bag play --clock`.
+  double clock_hz{0.0};
 };
 
 struct ReplayStats {

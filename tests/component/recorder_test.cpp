@@ -7,10 +7,12 @@
 #include "components/recorder/mcap.hpp"
 #include "dds_test_util.hpp"
 #include "process.hpp"
+#include "rosgraph_msgs/msg/Clock.h"
 
 #include <fastdds/rtps/common/SerializedPayload.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <set>
 
 namespace nextview::test {
@@ -170,6 +172,21 @@ TEST(Recorder, ReplayRepublishesTheSameBytesWithTheOriginalTiming) {
   EXPECT_EQ(filtered.Wait(std::chrono::seconds(20)), 0) << filtered.Stderr();
   EXPECT_NE(filtered.Stdout().find("0 messages published"), std::string::npos) << filtered.Stdout();
   EXPECT_FALSE(reader.WaitTakeOne(image, std::chrono::milliseconds(300)));
+
+  // --clock publishes the recording's time on /clock, as `ros2 bag play --clock` does.
+  dds::Reader<rosgraph_msgs::msg::Clock> clock(participant, "clock", dds::Qos::SensorData().KeepLast(200));
+  Process clocked(
+      {kNextview, "replay", file, "--set", Domain(222), "--wait-for-readers-s", "20", "--rate", "2", "--clock", "50"});
+  EXPECT_EQ(clocked.Wait(std::chrono::seconds(20)), 0) << clocked.Stderr();
+  std::vector<double> clock_s;
+  clock.TakeAll([&](const rosgraph_msgs::msg::Clock& c, const auto&) {
+    clock_s.push_back(c.clock().sec() + 1e-9 * c.clock().nanosec());
+  });
+  // 1.9 s of recording at rate 2, a tick every 20 ms of playing: about 48 ticks, 0.04 s apart.
+  ASSERT_GE(clock_s.size(), 20u);
+  EXPECT_TRUE(std::is_sorted(clock_s.begin(), clock_s.end()));
+  EXPECT_NEAR(clock_s.back() - clock_s.front(), 1.9, 0.3);
+  EXPECT_GT(clock_s.front(), 1e9);  // the recording's own time (system clock), not time since start
   std::filesystem::remove(file);
 }
 

@@ -1,0 +1,258 @@
+#include "components/recorder/topic_tap.hpp"
+
+#include "common/dds/duration.hpp"
+#include "common/dds/topic_names.hpp"
+#include "common/log/log.hpp"
+#include "components/recorder/ros2_schema.hpp"
+
+#include <fastdds/dds/core/condition/GuardCondition.hpp>
+#include <fastdds/dds/core/condition/WaitSet.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+
+#include <chrono>
+#include <deque>
+#include <map>
+#include <mutex>
+#include <set>
+#include <thread>
+
+namespace nextview::recorder {
+namespace fdds = eprosima::fastdds::dds;
+namespace rtps = eprosima::fastrtps::rtps;
+
+namespace {
+
+/// How long Run() waits for data before it looks at discovery, reading requests and Stop().
+constexpr std::chrono::milliseconds kPollInterval{200};
+
+std::uint64_t ToNs(const rtps::Time_t& t) {
+  if (t.seconds() < 0) return 0;
+  return static_cast<std::uint64_t>(t.seconds()) * 1'000'000'000ull + t.nanosec();
+}
+
+std::string NormalizeRosTopic(const std::string& topic) {
+  return topic.empty() || topic[0] == '/' ? topic : "/" + topic;
+}
+
+}  // namespace
+
+class TopicTap::Impl : public fdds::DomainParticipantListener {
+ public:
+  Impl(const dds::DdsConfig& dds_config, const std::string& participant_name, TopicTapOptions options)
+      : options_(std::move(options)), log_(log::Get(participant_name)) {
+    for (const auto& t : options_.topics) wanted_.insert(NormalizeRosTopic(t));
+    dds::DdsConfig all_endpoints = dds_config;
+    all_endpoints.discovery_super_client = true;
+    participant_ = std::make_unique<dds::Participant>(all_endpoints, participant_name);
+    waitset_.attach_condition(wake_);
+    participant_->native().set_listener(this, fdds::StatusMask::none());
+  }
+
+  ~Impl() override {
+    participant_->native().set_listener(nullptr);
+    for (auto& t : topics_)
+      if (t.reader) waitset_.detach_condition(t.reader->condition());
+    waitset_.detach_condition(wake_);
+    topics_.clear();
+    participant_.reset();
+  }
+
+  // Discovery thread: only queue; readers are made on the Run() thread.
+  void on_publisher_discovery(fdds::DomainParticipant*, rtps::WriterDiscoveryInfo&& info) override {
+    Event event;
+    event.writer = info.info.guid();
+    if (info.status == rtps::WriterDiscoveryInfo::DISCOVERED_WRITER) {
+      event.appeared = true;
+      event.dds_topic = info.info.topicName().to_string();
+      event.dds_type = info.info.typeName().to_string();
+      event.reliable = info.info.m_qos.m_reliability.kind == fdds::RELIABLE_RELIABILITY_QOS;
+      event.transient_local = info.info.m_qos.m_durability.kind == fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+    } else if (info.status != rtps::WriterDiscoveryInfo::REMOVED_WRITER) {
+      return;
+    }
+    {
+      std::lock_guard lock(mutex_);
+      events_.push_back(std::move(event));
+    }
+    wake_.set_trigger_value(true);
+  }
+
+  void Run(const TopicTapHandlers& handlers) {
+    // Give discovery a moment so every writer already on the domain is known before a topic's
+    // reader QoS is chosen (a reader must not ask for more than any writer offers).
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    fdds::ConditionSeq active;
+    while (!stop_.load()) {
+      ApplyEvents(handlers);
+      ApplyReadingRequests();
+      active.clear();
+      waitset_.wait(active, dds::ToDdsDuration(kPollInterval));
+      wake_.set_trigger_value(false);
+      for (std::size_t i = 0; i < topics_.size(); ++i) Drain(i, handlers);
+      if (handlers.idle) handlers.idle();
+    }
+    for (std::size_t i = 0; i < topics_.size(); ++i) Drain(i, handlers);
+  }
+
+  void Stop() {
+    stop_.store(true);
+    wake_.set_trigger_value(true);
+  }
+
+  void SetReading(std::size_t topic_index, bool read) {
+    {
+      std::lock_guard lock(mutex_);
+      reading_requests_.emplace_back(topic_index, read);
+    }
+    wake_.set_trigger_value(true);
+  }
+
+ private:
+  struct Event {
+    rtps::GUID_t writer;
+    bool appeared{false};
+    std::string dds_topic, dds_type;
+    bool reliable{false}, transient_local{false};
+  };
+  struct Topic {
+    TappedTopic info;
+    std::set<rtps::GUID_t> writers;
+    bool want_reading{false};
+    std::unique_ptr<dds::RawReader> reader;
+  };
+
+  void ApplyEvents(const TopicTapHandlers& handlers) {
+    std::vector<Event> events;
+    {
+      std::lock_guard lock(mutex_);
+      events.assign(events_.begin(), events_.end());
+      events_.clear();
+    }
+    // A topic's writers of one batch are grouped: its reader asks only for what all offer.
+    std::map<std::string, std::vector<const Event*>> appeared;
+    std::vector<std::size_t> vanished;
+    for (const auto& e : events) {
+      if (e.appeared) {
+        appeared[e.dds_topic].push_back(&e);
+        continue;
+      }
+      const auto owner = writer_topic_.find(e.writer);
+      if (owner == writer_topic_.end()) continue;
+      auto& topic = topics_[owner->second];
+      topic.writers.erase(e.writer);
+      writer_topic_.erase(owner);
+      if (topic.writers.empty()) vanished.push_back(owner->second);
+    }
+    for (const auto& [dds_topic, offers] : appeared) Adopt(dds_topic, offers, handlers);
+    for (const std::size_t index : vanished)
+      if (topics_[index].writers.empty() && handlers.topic_vanished) handlers.topic_vanished(index);
+  }
+
+  void Adopt(const std::string& dds_topic, const std::vector<const Event*>& offers, const TopicTapHandlers& handlers) {
+    if (dds_topic.rfind("rt/", 0) != 0) return;  // not a ROS topic
+    const std::string ros_topic = dds::ToRosTopicName(dds_topic);
+    if (!wanted_.empty() && !wanted_.count(ros_topic)) return;
+    const auto known = index_by_topic_.find(ros_topic);
+    if (known != index_by_topic_.end()) {
+      auto& topic = topics_[known->second];
+      const bool was_empty = topic.writers.empty();
+      for (const Event* o : offers) {
+        if (o->dds_type != topic.info.dds_type) continue;
+        if (!o->reliable && topic.info.reliable)
+          log_->warn("{}: a best-effort writer joined a topic read as reliable; its samples are not read", ros_topic);
+        topic.writers.insert(o->writer);
+        writer_topic_[o->writer] = known->second;
+      }
+      if (was_empty && !topic.writers.empty() && handlers.topic_appeared)
+        handlers.topic_appeared(known->second, topic.info);
+      return;
+    }
+    const std::string ros_type = dds::ToRosTypeName(offers.front()->dds_type);
+    const auto definition = Ros2MessageDefinition(ros_type);
+    if (!definition) {
+      if (warned_types_.insert(ros_type).second)
+        log_->warn("{}: type {} is unknown to nextview, not read", ros_topic, ros_type);
+      return;
+    }
+    Topic topic;
+    topic.info.ros_topic = ros_topic;
+    topic.info.ros_type = ros_type;
+    topic.info.dds_type = offers.front()->dds_type;
+    topic.info.definition = *definition;
+    for (const Event* o : offers) {
+      if (o->dds_type != topic.info.dds_type) continue;
+      topic.info.reliable &= o->reliable;
+      topic.info.transient_local &= o->transient_local;
+      topic.info.writer_qos.emplace_back(o->reliable, o->transient_local);
+      topic.writers.insert(o->writer);
+    }
+    topic.want_reading = options_.read_on_appearance;
+    const std::size_t index = topics_.size();
+    for (const auto& w : topic.writers) writer_topic_[w] = index;
+    topics_.push_back(std::move(topic));
+    index_by_topic_[ros_topic] = index;
+    UpdateReader(index);
+    if (handlers.topic_appeared) handlers.topic_appeared(index, topics_[index].info);
+  }
+
+  void ApplyReadingRequests() {
+    std::vector<std::pair<std::size_t, bool>> requests;
+    {
+      std::lock_guard lock(mutex_);
+      requests.swap(reading_requests_);
+    }
+    for (const auto& [index, read] : requests) {
+      if (index >= topics_.size()) continue;
+      topics_[index].want_reading = read;
+      UpdateReader(index);
+    }
+  }
+
+  void UpdateReader(std::size_t index) {
+    auto& topic = topics_[index];
+    if (topic.want_reading && !topic.reader) {
+      const dds::Qos qos{topic.info.reliable, topic.info.transient_local, options_.depth};
+      topic.reader = std::make_unique<dds::RawReader>(*participant_, topic.info.ros_topic, topic.info.dds_type, qos);
+      waitset_.attach_condition(topic.reader->condition());
+      log_->debug("reading {} ({}, {}{})", topic.info.ros_topic, topic.info.ros_type,
+                 topic.info.reliable ? "reliable" : "best effort",
+                 topic.info.transient_local ? ", transient local" : "");
+    } else if (!topic.want_reading && topic.reader) {
+      waitset_.detach_condition(topic.reader->condition());
+      topic.reader.reset();
+      log_->debug("no longer reading {}", topic.info.ros_topic);
+    }
+  }
+
+  void Drain(std::size_t index, const TopicTapHandlers& handlers) {
+    auto& topic = topics_[index];
+    if (!topic.reader) return;
+    topic.reader->TakeAll([&](const dds::RawSample& sample, const fdds::SampleInfo& info) {
+      if (!handlers.sample) return;
+      handlers.sample({index, &sample, ToNs(info.reception_timestamp), ToNs(info.source_timestamp)});
+    });
+  }
+
+  TopicTapOptions options_;
+  std::shared_ptr<spdlog::logger> log_;
+  std::unique_ptr<dds::Participant> participant_;
+  fdds::WaitSet waitset_;
+  fdds::GuardCondition wake_;
+  std::atomic<bool> stop_{false};
+  std::mutex mutex_;  // guards events_ and reading_requests_
+  std::deque<Event> events_;
+  std::vector<std::pair<std::size_t, bool>> reading_requests_;
+  std::set<std::string> wanted_, warned_types_;
+  std::vector<Topic> topics_;
+  std::map<std::string, std::size_t> index_by_topic_;
+  std::map<rtps::GUID_t, std::size_t> writer_topic_;
+};
+
+TopicTap::TopicTap(const dds::DdsConfig& dds_config, const std::string& participant_name, TopicTapOptions options)
+    : impl_(std::make_unique<Impl>(dds_config, participant_name, std::move(options))) {}
+TopicTap::~TopicTap() = default;
+void TopicTap::Run(const TopicTapHandlers& handlers) { impl_->Run(handlers); }
+void TopicTap::Stop() { impl_->Stop(); }
+void TopicTap::SetReading(std::size_t topic_index, bool read) { impl_->SetReading(topic_index, read); }
+
+}  // namespace nextview::recorder
