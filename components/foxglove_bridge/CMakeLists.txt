@@ -11,3 +11,9 @@ set_target_properties(nextview_foxglove_ws PROPERTIES CXX_STANDARD 17)
 target_include_directories(nextview_foxglove_ws PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(nextview_foxglove_ws PUBLIC Threads::Threads
   PRIVATE websocketpp::websocketpp nlohmann_json::nlohmann_json nextview_warnings)
+
+# The component: every DDS topic of a known type to Foxglove (tap -> server).
+add_library(nextview_foxglove_bridge STATIC bridge.cpp bridge.hpp)
+target_include_directories(nextview_foxglove_bridge PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(nextview_foxglove_bridge PUBLIC nextview_foxglove_ws nextview_component nextview_world
+  PRIVATE nextview_topic_tap nextview_msg_convert nextview_warnings)

@@ -36,6 +36,7 @@ add_library(nextview_app STATIC children.cpp children.hpp demo.cpp demo.hpp epis
 target_include_directories(nextview_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(nextview_app PUBLIC nextview_component nextview_diagnostics nextview_recorder nextview_camera
   nextview_evaluator nextview_msg_convert nextview_recognizer_node nextview_robot_sim_node nextview_scene_model nextview_planner
+  nextview_foxglove_bridge
   nextview_profiles nextview_world PRIVATE nextview_warnings)
 
 add_executable(nextview main.cpp)

@@ -18,6 +18,8 @@
 #include "common/sim/image.hpp"
 #include "common/world/world.hpp"
 #include "components/evaluator/plots.hpp"
+#include "common/config/section.hpp"
+#include "components/foxglove_bridge/bridge.hpp"
 #include "components/nextview/episode.hpp"
 #include "components/recognizer/recognizer_node.hpp"
 #include "components/recorder/recorder.hpp"
@@ -246,11 +248,18 @@ std::string Header(const DemoOptions& options, int domain_id) {
         "decides scene, strategy and exploration)\n",
         domain_id);
   }
-  return fmt::format("nextview demo: scene {}, strategy {}{} (profile {}), components {}{} on DDS domain {}\n",
-                     options.scene, options.strategy,
-                     PlannerExplores(options.config_root) ? " with exploration of occluded space" : "", options.profile,
-                     options.processes ? "in separate processes" : "in this process",
-                     options.robot ? ", the camera on the simulated robot" : "", domain_id);
+  std::string text =
+      fmt::format("nextview demo: scene {}, strategy {}{} (profile {}), components {}{} on DDS domain {}\n",
+                  options.scene, options.strategy,
+                  PlannerExplores(options.config_root) ? " with exploration of occluded space" : "", options.profile,
+                  options.processes ? "in separate processes" : "in this process",
+                  options.robot ? ", the camera on the simulated robot" : "", domain_id);
+  if (options.view) {
+    const auto bridge = config::LoadSection<foxglove::FoxgloveBridge::Config>(options.config_root, "foxglove_bridge");
+    text += fmt::format("live view: open Foxglove on ws://{}:{} (layout: deploy/foxglove/nextview.json)\n",
+                        bridge.address, bridge.port);
+  }
+  return text;
 }
 
 EpisodeOptions DemoEpisode(const DemoOptions& options, int domain_id, const std::filesystem::path& out,
@@ -262,6 +271,7 @@ EpisodeOptions DemoEpisode(const DemoOptions& options, int domain_id, const std:
   episode.strategy = options.strategy;
   episode.max_steps = options.max_steps;
   episode.robot = options.robot;
+  episode.live_view = options.view && !options.attach;
   episode.start = options.attach      ? EpisodeOptions::Start::kAttach
                   : options.processes ? EpisodeOptions::Start::kProcesses
                                       : EpisodeOptions::Start::kThreads;

@@ -22,6 +22,8 @@ struct DemoOptions {
   bool processes{false};
   /// The camera rides on the simulated robot (robot_sim): moves take time, poses come on /tf.
   bool robot{false};
+  /// The Foxglove bridge beside the loop (ws://127.0.0.1:8765 unless configured); --no-view: none.
+  bool view{true};
   /// The profile (deploy/config/) config_root was built on, for the report: explore, the
   /// paper's planner that also explores occluded space, unless another is named.
   std::string profile{"explore"};

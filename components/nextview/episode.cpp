@@ -33,11 +33,12 @@ using sensor_msgs::msg::Image;
 
 const std::vector<std::string> kLoopComponents = {"camera", "recognizer", "scene_model", "planner"};
 
-/// The loop's components, and the simulated robot when it carries the camera (with camera
-/// motion external and no robot_sim, a robot elsewhere does).
-std::vector<std::string> LoopComponentNames(bool robot_sim) {
+/// The loop's components, the simulated robot when it carries the camera (with camera motion
+/// external and no robot_sim, a robot elsewhere does), and the live view when asked for.
+std::vector<std::string> LoopComponentNames(const EpisodeOptions& options) {
   std::vector<std::string> names = kLoopComponents;
-  if (robot_sim) names.push_back("robot_sim");
+  if (options.robot) names.push_back("robot_sim");
+  if (options.live_view) names.push_back("foxglove_bridge");
   return names;
 }
 
@@ -62,9 +63,9 @@ constexpr std::int32_t kImagesKept = 4;
 /// The loop's components as threads of this process, sharing one participant.
 class InProcessComponents {
  public:
-  InProcessComponents(const YAML::Node& root, const dds::DdsConfig& dds_config, bool robot_sim)
+  InProcessComponents(const YAML::Node& root, const dds::DdsConfig& dds_config, const std::vector<std::string>& names)
       : participant_(dds_config, "nextview_loop"), context_{participant_, root} {
-    for (const auto& name : LoopComponentNames(robot_sim)) {
+    for (const auto& name : names) {
       const auto* info = AllComponents().Find(name);
       if (!info) throw std::runtime_error("component '" + name + "' is not built into this nextview");
       components_.push_back(info->create(context_));
@@ -101,13 +102,13 @@ class InProcessComponents {
 /// The loop's components as `nextview run <name>` children, configured by one YAML file.
 class ChildProcesses {
  public:
-  ChildProcesses(const YAML::Node& root, const std::filesystem::path& work_dir, bool robot_sim) {
+  ChildProcesses(const YAML::Node& root, const std::filesystem::path& work_dir, const std::vector<std::string>& names) {
     const std::string config_path = (work_dir / "loop-config.yaml").string();
     {
       std::ofstream file(config_path);
       file << YAML::Dump(root) << "\n";
     }
-    for (const auto& name : LoopComponentNames(robot_sim)) {
+    for (const auto& name : names) {
       children_.push_back(std::make_unique<ChildProcess>(
           name, std::vector<std::string>{SelfExecutable().string(), "run", name, "--config", config_path}));
     }
@@ -129,11 +130,11 @@ class ChildProcesses {
 class LoopComponents {
  public:
   LoopComponents(EpisodeOptions::Start start, const YAML::Node& root, const dds::DdsConfig& dds_config,
-                 const std::filesystem::path& work_dir, bool robot_sim) {
+                 const std::filesystem::path& work_dir, const std::vector<std::string>& names) {
     if (start == EpisodeOptions::Start::kProcesses) {
-      children_ = std::make_unique<ChildProcesses>(root, work_dir, robot_sim);
+      children_ = std::make_unique<ChildProcesses>(root, work_dir, names);
     } else if (start == EpisodeOptions::Start::kThreads) {
-      threads_ = std::make_unique<InProcessComponents>(root, dds_config, robot_sim);
+      threads_ = std::make_unique<InProcessComponents>(root, dds_config, names);
     }
   }
   /// Why a component stopped; empty while every one runs.
@@ -362,6 +363,8 @@ YAML::Node EpisodeConfig(const EpisodeOptions& options) {
     config::ApplyOverride(root, "camera.motion=external");
     config::ApplyOverride(root, "planner.pose_source=tf");  // a plan after a failed move starts where it stopped
   }
+  // A port in use (another demo's live view) must not end the episode.
+  if (options.live_view) config::ApplyOverride(root, "foxglove_bridge.required=false");
   config::ApplyOverride(root, "planner.strategy=" + options.strategy);
   config::ApplyOverride(root, "planner.max_steps=" + std::to_string(options.max_steps));
   config::ApplyOverride(root, "scene_model.snapshot_file=" + (options.work_dir / "scene_model.snapshot").string());
@@ -452,7 +455,7 @@ EpisodeResult RunEpisode(const EpisodeOptions& options, const sim::ObjectDatabas
   // The observer joins first, so that it sees everything the loop publishes.
   Observer observer(dds_config, options.keep_images);
   auto discovery = std::make_unique<dds::TopicDiscovery>(dds_config);
-  LoopComponents loop(options.start, root, dds_config, options.work_dir, options.robot);
+  LoopComponents loop(options.start, root, dds_config, options.work_dir, LoopComponentNames(options));
   if (auto failure = WaitForLoop(dds_config, discovery, loop, options); !failure.empty()) {
     result.failure = failure;
     return result;

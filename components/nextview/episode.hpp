@@ -54,6 +54,8 @@ struct EpisodeOptions {
   std::chrono::seconds truth_timeout{120};
   /// The camera rides on the simulated robot (robot_sim): moves take time, poses are measured.
   bool robot{false};
+  /// The Foxglove bridge runs beside the loop (foxglove_bridge), for watching it live.
+  bool live_view{false};
   /// Keep the stereo images of each step (for the report).
   bool keep_images{false};
   /// Called once every component is up and matched, before the first command (a recorder

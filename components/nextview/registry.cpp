@@ -10,6 +10,7 @@
 #include "common/world/world.hpp"
 #include "components/camera/camera.hpp"
 #include "components/diagnostics/link_check.hpp"
+#include "components/foxglove_bridge/bridge.hpp"
 #include "components/planner/planner_node.hpp"
 #include "components/recognizer/recognizer_node.hpp"
 #include "components/robot_sim/robot_sim.hpp"
@@ -83,7 +84,9 @@ const std::vector<Entry>& Entries() {
           "scene_model",
           "the Bayes filter: measurements -> scene model, OctoMap of occluded space, markers, snapshots"),
       MakeEntry<planner::PlannerNode>(
-          "planner", "next-best-view planner: expected entropy reduction against movement cost, parallel workers")};
+          "planner", "next-best-view planner: expected entropy reduction against movement cost, parallel workers"),
+      MakeEntry<foxglove::FoxgloveBridge>(
+          "foxglove_bridge", "live view: every topic to Foxglove over its WebSocket protocol (ws://127.0.0.1:8765)")};
   return entries;
 }
 

@@ -49,7 +49,7 @@ die() {
 # Every identity also publishes rt/nextview/status (added below).
 # ---------------------------------------------------------------------------------------
 STATUS_TOPIC=rt/nextview/status
-DEFAULT_NAMES=(camera recognizer scene_model planner robot_sim observer recorder replay loop)
+DEFAULT_NAMES=(camera recognizer scene_model planner robot_sim foxglove_bridge observer recorder replay loop)
 declare -A PUB SUB
 # Every component reads rt/nextview/reset (a new episode).
 PUB[camera]=rt/camera/left/image_raw,rt/camera/right/image_raw,rt/camera/left/camera_info,rt/camera/right/camera_info,rt/camera/pose,rt/sim/ground_truth,rt/nextview/move_result
@@ -63,6 +63,9 @@ SUB[planner]=rt/scene_model/objects,rt/scene_model/octomap,rt/camera/pose,rt/nex
 # The simulated robot (a real robot's adapter needs the same).
 PUB[robot_sim]=rt/tf,rt/tf_static,rt/nextview/move_result
 SUB[robot_sim]=rt/nextview/goal_pose,rt/nextview/reset
+# The live view reads every topic; it publishes goal poses only for clients allowed to.
+PUB[foxglove_bridge]=rt/nextview/goal_pose
+SUB[foxglove_bridge]='*'
 # The demo/episode observer and the tools; in the one-process demo it also carries the
 # recorder in the same participant, which "*" covers.
 PUB[observer]=rt/camera/goto,rt/nextview/reset
