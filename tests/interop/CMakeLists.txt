@@ -40,3 +40,18 @@ target_link_libraries(nextview_cyclone_robot_loop_tests PRIVATE nextview_dds nex
 add_dependencies(nextview_cyclone_robot_loop_tests cyclone_robot_peer nextview)
 gtest_discover_tests(nextview_cyclone_robot_loop_tests DISCOVERY_TIMEOUT 60
   PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+
+# 4. Foxglove's WebSocket client (@foxglove/ws-protocol) watching the live view: the whole demo
+#    decoded, a stalled client, bad frames, client publishing (a whole demo inside: alone).
+add_executable(nextview_foxglove_bridge_tests foxglove_bridge_test.cpp)
+target_compile_definitions(nextview_foxglove_bridge_tests PRIVATE NEXTVIEW_BINARY="$<TARGET_FILE:nextview>"
+  NODE_BINARY="${NODE}" FOXGLOVE_CHECK="${CMAKE_CURRENT_SOURCE_DIR}/js/foxglove_check.mjs"
+  FOXGLOVE_LAYOUT="${PROJECT_SOURCE_DIR}/deploy/foxglove/nextview.json")
+target_include_directories(nextview_foxglove_bridge_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/component)
+target_link_libraries(nextview_foxglove_bridge_tests PRIVATE nextview_dds nextview_component nextview_test_support
+  GTest::gtest_main nextview_warnings)
+add_dependencies(nextview_foxglove_bridge_tests nextview)
+gtest_discover_tests(nextview_foxglove_bridge_tests TEST_FILTER "*WholeDemo*" DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+gtest_discover_tests(nextview_foxglove_bridge_tests TEST_FILTER "-*WholeDemo*" DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 120)

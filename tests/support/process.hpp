@@ -55,6 +55,7 @@ class Process {
   Process& operator=(const Process&) = delete;
 
   void Signal(int signal) const { kill(pid_, signal); }
+  pid_t pid() const { return pid_; }
 
   /// The exit status (128 + signal when killed), or nothing if still running after `timeout`.
   std::optional<int> Wait(std::chrono::milliseconds timeout) {
