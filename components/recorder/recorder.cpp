@@ -150,9 +150,12 @@ ReplayStats Replay(const dds::DdsConfig& dds_config, const ReplayOptions& option
     writers[id] = std::make_unique<dds::RawWriter>(participant, channel.topic, DdsTypeName(schema->second.name),
                                                    QosFromMetadata(channel.metadata));
   }
+  std::optional<dds::Writer<rosgraph_msgs::msg::Clock>> clock;
+  if (options.clock_hz > 0) clock.emplace(participant, "clock", dds::Qos::SensorData());
   if (options.wait_for_readers_s > 0) {
-    for (auto& [id, w] : writers)
-      w->WaitForMatched(1, std::chrono::milliseconds(static_cast<long>(options.wait_for_readers_s * 1000)));
+    const auto wait = std::chrono::milliseconds(static_cast<long>(options.wait_for_readers_s * 1000));
+    for (auto& [id, w] : writers) w->WaitForMatched(1, wait);
+    if (clock) clock->WaitForMatched(1, wait);
     // Matching is seen by the writer first; give the readers' side a moment to match back, or
     // the first samples of a volatile topic can be lost.
     std::this_thread::sleep_for(std::chrono::milliseconds(250));
@@ -162,8 +165,6 @@ ReplayStats Replay(const dds::DdsConfig& dds_config, const ReplayOptions& option
   const std::uint64_t first_ns =
       messages.front().log_time_ns + static_cast<std::uint64_t>(options.start_offset_s * 1e9);
   // The recording's time at `now` of a pass that started at `pass_start`, on /clock.
-  std::optional<dds::Writer<rosgraph_msgs::msg::Clock>> clock;
-  if (options.clock_hz > 0) clock.emplace(participant, "clock", dds::Qos::SensorData());
   const auto clock_period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
       std::chrono::duration<double>(options.clock_hz > 0 ? 1.0 / options.clock_hz : 1.0));
   const auto publish_clock = [&](std::chrono::steady_clock::time_point pass_start,

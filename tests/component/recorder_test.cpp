@@ -177,13 +177,20 @@ TEST(Recorder, ReplayRepublishesTheSameBytesWithTheOriginalTiming) {
   dds::Reader<rosgraph_msgs::msg::Clock> clock(participant, "clock", dds::Qos::SensorData().KeepLast(200));
   Process clocked(
       {kNextview, "replay", file, "--set", Domain(222), "--wait-for-readers-s", "20", "--rate", "2", "--clock", "50"});
-  EXPECT_EQ(clocked.Wait(std::chrono::seconds(20)), 0) << clocked.Stderr();
   std::vector<double> clock_s;
-  clock.TakeAll([&](const rosgraph_msgs::msg::Clock& c, const auto&) {
-    clock_s.push_back(c.clock().sec() + 1e-9 * c.clock().nanosec());
-  });
+  const auto take_clock = [&] {
+    clock.TakeAll([&](const rosgraph_msgs::msg::Clock& c, const auto&) {
+      clock_s.push_back(c.clock().sec() + 1e-9 * c.clock().nanosec());
+    });
+  };
+  // Taken while the replay runs: a reader may drop a writer's samples once the writer is gone.
+  const auto clock_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (!clocked.Wait(std::chrono::milliseconds(20)) && std::chrono::steady_clock::now() < clock_deadline)
+    take_clock();
+  take_clock();
+  EXPECT_EQ(clocked.Wait(std::chrono::seconds(1)), 0) << clocked.Stderr();
   // 1.9 s of recording at rate 2, a tick every 20 ms of playing: about 48 ticks, 0.04 s apart.
-  ASSERT_GE(clock_s.size(), 20u);
+  ASSERT_GE(clock_s.size(), 20u) << clocked.Stderr();
   EXPECT_TRUE(std::is_sorted(clock_s.begin(), clock_s.end()));
   EXPECT_NEAR(clock_s.back() - clock_s.front(), 1.9, 0.3);
   EXPECT_GT(clock_s.front(), 1e9);  // the recording's own time (system clock), not time since start
