@@ -85,6 +85,17 @@ geometry_msgs::msg::Transform ToTransformMsg(const Eigen::Isometry3d& X) {
   return msg;
 }
 
+geometry_msgs::msg::TransformStamped ToTransformStampedMsg(const Eigen::Isometry3d& X_parent_child,
+                                                           const std::string& parent, const std::string& child,
+                                                           const builtin_interfaces::msg::Time& stamp) {
+  geometry_msgs::msg::TransformStamped msg;
+  msg.header().stamp(stamp);
+  msg.header().frame_id(parent);
+  msg.child_frame_id(child);
+  msg.transform() = ToTransformMsg(X_parent_child);
+  return msg;
+}
+
 Eigen::Isometry3d FromTransformMsg(const geometry_msgs::msg::Transform& msg, const std::string& field) {
   const auto& p = msg.translation();
   const auto& o = msg.rotation();

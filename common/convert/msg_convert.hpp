@@ -18,6 +18,7 @@
 #include "common/estimation/scene.hpp"
 #include "geometry_msgs/msg/Pose.h"
 #include "geometry_msgs/msg/Transform.h"
+#include "geometry_msgs/msg/TransformStamped.h"
 #include "nextview_msgs/msg/Detection.h"
 #include "nextview_msgs/msg/ObjectHypothesis.h"
 #include "nextview_msgs/msg/PoseGaussian.h"
@@ -42,6 +43,11 @@ geometry_msgs::msg::Transform ToTransformMsg(const Eigen::Isometry3d& X);
 /// The quaternion is normalised when its norm is within kTransformNormTolerance of 1, rejected
 /// otherwise. @throws estimation::InvalidInput (kNonFinite, kInvalidArgument) naming `field`.
 Eigen::Isometry3d FromTransformMsg(const geometry_msgs::msg::Transform& msg, const std::string& field = "transform");
+/// One tf edge: `X_parent_child` (the child frame's pose in the parent frame) as a
+/// TransformStamped with header.frame_id = parent and child_frame_id = child.
+geometry_msgs::msg::TransformStamped ToTransformStampedMsg(const Eigen::Isometry3d& X_parent_child,
+                                                           const std::string& parent, const std::string& child,
+                                                           const builtin_interfaces::msg::Time& stamp);
 
 nextview_msgs::msg::PoseGaussian ToPoseGaussianMsg(const estimation::MixtureComponent& component);
 /// Component checks of estimation::Validate(Gaussian6) with the field in the message.

@@ -41,17 +41,6 @@ RobotMotionConfig MotionConfig(const RobotSim::Config& c, const world::Viewpoint
   return motion;
 }
 
-geometry_msgs::msg::TransformStamped ToTransformStamped(const Eigen::Isometry3d& X_parent_child,
-                                                        const std::string& parent, const std::string& child,
-                                                        const builtin_interfaces::msg::Time& stamp) {
-  geometry_msgs::msg::TransformStamped msg;
-  msg.header().stamp(stamp);
-  msg.header().frame_id(parent);
-  msg.child_frame_id(child);
-  msg.transform() = convert::ToTransformMsg(X_parent_child);
-  return msg;
-}
-
 /// "(x, y, z) yaw" of a camera pose for the log: where it stands and which way it looks.
 std::string Describe(const Eigen::Isometry3d& X_world_camera) {
   const Eigen::Vector3d p = X_world_camera.translation();
@@ -198,7 +187,8 @@ void RobotSim::Answer(const GoalAnswer& answer) {
 void RobotSim::PublishTf(const builtin_interfaces::msg::Time& stamp) {
   const Eigen::Isometry3d X_world_flange = motion_.X_world_camera() * X_flange_camera_.inverse();
   tf2_msgs::msg::TFMessage message;
-  message.transforms().push_back(ToTransformStamped(X_world_flange, world_.frame, config_.flange_frame, stamp));
+  message.transforms().push_back(
+      convert::ToTransformStampedMsg(X_world_flange, world_.frame, config_.flange_frame, stamp));
   tf_.Write(message);
 }
 
@@ -207,7 +197,7 @@ void RobotSim::PublishStaticTf() {
   component::StampNow(stamp);
   tf2_msgs::msg::TFMessage message;
   message.transforms().push_back(
-      ToTransformStamped(X_flange_camera_, config_.flange_frame, config_.camera_frame, stamp));
+      convert::ToTransformStampedMsg(X_flange_camera_, config_.flange_frame, config_.camera_frame, stamp));
   tf_static_.Write(message);
 }
 
