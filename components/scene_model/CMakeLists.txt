@@ -14,6 +14,8 @@ add_library(nextview_scene_model_core STATIC
   registration.hpp
   server.cpp
   server.hpp
+  voxel_markers.cpp
+  voxel_markers.hpp
 )
 target_include_directories(nextview_scene_model_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(nextview_scene_model_core SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
@@ -21,7 +23,7 @@ target_link_libraries(nextview_scene_model_core
   PUBLIC nextview_estimation nextview_config Eigen3::Eigen
   PRIVATE nextview_sim nextview_perception ${OCTOMAP_LIBRARIES} nextview_warnings)
 
-add_library(nextview_scene_model STATIC node.cpp node.hpp)
+add_library(nextview_scene_model STATIC marker_msgs.cpp marker_msgs.hpp node.cpp node.hpp)
 target_include_directories(nextview_scene_model PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(nextview_scene_model
   PUBLIC nextview_scene_model_core nextview_component nextview_world

@@ -81,6 +81,18 @@ struct ServerConfig {
   /// SIGKILL (which the rename alone covers); costs a few ms per update on a disk.
   bool snapshot_fsync{false};
   bool publish_markers{true};
+  /// One /tf frame per object (world.frame -> object_<instance_id>, the dominant component's
+  /// mean; markers.hpp) with every model.
+  bool publish_tf{true};
+  /// scene_model/octomap_markers: occupied voxels and the workspace's unknown ones as cubes.
+  bool publish_octomap_markers{true};
+  /// Their cube edge: the map's resolution (2 cm: at most the workspace's 36,000 unknown cubes
+  /// of the default world, before the first view; ~0.9 MB) or coarser (a cube is occupied when
+  /// a map voxel in it is, unknown when most of its workspace voxels are; voxel_markers.hpp).
+  double octomap_markers_resolution_m{0.02};
+  /// They follow each map update, but at most once per this period (the last update of a
+  /// burst goes out when the period is over).
+  double octomap_markers_period_s{1.0};
 
   template <class V>
   void Visit(V& v) {
@@ -151,7 +163,17 @@ struct ServerConfig {
     v("snapshot_file", snapshot_file, "model snapshot, written after each update and restored on start; empty: none");
     v("snapshot_fsync", snapshot_fsync,
       "fsync each snapshot before renaming it into place (power-loss safe; a crash is covered without)");
-    v("publish_markers", publish_markers, "publish scene_model/markers (covariance ellipsoids)");
+    v("publish_markers", publish_markers,
+      "publish scene_model/markers (covariance ellipsoids, rotation axes, labels, class shapes)");
+    v("publish_tf", publish_tf,
+      "publish /tf: world.frame -> object_<instance_id> per object (its dominant component's mean) with every model");
+    v("publish_octomap_markers", publish_octomap_markers,
+      "publish scene_model/octomap_markers (occupied and unknown voxels as cubes) after map updates");
+    v("octomap_markers_resolution_m", octomap_markers_resolution_m,
+      "cube edge of scene_model/octomap_markers (m; at least octomap_resolution_m)", Range<double>{0.001, 1.0});
+    v("octomap_markers_period_s", octomap_markers_period_s,
+      "scene_model/octomap_markers at most once per this period (s; 0: after every map update)",
+      Range<double>{0.0, 3600.0});
   }
   /// Cross-field rules (workspace min < max, ranges ordered, estimation.Validate()).
   /// @throws config::ConfigError naming the field.

@@ -6,89 +6,13 @@
 #include <cstring>
 
 #include "common/convert/msg_convert.hpp"
-#include "common/sim/database.hpp"
-#include "components/scene_model/markers.hpp"
+#include "components/scene_model/marker_msgs.hpp"
+#include "components/scene_model/voxel_markers.hpp"
 
 namespace nextview::scene_model {
 namespace {
 
 using estimation::InvalidInput;
-
-const std::vector<std::string>& ClassNames() {
-  static const std::vector<std::string> names = sim::CatalogueClassNames();
-  return names;
-}
-
-std::string ClassName(estimation::ClassId id) {
-  return id >= 1 && id <= ClassNames().size() ? ClassNames()[id - 1] : "class " + std::to_string(id);
-}
-
-/// A colour per instance (golden-angle hues), so one object's components read as one.
-std_msgs::msg::ColorRGBA InstanceColour(estimation::InstanceId id, double alpha) {
-  const double h = std::fmod(id * 0.618033988749895, 1.0) * 6.0;
-  const double x = 1.0 - std::abs(std::fmod(h, 2.0) - 1.0);
-  double r = 0, g = 0, b = 0;
-  switch (static_cast<int>(h)) {
-    case 0:
-      r = 1, g = x;
-      break;
-    case 1:
-      r = x, g = 1;
-      break;
-    case 2:
-      g = 1, b = x;
-      break;
-    case 3:
-      g = x, b = 1;
-      break;
-    case 4:
-      r = x, b = 1;
-      break;
-    default:
-      r = 1, b = x;
-      break;
-  }
-  std_msgs::msg::ColorRGBA c;
-  c.r(static_cast<float>(0.2 + 0.8 * r));
-  c.g(static_cast<float>(0.2 + 0.8 * g));
-  c.b(static_cast<float>(0.2 + 0.8 * b));
-  c.a(static_cast<float>(alpha));
-  return c;
-}
-
-visualization_msgs::msg::Marker BaseMarker(const builtin_interfaces::msg::Time& stamp, const char* ns, std::int32_t id,
-                                           std::int32_t type) {
-  visualization_msgs::msg::Marker m;
-  m.header().frame_id("world");
-  m.header().stamp(stamp);
-  m.ns(ns);
-  m.id(id);
-  m.type(type);
-  m.action(visualization_msgs::msg::Marker_Constants::ADD);
-  m.pose().orientation().w(1.0);
-  return m;
-}
-
-void SetEllipsoid(visualization_msgs::msg::Marker& m, const Ellipsoid& e) {
-  m.pose().position().x(e.center.x());
-  m.pose().position().y(e.center.y());
-  m.pose().position().z(e.center.z());
-  m.pose().orientation().w(e.orientation.w());
-  m.pose().orientation().x(e.orientation.x());
-  m.pose().orientation().y(e.orientation.y());
-  m.pose().orientation().z(e.orientation.z());
-  m.scale().x(e.diameters_m.x());
-  m.scale().y(e.diameters_m.y());
-  m.scale().z(e.diameters_m.z());
-}
-
-geometry_msgs::msg::Point ToPoint(const Eigen::Vector3d& p) {
-  geometry_msgs::msg::Point point;
-  point.x(p.x());
-  point.y(p.y());
-  point.z(p.z());
-  return point;
-}
 
 /// The section's options, with the world's workspace box.
 ServerConfig LoadConfig(const YAML::Node& root, const std::string& name, const world::WorldConfig& world) {
@@ -125,9 +49,22 @@ SceneModelNode::SceneModelNode(const std::string& name, component::Context& cont
       registrations_(status().Counter("registrations")),
       camera_poses_(status().Counter("camera_poses")),
       clouds_without_their_pose_(status().Counter("clouds_without_their_pose")) {
-  if (server_.config().publish_markers)
-    markers_ = std::make_unique<dds::Writer<visualization_msgs::msg::MarkerArray>>(participant(), "scene_model/markers",
-                                                                                   dds::Qos::Default().KeepLast(1));
+  using visualization_msgs::msg::MarkerArray;
+  if (server_.config().publish_markers) {
+    markers_ = std::make_unique<dds::Writer<MarkerArray>>(participant(), "scene_model/markers",
+                                                          dds::Qos::Default().KeepLast(1));
+    geometry_ = CatalogueGeometry();
+  }
+  // As tf2_ros's broadcaster: reliable, keep last 100.
+  if (server_.config().publish_tf)
+    tf_ =
+        std::make_unique<dds::Writer<tf2_msgs::msg::TFMessage>>(participant(), "tf", dds::Qos::Default().KeepLast(100));
+  if (server_.config().publish_octomap_markers) {
+    // Latched as the map: a viewer that joins late sees the map as it is.
+    octomap_markers_ =
+        std::make_unique<dds::Writer<MarkerArray>>(participant(), "scene_model/octomap_markers", dds::Qos::Latched());
+    loop().Every(std::chrono::milliseconds(100), [this] { PublishOctomapMarkers(false); });
+  }
   if (server_.RestoreSnapshot())
     log().info("scene_model: restored {} objects (model {}, measurement {}) from {}", server_.scene().objects.size(),
                server_.state().model_sequence, server_.state().measurement_sequence, server_.config().snapshot_file);
@@ -290,10 +227,10 @@ void SceneModelNode::PublishModel() {
   msg.sequence_number(server_.state().model_sequence);
   msg.measurement_sequence(server_.state().measurement_sequence);
   objects_.Write(msg);
-  if (markers_) {
-    auto markers = MakeMarkers(server_.scene());
-    for (auto& marker : markers.markers()) marker.header().frame_id(world_.frame);
-    markers_->Write(markers);
+  if (markers_) markers_->Write(MakeMarkerArray(server_.scene(), geometry_, world_.frame, msg.header().stamp()));
+  if (tf_) {
+    const auto transforms = MakeObjectTf(server_.scene(), world_.frame, msg.header().stamp());
+    if (!transforms.transforms().empty()) tf_->Write(transforms);
   }
 }
 
@@ -302,6 +239,26 @@ void SceneModelNode::PublishMap() {
   auto msg = MakeOctomapMsg(server_.map(), map_stamp_);
   msg.header().frame_id(world_.frame);
   octomap_.Write(msg);
+  PublishOctomapMarkers(true);
+}
+
+void SceneModelNode::PublishOctomapMarkers(bool map_changed) {
+  if (!octomap_markers_) return;
+  octomap_markers_due_ = octomap_markers_due_ || map_changed;
+  if (!octomap_markers_due_) return;
+  const auto now = std::chrono::steady_clock::now();
+  const auto period = std::chrono::duration<double>(server_.config().octomap_markers_period_s);
+  if (octomap_markers_sent_ && now - *octomap_markers_sent_ < period) return;
+  octomap_markers_due_ = false;
+  octomap_markers_sent_ = now;
+  const auto& config = server_.config();
+  const VoxelMarkers voxels =
+      MakeVoxelMarkers(server_.map(), MapBounds{config.workspace_min_world_m, config.workspace_max_world_m},
+                       config.octomap_markers_resolution_m);
+  octomap_markers_->Write(MakeOctomapMarkerArray(voxels, world_.frame, convert::NowMsg()));
+  log().debug("scene_model/octomap_markers: {} occupied, {} unknown cubes of {} m in {:.1f} ms",
+              voxels.occupied_centres_world_m.size(), voxels.unknown_centres_world_m.size(), voxels.voxel_m,
+              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - now).count());
 }
 
 octomap_msgs::msg::Octomap SceneModelNode::MakeOctomapMsg(const OccupancyMap& map,
@@ -316,55 +273,6 @@ octomap_msgs::msg::Octomap SceneModelNode::MakeOctomapMsg(const OccupancyMap& ma
   msg.data().resize(bytes.size());
   std::memcpy(msg.data().data(), bytes.data(), bytes.size());
   return msg;
-}
-
-visualization_msgs::msg::MarkerArray SceneModelNode::MakeMarkers(const estimation::Scene& scene) {
-  using visualization_msgs::msg::Marker_Constants::ARROW;
-  using visualization_msgs::msg::Marker_Constants::SPHERE;
-  using visualization_msgs::msg::Marker_Constants::TEXT_VIEW_FACING;
-  const auto stamp = convert::NowMsg();
-  visualization_msgs::msg::MarkerArray array;
-  // DELETEALL first: markers of merged, pruned or removed components vanish.
-  auto clear = BaseMarker(stamp, "", 0, SPHERE);
-  clear.action(visualization_msgs::msg::Marker_Constants::DELETEALL);
-  array.markers().push_back(clear);
-  const SceneGlyphs glyphs = MakeGlyphs(scene);
-  std::int32_t id = 0;
-  for (const auto& g : glyphs.components) {
-    ++id;
-    // Transparency by weight, never fully invisible.
-    const double alpha = 0.15 + 0.75 * std::clamp(g.weight, 0.0, 1.0);
-    auto translation = BaseMarker(stamp, "translation_97", id, SPHERE);
-    SetEllipsoid(translation, g.translation);
-    translation.color(InstanceColour(g.instance_id, alpha));
-    array.markers().push_back(translation);
-    auto axis = BaseMarker(stamp, "rotation_axis", id, ARROW);
-    axis.points().push_back(ToPoint(g.axis_start_m));
-    axis.points().push_back(ToPoint(g.axis_end_m));
-    axis.scale().x(0.003);  // shaft diameter
-    axis.scale().y(0.006);  // head diameter
-    axis.scale().z(0.01);   // head length
-    axis.color(InstanceColour(g.instance_id, alpha));
-    array.markers().push_back(axis);
-    auto rotation = BaseMarker(stamp, "rotation_97", id, SPHERE);
-    SetEllipsoid(rotation, g.rotation);
-    rotation.color(InstanceColour(g.instance_id, 0.5 * alpha));
-    array.markers().push_back(rotation);
-  }
-  for (const auto& label : glyphs.labels) {
-    auto text = BaseMarker(stamp, "label", static_cast<std::int32_t>(label.instance_id), TEXT_VIEW_FACING);
-    text.pose().position().x(label.position_m.x());
-    text.pose().position().y(label.position_m.y());
-    text.pose().position().z(label.position_m.z() + 0.08);
-    text.scale().z(0.025);  // text height
-    text.color(InstanceColour(label.instance_id, 1.0));
-    char line[160];
-    std::snprintf(line, sizeof line, "#%u %s %.2f", static_cast<unsigned>(label.instance_id),
-                  ClassName(label.class_id).c_str(), label.probability);
-    text.text(line);
-    array.markers().push_back(text);
-  }
-  return array;
 }
 
 }  // namespace nextview::scene_model

@@ -2,10 +2,14 @@
 /// @file
 /// `nextview run scene_model`: the scene-model server node. Subscribes
 /// recognizer/measurement, recognizer/points and camera/pose; publishes scene_model/objects
-/// (SceneModel, latched), scene_model/octomap (octomap_msgs/Octomap binary, latched) and
-/// scene_model/markers (MarkerArray). The Bayes filter, the map and persistence are the core's
-/// (server.hpp); this class converts messages and counts rejections on the status topic.
+/// (SceneModel, latched), scene_model/octomap (octomap_msgs/Octomap binary, latched),
+/// scene_model/markers (MarkerArray), the objects' frames on /tf and the map's voxels on
+/// scene_model/octomap_markers (MarkerArray, latched). The Bayes filter, the map and
+/// persistence are the core's (server.hpp), the visualization's geometry too (markers.hpp,
+/// voxel_markers.hpp; messages in marker_msgs.hpp); this class converts messages and counts
+/// rejections on the status topic.
 
+#include <chrono>
 #include <map>
 #include <memory>
 #include <optional>
@@ -13,12 +17,14 @@
 
 #include "common/component/component.hpp"
 #include "common/world/world.hpp"
+#include "components/scene_model/markers.hpp"
 #include "components/scene_model/server.hpp"
 #include "geometry_msgs/msg/PoseStamped.h"
 #include "nextview_msgs/msg/Measurement.h"
 #include "nextview_msgs/msg/SceneModel.h"
 #include "octomap_msgs/msg/Octomap.h"
 #include "sensor_msgs/msg/PointCloud2.h"
+#include "tf2_msgs/msg/TFMessage.h"
 #include "visualization_msgs/msg/MarkerArray.h"
 
 namespace nextview::scene_model {
@@ -37,8 +43,7 @@ class SceneModelNode final : public component::Component {
   /// The core, for in-process tests. Not thread-safe against a running loop.
   const SceneModelServer& server() const { return server_; }
 
-  /// Builders, public for tests and tools.
-  static visualization_msgs::msg::MarkerArray MakeMarkers(const estimation::Scene& scene);
+  /// Builder, public for tests and tools (the markers' builders: marker_msgs.hpp).
   /// `stamp`: the time of the newest data in the map (its newest cloud's stamp).
   static octomap_msgs::msg::Octomap MakeOctomapMsg(const OccupancyMap& map, const builtin_interfaces::msg::Time& stamp);
 
@@ -50,6 +55,9 @@ class SceneModelNode final : public component::Component {
   void HandleCloud(const sensor_msgs::msg::PointCloud2& msg);
   void PublishModel();
   void PublishMap();
+  /// scene_model/octomap_markers when due: after a map update (`map_changed`), at most once per
+  /// octomap_markers_period_s (a later call, from the loop's timer, sends what waited).
+  void PublishOctomapMarkers(bool map_changed);
   void Snapshot(bool with_map);
 
   world::WorldConfig world_;
@@ -68,6 +76,13 @@ class SceneModelNode final : public component::Component {
   dds::Writer<nextview_msgs::msg::SceneModel> objects_;
   dds::Writer<octomap_msgs::msg::Octomap> octomap_;
   std::unique_ptr<dds::Writer<visualization_msgs::msg::MarkerArray>> markers_;
+  std::unique_ptr<dds::Writer<tf2_msgs::msg::TFMessage>> tf_;
+  std::unique_ptr<dds::Writer<visualization_msgs::msg::MarkerArray>> octomap_markers_;
+  /// The class shapes the markers draw (the catalogue's).
+  ClassGeometryLookup geometry_;
+  /// A map update not yet on scene_model/octomap_markers, and when they last went out.
+  bool octomap_markers_due_{false};
+  std::optional<std::chrono::steady_clock::time_point> octomap_markers_sent_;
 
   std::atomic<std::uint64_t>& measurement_count_;
   std::atomic<std::uint64_t>& update_count_;

@@ -127,6 +127,10 @@ OccupancyMap::Counts OccupancyMap::CountVoxels() const {
   return counts;
 }
 
+void OccupancyMap::ForEachVoxel(const std::function<void(const Eigen::Vector3d&, Occupancy)>& f) const {
+  ForEachWorkspaceVoxel(bounds_, resolution_m_, [&](const Eigen::Vector3d& p) { f(p, At(p)); });
+}
+
 std::string OccupancyMap::BinaryData() const {
   std::stringstream out;
   tree_->tree.writeBinaryData(out);

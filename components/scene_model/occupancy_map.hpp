@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 #include <string>
@@ -51,6 +52,9 @@ class OccupancyMap {
     std::size_t unknown{0}, free{0}, occupied{0};
   };
   [[nodiscard]] Counts CountVoxels() const;
+  /// Calls `f(centre, state)` for every voxel of the map's bounds at the map resolution (x
+  /// outermost, z innermost), as CountVoxels counts them.
+  void ForEachVoxel(const std::function<void(const Eigen::Vector3d&, Occupancy)>& f) const;
 
   /// OcTree::writeBinaryData bytes (maximum-likelihood map): octomap_msgs/Octomap's `data`
   /// with binary = true and id "OcTree", as octomap_msgs' binaryMapToMsg fills it.

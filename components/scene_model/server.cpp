@@ -66,6 +66,9 @@ void ServerConfig::Validate() const {
   ordered("max_range_m", min_range_m, max_range_m);
   if (existence_threshold >= initial_existence && negative_information)
     throw config::ConfigError("existence_threshold", "must be below initial_existence");
+  if (octomap_markers_resolution_m < octomap_resolution_m)
+    throw config::ConfigError("octomap_markers_resolution_m",
+                              "must be at least octomap_resolution_m (the markers cannot be finer than the map)");
 }
 
 bool ServerState::operator==(const ServerState& other) const {

@@ -1,4 +1,4 @@
-# The scene_model node over real DDS domains 224-227 (Fast DDS allows up to 232): in-process rigs and,
+# The scene_model node over real DDS domains 224-227, 229 and 132 (Fast DDS allows up to 232): in-process rigs and,
 # for the restart after SIGKILL, the node in a child process (nextview_scene_model_runner).
 find_package(octomap REQUIRED)
 

@@ -1,11 +1,12 @@
-// The scene_model node over real DDS domains kDomainBase + 0..3 (224-227) and 229: a scripted measurement sequence,
-// bad input, the OctoMap from a cloud, and a restart after SIGKILL (child process).
+// The scene_model node over real DDS domains kDomainBase + 0..3 (224-227), 229 and 132: a scripted measurement
+// sequence, bad input, the OctoMap from a cloud, the visualization topics, and a restart after SIGKILL (child process).
 #include "components/scene_model/node.hpp"
 
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <filesystem>
@@ -16,6 +17,7 @@
 #include <thread>
 
 #include "common/convert/msg_convert.hpp"
+#include "components/scene_model/marker_msgs.hpp"
 #include "dds_test_util.hpp"
 #include "fixtures.hpp"
 #include "process.hpp"
@@ -199,8 +201,8 @@ TEST(SceneModelNode, MarkersStartWithDeleteAllAndShowEveryComponent) {
   ASSERT_TRUE(server.Apply(o).applied);
   const std::size_t components = server.scene().objects[0].belief.components.size();
   ASSERT_EQ(components, 2u);
-  const auto array = SceneModelNode::MakeMarkers(server.scene());
-  ASSERT_EQ(array.markers().size(), 1 + 3 * components + 1);
+  const auto array = MakeMarkerArray(server.scene(), CatalogueGeometry(), "world", convert::NowMsg());
+  ASSERT_EQ(array.markers().size(), 1 + 3 * components + 1 + 1);
   EXPECT_EQ(array.markers()[0].action(), visualization_msgs::msg::Marker_Constants::DELETEALL);
   std::map<std::string, int> by_namespace;
   for (const auto& m : array.markers()) ++by_namespace[m.ns()];
@@ -208,12 +210,58 @@ TEST(SceneModelNode, MarkersStartWithDeleteAllAndShowEveryComponent) {
   EXPECT_EQ(by_namespace["rotation_97"], 2);
   EXPECT_EQ(by_namespace["rotation_axis"], 2);
   EXPECT_EQ(by_namespace["label"], 1);
+  EXPECT_EQ(by_namespace["shape"], 1);
   // Transparency by weight: the heavier component is the more opaque one.
   const auto& c = server.scene().objects[0].belief.components;
   EXPECT_EQ(c[0].weight > c[1].weight, array.markers()[1].color().a() > array.markers()[4].color().a());
   EXPECT_NE(array.markers()[1].color().a(), array.markers()[4].color().a());
-  EXPECT_NE(array.markers().back().text().find("soup_box_green"), std::string::npos) << array.markers().back().text();
-  EXPECT_EQ(array.markers().back().type(), visualization_msgs::msg::Marker_Constants::TEXT_VIEW_FACING);
+  const auto& label = array.markers()[array.markers().size() - 2];
+  EXPECT_NE(label.text().find("soup_box_green"), std::string::npos) << label.text();
+  EXPECT_EQ(label.type(), visualization_msgs::msg::Marker_Constants::TEXT_VIEW_FACING);
+}
+
+/// The shape marker of a one-object scene of `class_name` at `X_world_object`.
+visualization_msgs::msg::Marker ShapeMarkerOf(const std::string& class_name, const Eigen::Isometry3d& X_world_object) {
+  estimation::Scene scene;
+  estimation::ObjectHypothesis object;
+  object.instance_id = 5;
+  estimation::MixtureComponent component;
+  component.class_id = ClassIdOf(class_name);
+  component.gaussian.mean = estimation::PoseFromIsometry(X_world_object);
+  component.gaussian.covariance = 1e-4 * estimation::Matrix6d::Identity();
+  object.belief.components = {component};
+  scene.objects = {object};
+  const auto array = MakeMarkerArray(scene, CatalogueGeometry(), "lab", convert::NowMsg());
+  for (const auto& m : array.markers())
+    if (m.ns() == "shape") return m;
+  ADD_FAILURE() << "no shape marker";
+  return {};
+}
+
+TEST(SceneModelNode, ShapeMarkersAreCubesCylindersAndRevolvedMeshesAtTheObjectsPose) {
+  using namespace visualization_msgs::msg::Marker_Constants;
+  const Eigen::Isometry3d X = Eigen::Translation3d(0.1, -0.2, 0.07) * Eigen::AngleAxisd(0.6, Eigen::Vector3d::UnitZ());
+  const auto box = ShapeMarkerOf("salt_box", X);
+  EXPECT_EQ(box.type(), CUBE);
+  EXPECT_EQ(box.id(), 5);
+  EXPECT_EQ(box.header().frame_id(), "lab");
+  EXPECT_NEAR(box.scale().x(), 0.09, 1e-12);
+  EXPECT_NEAR(box.scale().y(), 0.05, 1e-12);
+  EXPECT_NEAR(box.scale().z(), 0.14, 1e-12);
+  EXPECT_LT((convert::FromPoseMsg(box.pose()).matrix() - X.matrix()).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_FLOAT_EQ(box.color().a(), 1.0f);  // one class, probability 1
+  EXPECT_TRUE(box.points().empty());
+  const auto can = ShapeMarkerOf("soup_can_tomato", X);
+  EXPECT_EQ(can.type(), CYLINDER);
+  EXPECT_NEAR(can.scale().x(), 0.075, 1e-12);
+  EXPECT_NEAR(can.scale().z(), 0.105, 1e-12);
+  const auto bottle = ShapeMarkerOf("wine_bottle", X);
+  EXPECT_EQ(bottle.type(), TRIANGLE_LIST);
+  EXPECT_EQ(bottle.scale().x(), 1.0);
+  EXPECT_EQ(bottle.points().size(), 3u * 240u);
+  EXPECT_LT((convert::FromPoseMsg(bottle.pose()).matrix() - X.matrix()).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_NE(bottle.color().r() + bottle.color().g() + bottle.color().b(),
+            box.color().r() + box.color().g() + box.color().b());  // colours by class
 }
 
 sensor_msgs::msg::PointCloud2 MakeCloud(const std::vector<Eigen::Vector3f>& points) {
@@ -297,6 +345,83 @@ TEST(SceneModelNode, CloudOfABoxGivesAnOctomapFreeInFrontUnknownBehind) {
   EXPECT_EQ(received->State(-0.3, 0.0, 0.05), 'f');
   EXPECT_EQ(received->State(0.003, 0.0, 0.1), 'o');
   EXPECT_EQ(received->State(0.3, 0.0, 0.1), 'u');
+}
+
+/// A message on `reader` that `pred` accepts, within `timeout`.
+template <class T, class Pred>
+std::optional<T> WaitFor(dds::Reader<T>& reader, Pred pred, std::chrono::milliseconds timeout = 10s) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  T msg;
+  while (std::chrono::steady_clock::now() < deadline)
+    if (reader.WaitTakeOne(msg, 100ms) && pred(msg)) return msg;
+  return std::nullopt;
+}
+
+// The visualization topics of a real node, each in the world's frame: the objects' frames on
+// /tf, their shapes among the markers, the OctoMap as voxels. Domain 132: the assigned 232-239
+// minus 100 (Fast DDS computes ports only for ids up to 232).
+TEST(SceneModelNode, PublishesObjectFramesShapesAndOctomapVoxelsInTheWorldFrame) {
+  using visualization_msgs::msg::MarkerArray;
+  namespace marker = visualization_msgs::msg::Marker_Constants;
+  YAML::Node root;
+  root["world"]["frame"] = "lab";
+  Rig rig(132, root);
+  dds::Reader<tf2_msgs::msg::TFMessage> tf(rig.participant, "tf", dds::Qos::Default().KeepLast(100));
+  dds::Reader<MarkerArray> markers(rig.participant, "scene_model/markers", dds::Qos::Default().KeepLast(1));
+  dds::Reader<MarkerArray> voxels(rig.participant, "scene_model/octomap_markers", dds::Qos::Latched());
+  CloudPeers peers(rig.participant);
+  ASSERT_TRUE(tf.WaitForMatched(1, 10s));
+  ASSERT_TRUE(markers.WaitForMatched(1, 10s));
+  ASSERT_TRUE(peers.points.WaitForMatched(1, 10s));
+  // At start the map is empty: the whole workspace (1.2 x 0.8 x 0.3 m) unknown, in 2 cm cubes.
+  const auto empty = WaitFor(voxels, [](const MarkerArray&) { return true; });
+  ASSERT_TRUE(empty);
+  ASSERT_EQ(empty->markers().size(), 3u);
+  EXPECT_EQ(empty->markers()[0].action(), marker::DELETEALL);
+  EXPECT_EQ(empty->markers()[1].ns(), "occupied");
+  EXPECT_EQ(empty->markers()[2].ns(), "unknown");
+  for (const auto& m : empty->markers()) EXPECT_EQ(m.header().frame_id(), "lab");
+  EXPECT_EQ(empty->markers()[2].type(), marker::CUBE_LIST);
+  EXPECT_DOUBLE_EQ(empty->markers()[2].scale().x(), 0.02);
+  EXPECT_TRUE(empty->markers()[1].points().empty());
+  EXPECT_EQ(empty->markers()[2].points().size(), 60u * 40u * 15u);
+
+  const Eigen::Vector3d p_salt(0.1, -0.15, 0.07);
+  rig.measurements.Write(
+      MakeMeasurement(1, kCamera, {MakeDetection({{ClassIdOf("salt_box"), 1.0}}, p_salt, {0, 0, 1.0})}));
+  const auto model = rig.WaitModel(1);
+  ASSERT_TRUE(model);
+  ASSERT_EQ(model->objects().size(), 1u);
+  const auto frames = WaitFor(tf, [](const tf2_msgs::msg::TFMessage& m) { return !m.transforms().empty(); });
+  ASSERT_TRUE(frames);
+  ASSERT_EQ(frames->transforms().size(), 1u);
+  const auto& transform = frames->transforms()[0];
+  EXPECT_EQ(transform.header().frame_id(), "lab");
+  EXPECT_EQ(transform.child_frame_id(), "object_" + std::to_string(model->objects()[0].instance_id()));
+  EXPECT_EQ(transform.header().stamp(), model->header().stamp());
+  const auto& mean = model->objects()[0].components()[0].mean();
+  EXPECT_NEAR(transform.transform().translation().x(), mean[0], 1e-9);
+  EXPECT_NEAR(transform.transform().translation().y(), mean[1], 1e-9);
+  EXPECT_NEAR(transform.transform().translation().z(), mean[2], 1e-9);
+  const auto shapes = WaitFor(markers, [](const MarkerArray& a) {
+    return std::any_of(a.markers().begin(), a.markers().end(), [](const auto& m) { return m.ns() == "shape"; });
+  });
+  ASSERT_TRUE(shapes);
+  for (const auto& m : shapes->markers()) EXPECT_EQ(m.header().frame_id(), "lab") << m.ns();
+
+  // A cloud: the map changes, its occupied voxels follow (within the 1 s period).
+  geometry_msgs::msg::PoseStamped camera;
+  camera.header().frame_id("lab");
+  camera.pose(convert::ToPoseMsg(LookAt({-0.55, 0.0, 0.05}, {0.0, 0.0, 0.05})));
+  peers.pose.Write(camera);
+  ASSERT_TRUE(rig.WaitCounter("camera_poses", 1));
+  auto cloud = MakeCloud(testing::BoxFrontFace({0.0, -0.1, 0.0}, {0.1, 0.1, 0.2}, 0.004));
+  cloud.header().frame_id("lab");
+  peers.points.Write(cloud);
+  const auto mapped = WaitFor(
+      voxels, [](const MarkerArray& a) { return !a.markers()[1].points().empty(); }, 5s);
+  ASSERT_TRUE(mapped);
+  EXPECT_LT(mapped->markers()[2].points().size(), 60u * 40u * 15u);
 }
 
 // The camera moves on before a view's cloud arrives (the planner commands the next view as
