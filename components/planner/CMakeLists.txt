@@ -24,6 +24,8 @@ add_library(nextview_planner_core STATIC
   prediction.hpp
   unknown_space.cpp
   unknown_space.hpp
+  viewpoint_markers.cpp
+  viewpoint_markers.hpp
   worker_pool.cpp
   worker_pool.hpp
 )

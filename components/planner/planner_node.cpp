@@ -51,7 +51,61 @@ geometry_msgs::msg::PoseStamped GoalPoseOf(const nextview_msgs::msg::ViewpointCo
   return goal;
 }
 
+geometry_msgs::msg::Point ToPoint(const Eigen::Vector3d& p) {
+  geometry_msgs::msg::Point point;
+  point.x(p.x());
+  point.y(p.y());
+  point.z(p.z());
+  return point;
+}
+
+std_msgs::msg::ColorRGBA ToColour(const Rgb& rgb) {
+  std_msgs::msg::ColorRGBA c;
+  c.r(static_cast<float>(rgb.r));
+  c.g(static_cast<float>(rgb.g));
+  c.b(static_cast<float>(rgb.b));
+  c.a(1.0f);
+  return c;
+}
+
 }  // namespace
+
+visualization_msgs::msg::MarkerArray MakeViewpointMarkers(const Plan& plan, std::span<const Candidate> candidates,
+                                                          const sim::CameraIntrinsics& intrinsics,
+                                                          const std::string& frame_id,
+                                                          const builtin_interfaces::msg::Time& stamp) {
+  namespace marker = visualization_msgs::msg::Marker_Constants;
+  const auto base = [&](const char* ns, std::int32_t id, std::int32_t type) {
+    visualization_msgs::msg::Marker m;
+    m.header().frame_id(frame_id);
+    m.header().stamp(stamp);
+    m.ns(ns);
+    m.id(id);
+    m.type(type);
+    m.action(marker::ADD);
+    m.pose().orientation().w(1.0);
+    return m;
+  };
+  visualization_msgs::msg::MarkerArray array;
+  auto clear = base("", 0, marker::LINE_LIST);
+  clear.action(marker::DELETEALL);  // a viewpoint no longer in the plan vanishes
+  array.markers().push_back(clear);
+  for (const auto& g : MakeViewpointGlyphs(plan, candidates, intrinsics)) {
+    const auto id = static_cast<std::int32_t>(g.viewpoint_id);
+    auto frustum = base("frustum", id, marker::LINE_LIST);
+    frustum.scale().x(g.line_width_m);
+    frustum.color(ToColour(g.colour));
+    for (const auto& p : g.lines_world_m) frustum.points().push_back(ToPoint(p));
+    array.markers().push_back(std::move(frustum));
+    auto label = base("label", id, marker::TEXT_VIEW_FACING);
+    label.pose().position() = ToPoint(g.label_world_m);
+    label.scale().z(0.025);  // text height
+    label.color(ToColour(g.colour));
+    label.text(g.label);
+    array.markers().push_back(std::move(label));
+  }
+  return array;
+}
 
 void PlannerNode::Config::Validate() const {
   planner.Validate();
@@ -97,6 +151,9 @@ PlannerNode::PlannerNode(const std::string& name, component::Context& context)
   planner_config.workspace_max_world_m = world_.WorkspaceMax();
   planner_ = std::make_unique<Planner>(std::move(planner_config), config_.Estimation(), model, database_);
   for (const auto& vp : viewpoints_.viewpoints) candidates_.push_back({vp.id, vp.X_world_camera, vp.reachable});
+  if (config_.publish_viewpoint_markers)
+    viewpoint_markers_ = std::make_unique<dds::Writer<visualization_msgs::msg::MarkerArray>>(
+        participant(), "planner/viewpoint_markers", dds::Qos::Default().KeepLast(1));
   // LoadViewpoints checked that the start viewpoint is one of the set.
   const world::Viewpoint& start = *viewpoints_.Find(world_.start_viewpoint);
   X_world_camera_ = start.X_world_camera;  // until camera/pose says otherwise
@@ -325,6 +382,9 @@ void PlannerNode::PublishPlan(const nextview_msgs::msg::SceneModel& msg, const P
   result.terminate(plan.terminate);
   result.planning_ms(plan.planning_ms);
   plan_.Write(result);
+  if (viewpoint_markers_)
+    viewpoint_markers_->Write(MakeViewpointMarkers(plan, candidates_, config_.planner.camera.Intrinsics(), world_.frame,
+                                                   result.header().stamp()));
 }
 
 void PlannerNode::SendCommand(std::uint32_t viewpoint_id) {

@@ -3,8 +3,9 @@
 /// `nextview run planner`: the planner's DDS node. On every new scene model (a new
 /// measurement_sequence on `scene_model/objects`) it plans from where the camera stands
 /// (`camera/pose`, the measured pose), with the scene model's OctoMap (`scene_model/octomap`)
-/// when there is one, publishes `planner/plan` (Table II) and, unless it terminates,
-/// `camera/goto` and the same goal as `nextview/goal_pose` for the robot. A move the robot
+/// when there is one, publishes `planner/plan` (Table II), the candidates as frusta on
+/// `planner/viewpoint_markers` and, unless it terminates, `camera/goto` and the same goal as
+/// `nextview/goal_pose` for the robot. A move the robot
 /// reports failed (`nextview/move_result`) or that does not arrive in time makes that
 /// viewpoint unreachable for the episode, and the planner plans again without it.
 /// Topics and choices: components/planner/README.md.
@@ -23,18 +24,28 @@
 #include "common/sim/database.hpp"
 #include "common/world/world.hpp"
 #include "components/planner/planner.hpp"
+#include "components/planner/viewpoint_markers.hpp"
 #include "geometry_msgs/msg/PoseStamped.h"
 #include "nextview_msgs/msg/MoveResult.h"
 #include "nextview_msgs/msg/PlanResult.h"
 #include "nextview_msgs/msg/SceneModel.h"
 #include "nextview_msgs/msg/ViewpointCommand.h"
 #include "octomap_msgs/msg/Octomap.h"
+#include "visualization_msgs/msg/MarkerArray.h"
 
 namespace nextview::planner {
 
 /// An OctoMap (binary octomap_msgs/Octomap) as the planner's OccupancyMap.
 /// @throws std::invalid_argument naming what is wrong with the message.
 std::unique_ptr<OccupancyMap> OccupancyFromOctomapMsg(const octomap_msgs::msg::Octomap& msg);
+
+/// planner/viewpoint_markers for `plan` (viewpoint_markers.hpp): a DELETEALL, then per
+/// candidate a LINE_LIST `frustum` and a TEXT_VIEW_FACING `label` (ids = viewpoint ids), in
+/// `frame_id`.
+visualization_msgs::msg::MarkerArray MakeViewpointMarkers(const Plan& plan, std::span<const Candidate> candidates,
+                                                          const sim::CameraIntrinsics& intrinsics,
+                                                          const std::string& frame_id,
+                                                          const builtin_interfaces::msg::Time& stamp);
 
 class PlannerNode final : public component::Component {
  public:
@@ -57,6 +68,8 @@ class PlannerNode final : public component::Component {
     /// A move that neither arrives (nextview/move_result success) nor brings a measurement
     /// within this long makes its viewpoint unreachable for the episode; 0: wait forever.
     double move_timeout_s{60.0};
+    /// After each plan, the candidates as frusta coloured by reward on planner/viewpoint_markers.
+    bool publish_viewpoint_markers{true};
     /// Where the camera stands: `topic` (camera/pose, the pose of each capture) or also the
     /// robot's `tf` (pose_* options), so that a plan made again after a failed move starts
     /// where the robot stopped.
@@ -90,6 +103,9 @@ class PlannerNode final : public component::Component {
         "a move with no arrival (nextview/move_result) and no measurement within this long makes its viewpoint "
         "unreachable for the episode (s; 0: wait forever)",
         Range<double>{0.0, 86400.0});
+      v("publish_viewpoint_markers", publish_viewpoint_markers,
+        "after each plan, publish planner/viewpoint_markers: every candidate's frustum coloured by its reward, the "
+        "chosen one highlighted");
       config::Prefixed<V> pose_options{v, "pose_"};
       pose.Visit(pose_options);
       v("entropy_threshold", entropy_threshold, "an object is satisfied under this Eq. 13 bound (nats; as scene_model)",
@@ -158,6 +174,7 @@ class PlannerNode final : public component::Component {
   dds::Writer<nextview_msgs::msg::ViewpointCommand> goto_;
   dds::Writer<geometry_msgs::msg::PoseStamped> goal_pose_;
   dds::Reader<nextview_msgs::msg::MoveResult> move_result_;
+  std::unique_ptr<dds::Writer<visualization_msgs::msg::MarkerArray>> viewpoint_markers_;
 
   Eigen::Isometry3d X_world_camera_{Eigen::Isometry3d::Identity()};
   bool have_pose_{false};

@@ -1,6 +1,7 @@
 // The planner node over a real DDS domain (in-process: one participant, the node's Run() on a
-// thread): SceneModel in -> PlanResult + ViewpointCommand out, waits and repeats, bad input. Domains 160-169
-// (the assigned 260-269 minus 100: Fast DDS computes ports only for ids up to 232).
+// thread): SceneModel in -> PlanResult + ViewpointCommand out, waits and repeats, bad input, the viewpoint markers.
+// Domains 160-169 and 134 (the assigned 260-269 and 232-239 minus 100: Fast DDS computes ports only for ids up
+// to 232).
 #include "components/planner/planner_node.hpp"
 
 #include <gtest/gtest.h>
@@ -381,6 +382,57 @@ TEST(PlannerNodeTest, SatisfiedModelTerminatesWithoutACommand) {
   EXPECT_EQ(plan->chosen_viewpoint(), 0u);
   EXPECT_FALSE(rig.commands.WaitTakeOne(500ms));
   EXPECT_EQ(rig.Count("terminations"), 1u);
+}
+
+// After each plan every candidate is drawn as a frustum in the world's frame, the chosen one
+// highlighted, the current viewpoint (not evaluated) grey. Domain 134: the assigned 232-239
+// minus 100.
+TEST(PlannerNodeTest, PlanIsShownAsViewpointFrustaInTheWorldFrame) {
+  namespace marker = visualization_msgs::msg::Marker_Constants;
+  YAML::Node root = NodeConfig();
+  root["world"]["frame"] = "lab";
+  Rig rig(134, root);
+  dds::Reader<visualization_msgs::msg::MarkerArray> markers(rig.participant, "planner/viewpoint_markers",
+                                                            dds::Qos::Default().KeepLast(1));
+  ASSERT_TRUE(markers.WaitForMatched(1, 5s));
+  rig.SendPose(6);
+  rig.SendScene(testing::KitchenBelief(Db()), 1, 1);
+  const auto plan = rig.plans.WaitTakeOne(20s);
+  ASSERT_TRUE(plan);
+  const auto array = markers.WaitTakeOne(10s);
+  ASSERT_TRUE(array);
+  ASSERT_EQ(array->markers().size(), 1u + 2u * 8u);
+  EXPECT_EQ(array->markers()[0].action(), marker::DELETEALL);
+  const PlannerConfig defaults;
+  for (std::size_t i = 1; i < array->markers().size(); i += 2) {
+    const auto& frustum = array->markers()[i];
+    const auto& label = array->markers()[i + 1];
+    const auto id = static_cast<std::uint32_t>(frustum.id());
+    EXPECT_EQ(frustum.header().frame_id(), "lab");
+    EXPECT_EQ(label.header().frame_id(), "lab");
+    EXPECT_EQ(frustum.ns(), "frustum");
+    EXPECT_EQ(frustum.type(), marker::LINE_LIST);
+    EXPECT_EQ(label.type(), marker::TEXT_VIEW_FACING);
+    EXPECT_EQ(label.id(), frustum.id());
+    // The lines of the camera the planner predicts with, at the viewpoint's pose.
+    const auto lines = FrustumLines(rig.node->viewpoints().at(id - 1).X_world_camera, defaults.camera.Intrinsics(),
+                                    FrustumStyle{}.depth_m);
+    ASSERT_EQ(frustum.points().size(), lines.size());
+    EXPECT_NEAR(frustum.points()[1].x(), lines[1].x(), 1e-9);
+    EXPECT_NEAR(frustum.points()[1].z(), lines[1].z(), 1e-9);
+    if (id == plan->chosen_viewpoint()) {
+      EXPECT_EQ(frustum.scale().x(), FrustumStyle{}.chosen_line_width_m);
+      EXPECT_FLOAT_EQ(frustum.color().g(), static_cast<float>(kChosenColour.g));
+    } else {
+      EXPECT_EQ(frustum.scale().x(), FrustumStyle{}.line_width_m);
+    }
+    if (id == 6) {  // where the camera stands: not evaluated
+      EXPECT_FLOAT_EQ(frustum.color().r(), static_cast<float>(kNotEvaluatedColour.r));
+      EXPECT_EQ(label.text(), "6: unreachable");
+    } else {
+      EXPECT_EQ(label.text().rfind(std::to_string(id) + ": ", 0), 0u) << label.text();
+    }
+  }
 }
 
 TEST(PlannerNodeTest, BadInputGivesAClearStatusAndASanePlan) {

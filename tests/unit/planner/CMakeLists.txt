@@ -5,6 +5,7 @@ add_executable(nextview_planner_unit_tests
   prediction_test.cpp
   steps_test.cpp
   strategies_test.cpp
+  viewpoint_markers_test.cpp
   viewpoints_file_test.cpp
   worker_pool_test.cpp
 )
