@@ -11,6 +11,8 @@ add_library(nextview_camera STATIC
   camera.hpp
   arrival.cpp
   arrival.hpp
+  frames.cpp
+  frames.hpp
   opencv_io.cpp
   source.cpp
   source.hpp

@@ -1,9 +1,11 @@
 #include "components/camera/camera.hpp"
 
+#include <array>
 #include <cmath>
-
 #include <cstdlib>
+
 #include "common/convert/msg_convert.hpp"
+#include "components/camera/frames.hpp"
 
 namespace nextview::camera {
 namespace {
@@ -33,15 +35,25 @@ std::unique_ptr<CameraSource> MakeSource(const Camera::Config& c) {
 
 sensor_msgs::msg::CameraInfo MakeCameraInfo(const Calibration& c, bool right) {
   sensor_msgs::msg::CameraInfo info;
-  info.header().frame_id(right ? "camera_right_optical" : "camera_left_optical");
+  info.header().frame_id(right ? kRightOpticalFrame : kLeftOpticalFrame);
   info.width(static_cast<std::uint32_t>(c.width));
   info.height(static_cast<std::uint32_t>(c.height));
   info.distortion_model("plumb_bob");
   info.d(std::vector<double>(5, 0.0));
   info.k({c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1});
   info.r({1, 0, 0, 0, 1, 0, 0, 0, 1});
-  info.p({c.fx, 0, c.cx, right ? -c.fx * c.baseline_m : 0.0, 0, c.fy, c.cy, 0, 0, 0, 1, 0});
+  const Eigen::Matrix<double, 3, 4> P = ProjectionMatrix(c, right);  // right: P[3] = -fx * baseline_m
+  std::array<double, 12> p{};
+  for (int row = 0; row < 3; ++row)
+    for (int col = 0; col < 4; ++col) p[static_cast<std::size_t>(4 * row + col)] = P(row, col);
+  info.p(p);
   return info;
+}
+
+tf2_msgs::msg::TFMessage ToTfMessage(const FrameTransform& t, const builtin_interfaces::msg::Time& stamp) {
+  tf2_msgs::msg::TFMessage message;
+  message.transforms().push_back(convert::ToTransformStampedMsg(t.X_parent_child, t.parent, t.child, stamp));
+  return message;
 }
 
 void FillImage(const sim::ImageU8& image, const char* frame_id, const builtin_interfaces::msg::Time& stamp,
@@ -96,6 +108,13 @@ Camera::Camera(const std::string& name, component::Context& context)
       captures_(status().Counter("captures")),
       commands_(status().Counter("commands")),
       moves_failed_(status().Counter("moves.failed")) {
+  // As tf2_ros's broadcasters: dynamic keep last 100; static latched (transient local, keep last 1).
+  if (PoseTransform(config_.motion, world_.frame, X_world_camera_commanded_))
+    tf_ =
+        std::make_unique<dds::Writer<tf2_msgs::msg::TFMessage>>(participant(), "tf", dds::Qos::Default().KeepLast(100));
+  if (source_->stereo())
+    tf_static_ =
+        std::make_unique<dds::Writer<tf2_msgs::msg::TFMessage>>(participant(), "tf_static", dds::Qos::Latched());
   if (source_->scene() && config_.publish_ground_truth)
     ground_truth_ = std::make_unique<dds::Writer<nextview_msgs::msg::GroundTruth>>(participant(), "sim/ground_truth",
                                                                                    dds::Qos::Latched());
@@ -138,6 +157,11 @@ void Camera::Run() {
     explicit ThreadScope(CameraSource& s) : source(s) { source.BeginThread(); }
     ~ThreadScope() { source.EndThread(); }
   } scope(*source_);
+  if (tf_static_) {
+    builtin_interfaces::msg::Time stamp;
+    component::StampNow(stamp);
+    tf_static_->Write(ToTfMessage(StereoTransform(source_->calibration()), stamp));
+  }
   if (config_.capture_at_start && pose_input_) {
     capture_when_pose_known_ = true;  // where the robot holds the camera is not known yet
   } else if (config_.capture_at_start) {
@@ -242,13 +266,13 @@ void Camera::CaptureAndPublish() {
   component::StampNow(stamp);
   const auto& calibration = source_->calibration();
 
-  FillImage(images.left, "camera_left_optical", stamp, image_msg_);
+  FillImage(images.left, kLeftOpticalFrame, stamp, image_msg_);
   left_image_.Write(image_msg_);
   auto info = MakeCameraInfo(calibration, false);
   info.header().stamp(stamp);
   left_info_.Write(info);
   if (source_->stereo()) {
-    FillImage(images.right, "camera_right_optical", stamp, image_msg_);
+    FillImage(images.right, kRightOpticalFrame, stamp, image_msg_);
     right_image_.Write(image_msg_);
     info = MakeCameraInfo(calibration, true);
     info.header().stamp(stamp);
@@ -268,6 +292,9 @@ void Camera::PublishPose(const builtin_interfaces::msg::Time* capture_stamp) {
   }
   pose.pose() = convert::ToPoseMsg(X_world_camera_commanded_);
   pose_.Write(pose);
+  if (tf_)
+    tf_->Write(
+        ToTfMessage(*PoseTransform(config_.motion, world_.frame, X_world_camera_commanded_), pose.header().stamp()));
   // Again with every capture, not only at the start: a late joiner relies on the latched
   // sample alone, and Fast DDS 2.9 rarely (about 1 episode in 500) never delivers it, not even
   // to a reader created later (eProsima/Fast-DDS#3822 reports the same).

@@ -7,7 +7,8 @@
 /// paper's motion noise) and answers `nextview/move_result`; with motion external a robot
 /// moves it (`nextview/goal_pose` from the planner), the pose is measured (`/tf` or a pose
 /// topic), and a command is captured once the camera has arrived and is still, or the robot
-/// reports the move done.
+/// reports the move done. Its frames go on /tf_static (left -> right optical) and, with motion
+/// internal, /tf (world -> left optical with every pose; frames.hpp).
 /// Topics and the choices behind them: components/camera/README.md.
 
 #include <Eigen/Geometry>
@@ -28,6 +29,7 @@
 #include "nextview_msgs/msg/ViewpointCommand.h"
 #include "sensor_msgs/msg/CameraInfo.h"
 #include "sensor_msgs/msg/Image.h"
+#include "tf2_msgs/msg/TFMessage.h"
 
 namespace nextview::camera {
 
@@ -169,6 +171,10 @@ class Camera final : public component::Component {
   dds::Writer<sensor_msgs::msg::CameraInfo> right_info_;
   dds::Writer<geometry_msgs::msg::PoseStamped> pose_;
   std::unique_ptr<dds::Writer<nextview_msgs::msg::GroundTruth>> ground_truth_;
+  /// motion internal: world -> left optical with every pose (frames.hpp).
+  std::unique_ptr<dds::Writer<tf2_msgs::msg::TFMessage>> tf_;
+  /// Stereo sources: left optical -> right optical, once at start.
+  std::unique_ptr<dds::Writer<tf2_msgs::msg::TFMessage>> tf_static_;
   dds::Reader<nextview_msgs::msg::ViewpointCommand> goto_;
   std::unique_ptr<dds::Writer<nextview_msgs::msg::MoveResult>> move_result_writer_;
   std::unique_ptr<dds::Reader<nextview_msgs::msg::MoveResult>> move_result_reader_;

@@ -1,5 +1,5 @@
 // The camera component over a real DDS domain (in-process: one participant, the component's
-// Run() on a thread), and its start-up failure as a child process. Domains 171-176.
+// Run() on a thread), and its start-up failure as a child process. Domains 171-176, 177, 133 and 135.
 #include "components/camera/camera.hpp"
 
 #include <gtest/gtest.h>
@@ -359,6 +359,65 @@ TEST(CameraComponent, CapturesAtTheCommandedViewpointWithOneStamp) {
   EXPECT_EQ(gt->objects()[0].instance_id(), 1u);
   EXPECT_EQ(gt->header().frame_id(), "world");
   EXPECT_TRUE(SameStamp(gt->header().stamp(), capture->pose.header().stamp()));
+}
+
+/// The camera's transforms: /tf (volatile, as tf2_ros) and /tf_static (latched).
+struct TfReaders {
+  explicit TfReaders(dds::Participant& participant)
+      : tf(participant, "tf", dds::Qos::Default().KeepLast(100)),
+        tf_static(participant, "tf_static", dds::Qos::Latched()) {}
+  dds::Reader<tf2_msgs::msg::TFMessage> tf, tf_static;
+};
+
+void ExpectStereoTransform(dds::Reader<tf2_msgs::msg::TFMessage>& tf_static) {
+  const auto stereo = tf_static.WaitTakeOne(10s);
+  ASSERT_TRUE(stereo);
+  ASSERT_EQ(stereo->transforms().size(), 1u);
+  const auto& t = stereo->transforms()[0];
+  EXPECT_EQ(t.header().frame_id(), "camera_left_optical");
+  EXPECT_EQ(t.child_frame_id(), "camera_right_optical");
+  EXPECT_DOUBLE_EQ(t.transform().translation().x(), sim::StereoCameraConfig{}.baseline_m);  // P[3] = -fx * baseline
+  EXPECT_DOUBLE_EQ(t.transform().translation().y(), 0.0);
+  EXPECT_DOUBLE_EQ(t.transform().rotation().w(), 1.0);
+}
+
+// A camera that moves itself puts each pose on /tf (world frame -> the images' frame) with the
+// capture's stamp, and the stereo pair's transform on /tf_static. Domain 133 (the assigned
+// 232-239 minus 100: Fast DDS computes ports only up to 232).
+TEST(CameraComponent, InternalMotionPublishesItsFramesOnTf) {
+  YAML::Node root = SimConfig();
+  root["world"]["frame"] = "lab";
+  Rig rig(133, root);
+  TfReaders readers(rig.participant);
+  ASSERT_TRUE(readers.tf.WaitForMatched(1, 5s));
+  ExpectStereoTransform(readers.tf_static);
+  rig.Send(3, 1);
+  const Eigen::Isometry3d three = rig.camera->viewpoints()[2].X_world_camera;
+  const auto capture = rig.WaitCapture([&](const PoseStamped& p) { return Near(FromPose(p.pose()), three); });
+  ASSERT_TRUE(capture && capture->left && capture->right);
+  EXPECT_EQ(capture->left->header().frame_id(), "camera_left_optical");
+  EXPECT_EQ(capture->right->header().frame_id(), "camera_right_optical");
+  std::optional<geometry_msgs::msg::TransformStamped> at_capture;
+  for (auto deadline = std::chrono::steady_clock::now() + 10s;
+       !at_capture && std::chrono::steady_clock::now() < deadline;)
+    if (const auto msg = readers.tf.WaitTakeOne(100ms))
+      for (const auto& t : msg->transforms())
+        if (SameStamp(t.header().stamp(), capture->pose.header().stamp())) at_capture = t;
+  ASSERT_TRUE(at_capture);
+  EXPECT_EQ(at_capture->header().frame_id(), "lab");
+  EXPECT_EQ(at_capture->child_frame_id(), capture->left->header().frame_id());
+  EXPECT_TRUE(Near(convert::FromTransformMsg(at_capture->transform()), three));
+}
+
+// On a robot the robot's chain gives world -> left optical: the camera has no /tf writer at
+// all (a second parent would break the tree), only the stereo pair on /tf_static. Domain 135.
+TEST(CameraComponent, ExternalMotionLeavesTheCameraPoseToTheRobotsTf) {
+  YAML::Node root = SimConfig();
+  root["camera"]["motion"] = "external";
+  Rig rig(135, root);
+  TfReaders readers(rig.participant);
+  ExpectStereoTransform(readers.tf_static);
+  EXPECT_FALSE(readers.tf.WaitForMatched(1, 500ms));
 }
 
 TEST(CameraComponent, RejectsUnknownViewpointsAndBadTargetsAndCarriesOn) {

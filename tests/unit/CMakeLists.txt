@@ -20,6 +20,6 @@ add_subdirectory(scene_model)
 add_subdirectory(planner)
 add_subdirectory(robot_sim)
 
-add_executable(nextview_camera_unit_tests camera/arrival_test.cpp)
+add_executable(nextview_camera_unit_tests camera/arrival_test.cpp camera/frames_test.cpp)
 target_link_libraries(nextview_camera_unit_tests PRIVATE nextview_camera GTest::gtest_main nextview_warnings)
 gtest_discover_tests(nextview_camera_unit_tests DISCOVERY_TIMEOUT 60)
