@@ -52,13 +52,13 @@ STATUS_TOPIC=rt/nextview/status
 DEFAULT_NAMES=(camera recognizer scene_model planner robot_sim observer recorder replay loop)
 declare -A PUB SUB
 # Every component reads rt/nextview/reset (a new episode).
-PUB[camera]=rt/camera/left/image_raw,rt/camera/right/image_raw,rt/camera/left/camera_info,rt/camera/right/camera_info,rt/camera/pose,rt/sim/ground_truth,rt/nextview/move_result
+PUB[camera]=rt/camera/left/image_raw,rt/camera/right/image_raw,rt/camera/left/camera_info,rt/camera/right/camera_info,rt/camera/pose,rt/sim/ground_truth,rt/nextview/move_result,rt/tf,rt/tf_static
 SUB[camera]=rt/camera/goto,rt/nextview/move_result,rt/tf,rt/tf_static,rt/nextview/reset
 PUB[recognizer]=rt/recognizer/measurement,rt/recognizer/points
 SUB[recognizer]=rt/camera/left/image_raw,rt/camera/right/image_raw,rt/camera/left/camera_info,rt/camera/right/camera_info,rt/camera/pose,rt/tf,rt/tf_static,rt/nextview/reset
-PUB[scene_model]=rt/scene_model/objects,rt/scene_model/octomap,rt/scene_model/markers
+PUB[scene_model]=rt/scene_model/objects,rt/scene_model/octomap,rt/scene_model/markers,rt/scene_model/octomap_markers,rt/tf
 SUB[scene_model]=rt/recognizer/measurement,rt/recognizer/points,rt/camera/pose,rt/nextview/reset
-PUB[planner]=rt/planner/plan,rt/camera/goto,rt/nextview/goal_pose
+PUB[planner]=rt/planner/plan,rt/camera/goto,rt/nextview/goal_pose,rt/planner/viewpoint_markers
 SUB[planner]=rt/scene_model/objects,rt/scene_model/octomap,rt/camera/pose,rt/nextview/move_result,rt/nextview/reset
 # The simulated robot (a real robot's adapter needs the same).
 PUB[robot_sim]=rt/tf,rt/tf_static,rt/nextview/move_result
