@@ -1,8 +1,5 @@
 #include "components/scene_model/node.hpp"
 
-#include <algorithm>
-#include <cmath>
-#include <cstdio>
 #include <cstring>
 
 #include "common/convert/msg_convert.hpp"
