@@ -31,3 +31,12 @@ add_library(nextview_dds STATIC
 target_include_directories(nextview_dds PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(OpenSSL REQUIRED)
 target_link_libraries(nextview_dds PUBLIC nextview_idl nextview_config fastrtps PRIVATE OpenSSL::Crypto nextview_warnings)
+
+# ROS 2 message definitions (rosbag2's and Foxglove's schemas) and the topic tap: every topic
+# of a known type read raw as writers come and go (the recorder's and the Foxglove bridge's input).
+add_library(nextview_ros2_schema STATIC ros2_schema.cpp ros2_schema.hpp)
+target_include_directories(nextview_ros2_schema PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(nextview_ros2_schema PUBLIC nextview_msg_definitions PRIVATE nextview_warnings)
+add_library(nextview_topic_tap STATIC topic_tap.cpp topic_tap.hpp)
+target_include_directories(nextview_topic_tap PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(nextview_topic_tap PUBLIC nextview_dds PRIVATE nextview_ros2_schema nextview_log nextview_warnings)

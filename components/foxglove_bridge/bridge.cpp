@@ -9,8 +9,7 @@
 
 #include "common/config/section.hpp"
 #include "common/convert/msg_convert.hpp"
-#include "components/recorder/ros2_schema.hpp"
-#include "components/recorder/topic_tap.hpp"
+#include "common/dds/topic_tap.hpp"
 #include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
 #include "rosgraph_msgs/msg/ClockPubSubTypes.h"
 
@@ -82,12 +81,12 @@ FoxgloveBridge::FoxgloveBridge(const std::string& name, component::Context& cont
     if (it == topic_by_channel_.end() || !tap_) return;
     if (it->second != clock_topic_) tap_->SetReading(it->second, has_subscribers);
   });
-  recorder::TopicTapOptions tap_options;
+  dds::TopicTapOptions tap_options;
   tap_options.topics = config_.topics;
   tap_options.read_on_appearance = false;
   // Shallow: a reader the bridge cannot keep up with should lose samples, not pile them up.
   tap_options.depth = 10;
-  tap_ = std::make_unique<recorder::TopicTap>(participant().config(), "nextview_" + name, tap_options);
+  tap_ = std::make_unique<dds::TopicTap>(participant().config(), "nextview_" + name, tap_options);
   status().Gauge("clients", [this] { return server_ ? server_->Stats().clients.size() : 0; });
   log().info("{}: Foxglove WebSocket server on ws://{}:{}{}", name, config_.address, server_->port(),
              config_.client_publish ? ", clients may publish goal poses" : "");
@@ -114,8 +113,8 @@ void FoxgloveBridge::Run() {
   }
   const std::set<std::string> droppable(config_.droppable_types.begin(), config_.droppable_types.end());
   auto next_drop_count = std::chrono::steady_clock::now();
-  recorder::TopicTapHandlers handlers;
-  handlers.topic_appeared = [&](std::size_t index, const recorder::TappedTopic& topic) {
+  dds::TopicTapHandlers handlers;
+  handlers.topic_appeared = [&](std::size_t index, const dds::TappedTopic& topic) {
     ChannelInfo channel;
     channel.topic = topic.ros_topic;
     channel.schema_name = topic.ros_type;
@@ -145,7 +144,7 @@ void FoxgloveBridge::Run() {
     tap_->SetReading(index, false);
     server_->RemoveChannel(id);
   };
-  handlers.sample = [&](const recorder::TappedSample& s) {
+  handlers.sample = [&](const dds::TappedSample& s) {
     std::optional<ChannelId> id;
     {
       std::lock_guard lock(mutex_);

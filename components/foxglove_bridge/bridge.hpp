@@ -21,7 +21,7 @@
 #include "components/foxglove_bridge/ws_server.hpp"
 #include "geometry_msgs/msg/PoseStamped.h"
 
-namespace nextview::recorder {
+namespace nextview::dds {
 class TopicTap;
 }
 
@@ -84,7 +84,7 @@ class FoxgloveBridge final : public component::Component {
   Config config_;
   world::WorldConfig world_;
   std::unique_ptr<Server> server_;
-  std::unique_ptr<recorder::TopicTap> tap_;
+  std::unique_ptr<dds::TopicTap> tap_;
   std::atomic<bool> stop_{false};
 
   /// Tap topic index <-> channel, guarded by mutex_ (the tap's thread and the server's).

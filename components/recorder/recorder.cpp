@@ -1,9 +1,9 @@
 #include "components/recorder/recorder.hpp"
 
 #include "common/dds/raw_type.hpp"
+#include "common/dds/ros2_schema.hpp"
+#include "common/dds/topic_tap.hpp"
 #include "common/log/log.hpp"
-#include "components/recorder/ros2_schema.hpp"
-#include "components/recorder/topic_tap.hpp"
 #include "rosgraph_msgs/msg/Clock.h"
 
 #include <yaml-cpp/yaml.h>
@@ -47,8 +47,8 @@ class Recorder::Impl {
         tap_(dds_config, "nextview_record", {options.topics, true, 1000}) {}
 
   void Run(RecordStats& stats) {
-    TopicTapHandlers handlers;
-    handlers.topic_appeared = [&](std::size_t index, const TappedTopic& topic) {
+    dds::TopicTapHandlers handlers;
+    handlers.topic_appeared = [&](std::size_t index, const dds::TappedTopic& topic) {
       if (index < channels_.size()) return;  // back after its writers had gone: same channel
       if (!schema_ids_.count(topic.ros_type))
         schema_ids_[topic.ros_type] = writer_.AddSchema(topic.ros_type, "ros2msg", topic.definition);
@@ -56,10 +56,10 @@ class Recorder::Impl {
           {topic.ros_topic, writer_.AddChannel(schema_ids_[topic.ros_type], topic.ros_topic, "cdr",
                                                {{"offered_qos_profiles", OfferedQosYaml(topic.writer_qos)}})});
       subscribed_.fetch_add(1);
-      log_->info("recording {} ({}, {}{})", topic.ros_topic, topic.ros_type, topic.reliable ? "reliable" : "best effort",
-                 topic.transient_local ? ", transient local" : "");
+      log_->info("recording {} ({}, {}{})", topic.ros_topic, topic.ros_type,
+                 topic.reliable ? "reliable" : "best effort", topic.transient_local ? ", transient local" : "");
     };
-    handlers.sample = [&](const TappedSample& s) {
+    handlers.sample = [&](const dds::TappedSample& s) {
       auto& channel = channels_[s.topic_index];
       McapMessage m;
       m.channel_id = channel.id;
@@ -88,7 +88,7 @@ class Recorder::Impl {
   std::atomic<std::size_t>& subscribed_;
   std::shared_ptr<spdlog::logger> log_;
   McapWriter writer_;
-  TopicTap tap_;
+  dds::TopicTap tap_;
   std::map<std::string, std::uint16_t> schema_ids_;
   std::vector<Channel> channels_;
 };
@@ -147,7 +147,7 @@ ReplayStats Replay(const dds::DdsConfig& dds_config, const ReplayOptions& option
       log->warn("{}: not a ROS 2 CDR channel, skipped", channel.topic);
       continue;
     }
-    writers[id] = std::make_unique<dds::RawWriter>(participant, channel.topic, DdsTypeName(schema->second.name),
+    writers[id] = std::make_unique<dds::RawWriter>(participant, channel.topic, dds::DdsTypeName(schema->second.name),
                                                    QosFromMetadata(channel.metadata));
   }
   std::optional<dds::Writer<rosgraph_msgs::msg::Clock>> clock;

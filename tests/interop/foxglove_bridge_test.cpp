@@ -1,12 +1,13 @@
 // The live view as Foxglove sees it: Foxglove's own WebSocket client (@foxglove/ws-protocol)
 // and ROS 2 reader (@foxglove/rosmsg2-serialization), in tests/interop/js/foxglove_check.mjs,
-// against `nextview run foxglove_bridge` and `nextview demo --processes`. DDS domains 60-65,
-// WebSocket ports 18760-18765.
+// against `nextview run foxglove_bridge` and `nextview demo --processes`. DDS domains 60-67,
+// WebSocket ports 18760-18767.
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -89,6 +90,7 @@ TEST(FoxgloveBridge, FoxgloveClientsWatchTheWholeDemoLiveAndDecodeEveryMessage) 
   EXPECT_EQ(client.Wait(30s), 0) << Report(client);
   EXPECT_EQ(sdk_client.Wait(30s), 0) << Report(sdk_client);
   EXPECT_NE(sdk_client.Stdout().find("\"subprotocol\": \"foxglove.sdk.v1\""), std::string::npos) << Report(sdk_client);
+  std::cout << "what the client saw:\n" << client.Stdout();
 }
 
 TEST(FoxgloveBridge, AStalledClientLosesItsOwnImagesWhileAnotherGetsEveryHeartbeat) {
@@ -104,8 +106,24 @@ TEST(FoxgloveBridge, AStalledClientLosesItsOwnImagesWhileAnotherGetsEveryHeartbe
   long rss_peak_kb = rss_start_kb;
   while (!client.Wait(200ms)) rss_peak_kb = std::max(rss_peak_kb, ResidentKb(bridge.pid()));
   EXPECT_EQ(client.Wait(1s), 0) << Report(client);
+  std::cout << "what the clients saw:\n"
+            << client.Stdout() << "bridge resident memory " << rss_start_kb << " kB -> peak " << rss_peak_kb << " kB\n";
   // Bounded: the stalled client's queue holds at most twice its limit.
   EXPECT_LT(rss_peak_kb - rss_start_kb, 64 * 1024) << rss_start_kb << " kB -> " << rss_peak_kb << " kB";
+  bridge.Signal(SIGINT);
+  EXPECT_EQ(bridge.Wait(10s), 0) << Report(bridge);
+}
+
+TEST(FoxgloveBridge, UnsubscribingStopsTheData) {
+  constexpr int kDomain = 67, kPort = 18767;
+  Process bridge(RunComponents({"camera", "foxglove_bridge"}, kDomain, kPort, {"camera.rate_hz=10"}));
+  // 6 s of images and heartbeats, then unsubscribed: nothing may come after.
+  Process client(
+      Check("watch", kPort,
+            {"--subscribe", "/camera/left/image_raw,/camera/right/image_raw,/nextview/status", "--duration-s", "6"}));
+  EXPECT_EQ(client.Wait(90s), 0) << Report(client);
+  EXPECT_NE(client.Stdout().find("\"after_unsubscribe\": 0"), std::string::npos) << Report(client);
+  EXPECT_NE(client.Stdout().find("\"server_closed\": false"), std::string::npos) << Report(client);
   bridge.Signal(SIGINT);
   EXPECT_EQ(bridge.Wait(10s), 0) << Report(bridge);
 }
@@ -145,6 +163,23 @@ TEST(FoxgloveBridge, WithoutClientPublishAClientGoalIsRefused) {
   constexpr int kDomain = 64, kPort = 18764;
   Process bridge(RunComponents({"foxglove_bridge"}, kDomain, kPort));
   Process client(Check("publish", kPort, {"--topic", "/nextview/goal_pose", "--expect-refusal", "1"}));
+  EXPECT_EQ(client.Wait(60s), 0) << Report(client);
+  bridge.Signal(SIGINT);
+  EXPECT_EQ(bridge.Wait(10s), 0) << Report(bridge);
+}
+
+TEST(FoxgloveBridge, AChannelComesWithItsWriterAndGoesWithIt) {
+  constexpr int kDomain = 66, kPort = 18766;
+  Process bridge(RunComponents({"foxglove_bridge"}, kDomain, kPort));
+  Process client(Check("follow", kPort, {"--topic", "/camera/pose", "--duration-s", "60"}));
+  {
+    dds::Participant participant(DomainConfig(kDomain), "pose_source");
+    dds::Writer<geometry_msgs::msg::PoseStamped> pose(participant, "camera/pose", dds::Qos::Default());
+    const auto deadline = std::chrono::steady_clock::now() + 30s;
+    while (client.Stdout().find("advertised") == std::string::npos && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(50ms);
+    ASSERT_NE(client.Stdout().find("advertised"), std::string::npos) << Report(client);
+  }  // the writer leaves
   EXPECT_EQ(client.Wait(60s), 0) << Report(client);
   bridge.Signal(SIGINT);
   EXPECT_EQ(bridge.Wait(10s), 0) << Report(bridge);

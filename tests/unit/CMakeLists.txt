@@ -12,7 +12,7 @@ add_subdirectory(evaluator)
 add_subdirectory(nextview)
 
 add_executable(nextview_recorder_unit_tests recorder/mcap_test.cpp)
-target_link_libraries(nextview_recorder_unit_tests PRIVATE nextview_mcap GTest::gtest_main nextview_warnings)
+target_link_libraries(nextview_recorder_unit_tests PRIVATE nextview_mcap nextview_ros2_schema GTest::gtest_main nextview_warnings)
 gtest_discover_tests(nextview_recorder_unit_tests DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(recognizer)

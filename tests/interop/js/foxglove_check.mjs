@@ -10,6 +10,8 @@
 //   stall    two clients: one subscribes to --subscribe and stops reading for --stall-s, the
 //            other watches /nextview/status; reports the watcher's largest gap per component.
 //   malformed  sends bad frames on one connection, watches /nextview/status on another.
+//   follow   waits for --topic to be advertised (prints "advertised"), then for it to be
+//            unadvertised once its writer leaves (prints "unadvertised").
 //   time     expects the `time` capability and time frames within --time-range-s LO,HI (seconds).
 //   publish  advertises --topic as geometry_msgs/msg/PoseStamped and sends a goal in the world
 //            frame, one in "map" and one cut short; the bridge's status must count one taken and
@@ -133,10 +135,12 @@ function quaternionOf(r) {
 async function watch() {
   const models = new Map();  // stamp -> SceneModel
   const objectFrames = [];   // [stamp, transform]
+  const shapeMarkers = [];   // the "shape" markers of scene_model/markers
   let cameraFrames = 0;
   const { ws, client, state } = await connect(opt.subprotocol, (c) =>
     track(c, opt.subscribe, (topic, m) => {
       if (topic === "/scene_model/objects") models.set(stampKey(m.header), m);
+      if (topic === "/scene_model/markers") for (const k of m.markers) if (k.ns === "shape") shapeMarkers.push(k);
       if (topic === "/tf")
         for (const t of m.transforms) {
           if (t.child_frame_id.startsWith("object_")) objectFrames.push(t);
@@ -166,30 +170,37 @@ async function watch() {
   for (const t of opt["expect-topics"]) if (!advertised.has(t) && !state.counts[t]) fail(`${t} was never advertised`);
   for (const t of opt.subscribe) if (!state.counts[t]) fail(`no message on ${t}`);
   if (opt.layout) for (const t of layoutTopics(opt.layout)) if (!advertised.has(t)) fail(`layout ${opt.layout} names ${t}, never advertised`);
-  // Each object frame on /tf is the dominant component's mean of the model with its stamp.
-  let framesChecked = 0;
-  for (const t of objectFrames) {
-    const model = models.get(stampKey(t.header));
-    if (!model) continue;
-    const id = Number(t.child_frame_id.slice("object_".length));
+  // Each object frame on /tf, and each object's shape marker, is the dominant component's
+  // mean of the scene model with its stamp.
+  const checkPose = (what, header, id, p, q) => {
+    const model = models.get(stampKey(header));
+    if (!model) return false;
     const object = model.objects.find((o) => o.instance_id === id);
     if (!object) {
-      fail(`/tf ${t.child_frame_id}: no such object in the scene model of its stamp`);
-      continue;
+      fail(`${what}: no object ${id} in the scene model of its stamp`);
+      return false;
     }
     const dominant = object.components.reduce((a, b) => (b.weight > a.weight ? b : a));
-    const p = t.transform.translation;
-    const q = t.transform.rotation;
     const mean = Array.from(dominant.mean);
     const dp = Math.max(Math.abs(p.x - mean[0]), Math.abs(p.y - mean[1]), Math.abs(p.z - mean[2]));
     const e = quaternionOf(mean.slice(3));
     const dot = Math.abs(q.x * e[0] + q.y * e[1] + q.z * e[2] + q.w * e[3]);
     const dAngle = 2 * Math.acos(Math.min(1, dot));
-    if (dp > 1e-6 || dAngle > 1e-6) fail(`/tf ${t.child_frame_id}: off the model by ${dp} m, ${dAngle} rad`);
-    if (t.header.frame_id !== model.header.frame_id)
-      fail(`/tf ${t.child_frame_id}: parent ${t.header.frame_id}, the model's frame is ${model.header.frame_id}`);
-    framesChecked++;
+    if (dp > 1e-6 || dAngle > 1e-6) fail(`${what}: off the model by ${dp} m, ${dAngle} rad`);
+    if (header.frame_id !== model.header.frame_id)
+      fail(`${what}: frame ${header.frame_id}, the model's frame is ${model.header.frame_id}`);
+    return true;
+  };
+  let framesChecked = 0;
+  for (const t of objectFrames) {
+    const id = Number(t.child_frame_id.slice("object_".length));
+    if (checkPose(`/tf ${t.child_frame_id}`, t.header, id, t.transform.translation, t.transform.rotation)) framesChecked++;
   }
+  let shapesChecked = 0;
+  for (const k of shapeMarkers)
+    if (checkPose(`shape marker ${k.id}`, k.header, k.id, k.pose.position, k.pose.orientation)) shapesChecked++;
+  if (opt.subscribe.includes("/scene_model/markers") && opt.subscribe.includes("/scene_model/objects") && shapesChecked === 0)
+    fail("no shape marker could be matched with a scene model");
   if (opt.subscribe.includes("/tf") && opt.subscribe.includes("/scene_model/objects") && framesChecked === 0)
     fail("no object frame on /tf could be matched with a scene model");
   return {
@@ -199,6 +210,7 @@ async function watch() {
     advertised: [...advertised].sort(),
     counts: state.counts,
     object_frames_checked: framesChecked,
+    shape_markers_checked: shapesChecked,
     camera_frames: cameraFrames,
     after_unsubscribe: afterUnsubscribe,
     server_closed: !open,
@@ -367,8 +379,37 @@ async function time() {
   return { time_frames: times.length, first_s: times[0], last_s: times[times.length - 1] };
 }
 
+async function follow() {
+  const events = [];
+  let channelId = null;
+  const { ws, state } = await connect(opt.subprotocol, (c) => {
+    const st = track(c, []);
+    c.on("advertise", (channels) => {
+      const channel = channels.find((ch) => ch.topic === opt.topic);
+      if (channel && channelId === null) {
+        channelId = channel.id;
+        events.push("advertised");
+        console.log("advertised");
+      }
+    });
+    c.on("unadvertise", (ids) => {
+      if (ids.includes(channelId) && !events.includes("unadvertised")) {
+        events.push("unadvertised");
+        console.log("unadvertised");
+      }
+    });
+    return st;
+  });
+  const deadline = Date.now() + durationS * 1000;
+  while (!events.includes("unadvertised") && Date.now() < deadline) await sleep(50);
+  ws.close();
+  if (!events.includes("advertised")) fail(`${opt.topic} was never advertised`);
+  else if (!events.includes("unadvertised")) fail(`${opt.topic} was not unadvertised when its writer left`);
+  return { events, channels_left: [...state.channels.values()].map((c) => c.topic) };
+}
+
 try {
-  const modes = { watch, stall, malformed, publish, time };
+  const modes = { watch, stall, malformed, publish, time, follow };
   if (!modes[mode]) throw new Error(`unknown mode '${mode}' (watch, stall, malformed)`);
   const result = await modes[mode]();
   console.log(JSON.stringify({ ...result, failures }, null, 1));

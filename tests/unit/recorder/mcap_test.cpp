@@ -1,5 +1,5 @@
 #include "components/recorder/mcap.hpp"
-#include "components/recorder/ros2_schema.hpp"
+#include "common/dds/ros2_schema.hpp"
 
 #include <gtest/gtest.h>
 
@@ -31,7 +31,7 @@ void WriteFile(const std::string& path, Compression compression, const std::vect
                std::size_t chunk_size = 2000) {
   McapWriter writer(path, {compression, chunk_size, "ros2", "test"});
   const auto schema =
-      writer.AddSchema("sensor_msgs/msg/Image", "ros2msg", *Ros2MessageDefinition("sensor_msgs/msg/Image"));
+      writer.AddSchema("sensor_msgs/msg/Image", "ros2msg", *dds::Ros2MessageDefinition("sensor_msgs/msg/Image"));
   writer.AddChannel(schema, "/a", "cdr", {{"offered_qos_profiles", "- reliability: 1\n"}});
   writer.AddChannel(schema, "/b", "cdr", {});
   for (const auto& m : messages) writer.Write(m);
@@ -116,7 +116,7 @@ TEST(Mcap, NotAnMcapFileIsRejectedWithItsName) {
 }
 
 TEST(Ros2Schema, FullDefinitionIncludesEveryDependencyOnce) {
-  const auto text = Ros2MessageDefinition("visualization_msgs/msg/MarkerArray");
+  const auto text = dds::Ros2MessageDefinition("visualization_msgs/msg/MarkerArray");
   ASSERT_TRUE(text.has_value());
   for (const char* dependency :
        {"MSG: visualization_msgs/Marker\n", "MSG: std_msgs/Header\n", "MSG: builtin_interfaces/Time\n",
@@ -125,8 +125,8 @@ TEST(Ros2Schema, FullDefinitionIncludesEveryDependencyOnce) {
     EXPECT_NE(first, std::string::npos) << dependency;
     EXPECT_EQ(text->find(dependency, first + 1), std::string::npos) << dependency;
   }
-  EXPECT_FALSE(Ros2MessageDefinition("unknown_msgs/msg/Thing").has_value());
-  EXPECT_EQ(DdsTypeName("sensor_msgs/msg/Image"), "sensor_msgs::msg::dds_::Image_");
+  EXPECT_FALSE(dds::Ros2MessageDefinition("unknown_msgs/msg/Thing").has_value());
+  EXPECT_EQ(dds::DdsTypeName("sensor_msgs/msg/Image"), "sensor_msgs::msg::dds_::Image_");
 }
 
 }  // namespace

@@ -1,9 +1,9 @@
-#include "components/recorder/topic_tap.hpp"
+#include "common/dds/topic_tap.hpp"
 
 #include "common/dds/duration.hpp"
+#include "common/dds/ros2_schema.hpp"
 #include "common/dds/topic_names.hpp"
 #include "common/log/log.hpp"
-#include "components/recorder/ros2_schema.hpp"
 
 #include <fastdds/dds/core/condition/GuardCondition.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
@@ -16,7 +16,7 @@
 #include <set>
 #include <thread>
 
-namespace nextview::recorder {
+namespace nextview::dds {
 namespace fdds = eprosima::fastdds::dds;
 namespace rtps = eprosima::fastrtps::rtps;
 
@@ -38,12 +38,12 @@ std::string NormalizeRosTopic(const std::string& topic) {
 
 class TopicTap::Impl : public fdds::DomainParticipantListener {
  public:
-  Impl(const dds::DdsConfig& dds_config, const std::string& participant_name, TopicTapOptions options)
+  Impl(const DdsConfig& dds_config, const std::string& participant_name, TopicTapOptions options)
       : options_(std::move(options)), log_(log::Get(participant_name)) {
     for (const auto& t : options_.topics) wanted_.insert(NormalizeRosTopic(t));
-    dds::DdsConfig all_endpoints = dds_config;
+    DdsConfig all_endpoints = dds_config;
     all_endpoints.discovery_super_client = true;
-    participant_ = std::make_unique<dds::Participant>(all_endpoints, participant_name);
+    participant_ = std::make_unique<Participant>(all_endpoints, participant_name);
     waitset_.attach_condition(wake_);
     participant_->native().set_listener(this, fdds::StatusMask::none());
   }
@@ -86,7 +86,7 @@ class TopicTap::Impl : public fdds::DomainParticipantListener {
       ApplyEvents(handlers);
       ApplyReadingRequests();
       active.clear();
-      waitset_.wait(active, dds::ToDdsDuration(kPollInterval));
+      waitset_.wait(active, ToDdsDuration(kPollInterval));
       wake_.set_trigger_value(false);
       for (std::size_t i = 0; i < topics_.size(); ++i) Drain(i, handlers);
       if (handlers.idle) handlers.idle();
@@ -118,7 +118,7 @@ class TopicTap::Impl : public fdds::DomainParticipantListener {
     TappedTopic info;
     std::set<rtps::GUID_t> writers;
     bool want_reading{false};
-    std::unique_ptr<dds::RawReader> reader;
+    std::unique_ptr<RawReader> reader;
   };
 
   void ApplyEvents(const TopicTapHandlers& handlers) {
@@ -150,7 +150,7 @@ class TopicTap::Impl : public fdds::DomainParticipantListener {
 
   void Adopt(const std::string& dds_topic, const std::vector<const Event*>& offers, const TopicTapHandlers& handlers) {
     if (dds_topic.rfind("rt/", 0) != 0) return;  // not a ROS topic
-    const std::string ros_topic = dds::ToRosTopicName(dds_topic);
+    const std::string ros_topic = ToRosTopicName(dds_topic);
     if (!wanted_.empty() && !wanted_.count(ros_topic)) return;
     const auto known = index_by_topic_.find(ros_topic);
     if (known != index_by_topic_.end()) {
@@ -167,7 +167,7 @@ class TopicTap::Impl : public fdds::DomainParticipantListener {
         handlers.topic_appeared(known->second, topic.info);
       return;
     }
-    const std::string ros_type = dds::ToRosTypeName(offers.front()->dds_type);
+    const std::string ros_type = ToRosTypeName(offers.front()->dds_type);
     const auto definition = Ros2MessageDefinition(ros_type);
     if (!definition) {
       if (warned_types_.insert(ros_type).second)
@@ -211,12 +211,12 @@ class TopicTap::Impl : public fdds::DomainParticipantListener {
   void UpdateReader(std::size_t index) {
     auto& topic = topics_[index];
     if (topic.want_reading && !topic.reader) {
-      const dds::Qos qos{topic.info.reliable, topic.info.transient_local, options_.depth};
-      topic.reader = std::make_unique<dds::RawReader>(*participant_, topic.info.ros_topic, topic.info.dds_type, qos);
+      const Qos qos{topic.info.reliable, topic.info.transient_local, options_.depth};
+      topic.reader = std::make_unique<RawReader>(*participant_, topic.info.ros_topic, topic.info.dds_type, qos);
       waitset_.attach_condition(topic.reader->condition());
       log_->debug("reading {} ({}, {}{})", topic.info.ros_topic, topic.info.ros_type,
-                 topic.info.reliable ? "reliable" : "best effort",
-                 topic.info.transient_local ? ", transient local" : "");
+                  topic.info.reliable ? "reliable" : "best effort",
+                  topic.info.transient_local ? ", transient local" : "");
     } else if (!topic.want_reading && topic.reader) {
       waitset_.detach_condition(topic.reader->condition());
       topic.reader.reset();
@@ -227,7 +227,7 @@ class TopicTap::Impl : public fdds::DomainParticipantListener {
   void Drain(std::size_t index, const TopicTapHandlers& handlers) {
     auto& topic = topics_[index];
     if (!topic.reader) return;
-    topic.reader->TakeAll([&](const dds::RawSample& sample, const fdds::SampleInfo& info) {
+    topic.reader->TakeAll([&](const RawSample& sample, const fdds::SampleInfo& info) {
       if (!handlers.sample) return;
       handlers.sample({index, &sample, ToNs(info.reception_timestamp), ToNs(info.source_timestamp)});
     });
@@ -235,7 +235,7 @@ class TopicTap::Impl : public fdds::DomainParticipantListener {
 
   TopicTapOptions options_;
   std::shared_ptr<spdlog::logger> log_;
-  std::unique_ptr<dds::Participant> participant_;
+  std::unique_ptr<Participant> participant_;
   fdds::WaitSet waitset_;
   fdds::GuardCondition wake_;
   std::atomic<bool> stop_{false};
@@ -248,11 +248,11 @@ class TopicTap::Impl : public fdds::DomainParticipantListener {
   std::map<rtps::GUID_t, std::size_t> writer_topic_;
 };
 
-TopicTap::TopicTap(const dds::DdsConfig& dds_config, const std::string& participant_name, TopicTapOptions options)
+TopicTap::TopicTap(const DdsConfig& dds_config, const std::string& participant_name, TopicTapOptions options)
     : impl_(std::make_unique<Impl>(dds_config, participant_name, std::move(options))) {}
 TopicTap::~TopicTap() = default;
 void TopicTap::Run(const TopicTapHandlers& handlers) { impl_->Run(handlers); }
 void TopicTap::Stop() { impl_->Stop(); }
 void TopicTap::SetReading(std::size_t topic_index, bool read) { impl_->SetReading(topic_index, read); }
 
-}  // namespace nextview::recorder
+}  // namespace nextview::dds

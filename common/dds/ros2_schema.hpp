@@ -7,7 +7,7 @@
 #include <optional>
 #include <string>
 
-namespace nextview::recorder {
+namespace nextview::dds {
 
 /// @param ros_type e.g. "sensor_msgs/msg/Image". @return nothing for a type nextview does not know.
 std::optional<std::string> Ros2MessageDefinition(const std::string& ros_type);
@@ -15,4 +15,4 @@ std::optional<std::string> Ros2MessageDefinition(const std::string& ros_type);
 /// "sensor_msgs/msg/Image" -> "sensor_msgs::msg::dds_::Image_" (the DDS type name ROS 2 uses).
 std::string DdsTypeName(const std::string& ros_type);
 
-}  // namespace nextview::recorder
+}  // namespace nextview::dds

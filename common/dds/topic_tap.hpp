@@ -15,7 +15,7 @@
 #include <utility>
 #include <vector>
 
-namespace nextview::recorder {
+namespace nextview::dds {
 
 /// One ROS topic of a known type, as its writers offer it.
 struct TappedTopic {
@@ -34,7 +34,7 @@ struct TappedTopic {
 /// One sample as received.
 struct TappedSample {
   std::size_t topic_index{0};  ///< into the topics in order of appearance
-  const dds::RawSample* sample{nullptr};
+  const RawSample* sample{nullptr};
   std::uint64_t log_time_ns{0};      ///< reception, system clock
   std::uint64_t publish_time_ns{0};  ///< the writer's source timestamp
 };
@@ -61,8 +61,8 @@ struct TopicTapHandlers {
 
 class TopicTap {
  public:
-  /// @throws dds::DdsError when the participant cannot be created.
-  TopicTap(const dds::DdsConfig& dds_config, const std::string& participant_name, TopicTapOptions options);
+  /// @throws DdsError when the participant cannot be created.
+  TopicTap(const DdsConfig& dds_config, const std::string& participant_name, TopicTapOptions options);
   ~TopicTap();
   TopicTap(const TopicTap&) = delete;
   TopicTap& operator=(const TopicTap&) = delete;
@@ -80,4 +80,4 @@ class TopicTap {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace nextview::recorder
+}  // namespace nextview::dds

@@ -1,4 +1,4 @@
-#include "components/recorder/ros2_schema.hpp"
+#include "common/dds/ros2_schema.hpp"
 
 #include "nextview_idl/msg_definitions.hpp"
 
@@ -6,7 +6,7 @@
 #include <sstream>
 #include <vector>
 
-namespace nextview::recorder {
+namespace nextview::dds {
 namespace {
 
 const std::set<std::string>& Primitives() {
@@ -78,4 +78,4 @@ std::string DdsTypeName(const std::string& ros_type) {
   return out + "::dds_::" + ros_type.substr(last + 1) + "_";
 }
 
-}  // namespace nextview::recorder
+}  // namespace nextview::dds
