@@ -60,11 +60,19 @@ FoxgloveBridge::FoxgloveBridge(const std::string& name, component::Context& cont
   options.send_buffer_limit_bytes = config_.send_buffer_limit_bytes;
   options.client_publish = config_.client_publish;
   options.time_capability = config_.use_sim_time;
+  dds::TopicTapOptions tap_options;
+  tap_options.topics = config_.topics;
+  tap_options.read_on_appearance = false;  // a topic is read only while someone watches it
+  // Shallow: a reader the bridge cannot keep up with should lose samples, not pile them up.
+  tap_options.depth = 10;
   try {
+    tap_ = std::make_unique<dds::TopicTap>(participant().config(), "nextview_" + name, tap_options);
     server_ = std::make_unique<Server>(options);
-  } catch (const std::runtime_error& e) {
+  } catch (const std::exception& e) {
     if (config_.required) throw;
-    status().Reject("listen", e.what());
+    server_.reset();
+    tap_.reset();
+    status().Reject("start", e.what());
     log().warn("{}: {}; running on without a live view", name, e.what());
     return;
   }
@@ -74,19 +82,12 @@ FoxgloveBridge::FoxgloveBridge(const std::string& name, component::Context& cont
           std::make_unique<dds::Writer<geometry_msgs::msg::PoseStamped>>(participant(), topic, dds::Qos::Default());
     server_->OnClientPublication([this](const ClientPublication& p) { OnClientPublication(p); });
   }
-  // The tap reads a topic only while someone watches it.
   server_->OnSubscribersChanged([this](ChannelId channel, bool has_subscribers) {
     std::lock_guard lock(mutex_);
     const auto it = topic_by_channel_.find(channel);
-    if (it == topic_by_channel_.end() || !tap_) return;
+    if (it == topic_by_channel_.end()) return;
     if (it->second != clock_topic_) tap_->SetReading(it->second, has_subscribers);
   });
-  dds::TopicTapOptions tap_options;
-  tap_options.topics = config_.topics;
-  tap_options.read_on_appearance = false;
-  // Shallow: a reader the bridge cannot keep up with should lose samples, not pile them up.
-  tap_options.depth = 10;
-  tap_ = std::make_unique<dds::TopicTap>(participant().config(), "nextview_" + name, tap_options);
   status().Gauge("clients", [this] { return server_ ? server_->Stats().clients.size() : 0; });
   log().info("{}: Foxglove WebSocket server on ws://{}:{}{}", name, config_.address, server_->port(),
              config_.client_publish ? ", clients may publish goal poses" : "");
@@ -101,13 +102,12 @@ FoxgloveBridge::~FoxgloveBridge() {
 std::uint16_t FoxgloveBridge::port() const { return server_ ? server_->port() : 0; }
 
 void FoxgloveBridge::Stop() {
-  stop_.store(true);
   if (tap_) tap_->Stop();
   Component::Stop();
 }
 
 void FoxgloveBridge::Run() {
-  if (!tap_) {  // no server: nothing to do but wait for the stop
+  if (!tap_) {  // no live view: nothing to do but wait for the stop
     Component::Run();
     return;
   }

@@ -85,7 +85,6 @@ class FoxgloveBridge final : public component::Component {
   world::WorldConfig world_;
   std::unique_ptr<Server> server_;
   std::unique_ptr<dds::TopicTap> tap_;
-  std::atomic<bool> stop_{false};
 
   /// Tap topic index <-> channel, guarded by mutex_ (the tap's thread and the server's).
   std::mutex mutex_;

@@ -12,13 +12,13 @@
 #include <thread>
 
 #include "common/config/config.hpp"
+#include "common/config/section.hpp"
 #include "common/convert/msg_convert.hpp"
 #include "common/dds/participant.hpp"
 #include "common/sim/camera.hpp"
 #include "common/sim/image.hpp"
 #include "common/world/world.hpp"
 #include "components/evaluator/plots.hpp"
-#include "common/config/section.hpp"
 #include "components/foxglove_bridge/bridge.hpp"
 #include "components/nextview/episode.hpp"
 #include "components/recognizer/recognizer_node.hpp"
@@ -248,12 +248,11 @@ std::string Header(const DemoOptions& options, int domain_id) {
         "decides scene, strategy and exploration)\n",
         domain_id);
   }
-  std::string text =
-      fmt::format("nextview demo: scene {}, strategy {}{} (profile {}), components {}{} on DDS domain {}\n",
-                  options.scene, options.strategy,
-                  PlannerExplores(options.config_root) ? " with exploration of occluded space" : "", options.profile,
-                  options.processes ? "in separate processes" : "in this process",
-                  options.robot ? ", the camera on the simulated robot" : "", domain_id);
+  std::string text = fmt::format(
+      "nextview demo: scene {}, strategy {}{} (profile {}), components {}{} on DDS domain {}\n", options.scene,
+      options.strategy, PlannerExplores(options.config_root) ? " with exploration of occluded space" : "",
+      options.profile, options.processes ? "in separate processes" : "in this process",
+      options.robot ? ", the camera on the simulated robot" : "", domain_id);
   if (options.view) {
     const auto bridge = config::LoadSection<foxglove::FoxgloveBridge::Config>(options.config_root, "foxglove_bridge");
     text += fmt::format("live view: open Foxglove on ws://{}:{} (layout: deploy/foxglove/nextview.json)\n",

@@ -444,9 +444,10 @@ Command AddReplay(CLI::App& cli, ReplayArgs& args) {
   replay->add_option("file", o.input_path, "MCAP file")->required()->check(CLI::ExistingFile);
   replay->add_option("--rate", o.rate, "playback speed factor")->check(CLI::PositiveNumber);
   replay->add_flag("--loop", o.loop, "start again at the end");
-  replay->add_option("--clock", o.clock_hz,
-                     "also publish the recording's time on /clock (rosgraph_msgs/Clock) this often (Hz), as "
-                     "`ros2 bag play --clock`; the Foxglove bridge with use_sim_time shows it as Foxglove's time")
+  replay
+      ->add_option("--clock", o.clock_hz,
+                   "also publish the recording's time on /clock (rosgraph_msgs/Clock) this often (Hz), as "
+                   "`ros2 bag play --clock`; the Foxglove bridge with use_sim_time shows it as Foxglove's time")
       ->check(CLI::Range(1.0, 1000.0));
   replay->add_option("--topics", o.topics, "only these ROS topics (repeatable)")->allow_extra_args(false);
   replay->add_option("--start-offset-s", o.start_offset_s, "skip this much of the recording's start")

@@ -206,7 +206,7 @@ TEST(Demo, InProcessesStopsAtASignalWithItsComponents) {
          !demo.Wait(std::chrono::milliseconds(200)).has_value()) {
   }
   ASSERT_FALSE(ReadText(out + "/steps.jsonl").empty()) << demo.Stdout() << demo.Stderr();
-  EXPECT_EQ(ProcessesMentioning(config).size(), 4u) << "camera, recognizer, scene model, planner";
+  EXPECT_EQ(ProcessesMentioning(config).size(), 5u) << "camera, recognizer, scene model, planner, the live view";
   demo.Signal(SIGINT);
   const auto code = demo.Wait(std::chrono::seconds(15));
   ASSERT_TRUE(code.has_value()) << "still running 15 s after SIGINT";

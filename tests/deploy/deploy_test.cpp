@@ -260,8 +260,8 @@ class Security : public ::testing::Test {
 };
 
 TEST_F(Security, ScriptMaterialVerifiesAndEveryComponentHasAnIdentity) {
-  for (const auto* id : {"camera", "recognizer", "scene_model", "planner", "robot_sim", "foxglove_bridge", "observer", "recorder",
-                         "replay", "loop", "limited"}) {
+  for (const auto* id : {"camera", "recognizer", "scene_model", "planner", "robot_sim", "foxglove_bridge", "observer",
+                         "recorder", "replay", "loop", "limited"}) {
     EXPECT_EQ(VerifyError(dds::SecurityFilesFor(root_ / "good", id)), "") << id;
   }
   EXPECT_EQ(dds::DefaultSecurityIdentity("nextview_camera"), "camera");

@@ -1,7 +1,7 @@
 // The live view as Foxglove sees it: Foxglove's own WebSocket client (@foxglove/ws-protocol)
 // and ROS 2 reader (@foxglove/rosmsg2-serialization), in tests/interop/js/foxglove_check.mjs,
-// against `nextview run foxglove_bridge` and `nextview demo --processes`. DDS domains 60-67,
-// WebSocket ports 18760-18767.
+// against `nextview run foxglove_bridge` and `nextview demo --processes`. DDS domains 60-68,
+// WebSocket ports 18760-18768.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -112,6 +112,34 @@ TEST(FoxgloveBridge, AStalledClientLosesItsOwnImagesWhileAnotherGetsEveryHeartbe
   EXPECT_LT(rss_peak_kb - rss_start_kb, 64 * 1024) << rss_start_kb << " kB -> " << rss_peak_kb << " kB";
   bridge.Signal(SIGINT);
   EXPECT_EQ(bridge.Wait(10s), 0) << Report(bridge);
+}
+
+TEST(FoxgloveBridge, APortInUseEndsTheBridgeUnlessItIsOptionalAndBadOptionsAreNamed) {
+  constexpr int kDomain = 68, kPort = 18768;
+  Process first(RunComponents({"foxglove_bridge"}, kDomain, kPort));
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  while (first.Stderr().find("Foxglove WebSocket server on") == std::string::npos &&
+         std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(50ms);
+  Process second(RunComponents({"foxglove_bridge"}, kDomain, kPort));
+  EXPECT_EQ(second.Wait(20s), 1) << Report(second);
+  EXPECT_NE(second.Stderr().find("cannot listen on 127.0.0.1:" + std::to_string(kPort)), std::string::npos)
+      << Report(second);
+  // As the demo runs it: without the port, the rest goes on.
+  Process optional(RunComponents({"foxglove_bridge"}, kDomain, kPort, {"foxglove_bridge.required=false"}));
+  EXPECT_FALSE(optional.Wait(3s)) << Report(optional);
+  EXPECT_NE(optional.Stderr().find("running on without a live view"), std::string::npos) << Report(optional);
+  optional.Signal(SIGINT);
+  EXPECT_EQ(optional.Wait(10s), 0) << Report(optional);
+  first.Signal(SIGINT);
+  EXPECT_EQ(first.Wait(10s), 0) << Report(first);
+
+  Process bad_port(RunComponents({"foxglove_bridge"}, kDomain, 70000));
+  EXPECT_EQ(bad_port.Wait(20s), 2) << Report(bad_port);
+  EXPECT_NE(bad_port.Stderr().find("foxglove_bridge.port"), std::string::npos) << Report(bad_port);
+  Process bad_address(RunComponents({"foxglove_bridge"}, kDomain, kPort, {"foxglove_bridge.address=not-an-address"}));
+  EXPECT_EQ(bad_address.Wait(20s), 1) << Report(bad_address);
+  EXPECT_NE(bad_address.Stderr().find("not-an-address"), std::string::npos) << Report(bad_address);
 }
 
 TEST(FoxgloveBridge, UnsubscribingStopsTheData) {

@@ -65,12 +65,13 @@ async function connect(subprotocol, setup = () => null) {
 
 /// Channels and their decoders as advertised; subscriptions by topic.
 function track(client, wanted, onMessage) {
-  const state = { serverInfo: null, channels: new Map(), readers: new Map(), subs: new Map(), counts: {} };
+  const state = { serverInfo: null, channels: new Map(), everAdvertised: new Set(), readers: new Map(), subs: new Map(), counts: {} };
   client.on("serverInfo", (info) => (state.serverInfo = info));
   client.on("status", (s) => (state.lastStatus = s));
   client.on("advertise", (channels) => {
     for (const c of channels) {
       state.channels.set(c.id, c);
+      state.everAdvertised.add(c.topic);
       if (c.schemaEncoding !== "ros2msg" || c.encoding !== "cdr")
         fail(`${c.topic}: advertised as ${c.schemaEncoding}/${c.encoding}, not ros2msg/cdr`);
       try {
@@ -166,7 +167,8 @@ async function watch() {
   }
   if (!state.serverInfo) fail("no serverInfo");
   else if (!state.serverInfo.supportedEncodings?.includes("cdr")) fail("serverInfo does not offer cdr");
-  const advertised = new Set([...state.channels.values()].map((c) => c.topic));
+  // Ever advertised: at the end the loop's writers leave and their channels go.
+  const advertised = state.everAdvertised;
   for (const t of opt["expect-topics"]) if (!advertised.has(t) && !state.counts[t]) fail(`${t} was never advertised`);
   for (const t of opt.subscribe) if (!state.counts[t]) fail(`no message on ${t}`);
   if (opt.layout) for (const t of layoutTopics(opt.layout)) if (!advertised.has(t)) fail(`layout ${opt.layout} names ${t}, never advertised`);
