@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "common/config/section.hpp"
+#include "common/convert/marker_msgs.hpp"
 #include "common/convert/msg_convert.hpp"
 #include "common/estimation/errors.hpp"
 
@@ -76,20 +77,10 @@ visualization_msgs::msg::MarkerArray MakeViewpointMarkers(const Plan& plan, std:
                                                           const builtin_interfaces::msg::Time& stamp) {
   namespace marker = visualization_msgs::msg::Marker_Constants;
   const auto base = [&](const char* ns, std::int32_t id, std::int32_t type) {
-    visualization_msgs::msg::Marker m;
-    m.header().frame_id(frame_id);
-    m.header().stamp(stamp);
-    m.ns(ns);
-    m.id(id);
-    m.type(type);
-    m.action(marker::ADD);
-    m.pose().orientation().w(1.0);
-    return m;
+    return convert::MakeMarker(frame_id, stamp, ns, id, type);
   };
   visualization_msgs::msg::MarkerArray array;
-  auto clear = base("", 0, marker::LINE_LIST);
-  clear.action(marker::DELETEALL);  // a viewpoint no longer in the plan vanishes
-  array.markers().push_back(clear);
+  array.markers().push_back(convert::DeleteAllMarkers(frame_id, stamp));  // a viewpoint no longer planned vanishes
   for (const auto& g : MakeViewpointGlyphs(plan, candidates, intrinsics)) {
     const auto id = static_cast<std::int32_t>(g.viewpoint_id);
     auto frustum = base("frustum", id, marker::LINE_LIST);

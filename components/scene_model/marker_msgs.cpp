@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "common/convert/marker_msgs.hpp"
 #include "common/convert/msg_convert.hpp"
 #include "common/sim/database.hpp"
 
@@ -35,25 +36,6 @@ std_msgs::msg::ColorRGBA InstanceColour(estimation::InstanceId id, double alpha)
   return ToColour(GoldenRatioColour(id), alpha);
 }
 
-Marker BaseMarker(const std::string& frame_id, const builtin_interfaces::msg::Time& stamp, const char* ns,
-                  std::int32_t id, std::int32_t type) {
-  Marker m;
-  m.header().frame_id(frame_id);
-  m.header().stamp(stamp);
-  m.ns(ns);
-  m.id(id);
-  m.type(type);
-  m.action(marker::ADD);
-  m.pose().orientation().w(1.0);
-  return m;
-}
-
-Marker DeleteAll(const std::string& frame_id, const builtin_interfaces::msg::Time& stamp) {
-  auto clear = BaseMarker(frame_id, stamp, "", 0, marker::SPHERE);
-  clear.action(marker::DELETEALL);
-  return clear;
-}
-
 void SetEllipsoid(Marker& m, const Ellipsoid& e) {
   m.pose().position().x(e.center.x());
   m.pose().position().y(e.center.y());
@@ -82,11 +64,11 @@ void AddComponentMarkers(const std::vector<ComponentGlyph>& components, const st
     ++id;
     // Transparency by weight, never fully invisible.
     const double alpha = 0.15 + 0.75 * std::clamp(g.weight, 0.0, 1.0);
-    auto translation = BaseMarker(frame_id, stamp, "translation_97", id, marker::SPHERE);
+    auto translation = convert::MakeMarker(frame_id, stamp, "translation_97", id, marker::SPHERE);
     SetEllipsoid(translation, g.translation);
     translation.color(InstanceColour(g.instance_id, alpha));
     array.markers().push_back(translation);
-    auto axis = BaseMarker(frame_id, stamp, "rotation_axis", id, marker::ARROW);
+    auto axis = convert::MakeMarker(frame_id, stamp, "rotation_axis", id, marker::ARROW);
     axis.points().push_back(ToPoint(g.axis_start_m));
     axis.points().push_back(ToPoint(g.axis_end_m));
     axis.scale().x(0.003);  // shaft diameter
@@ -94,7 +76,7 @@ void AddComponentMarkers(const std::vector<ComponentGlyph>& components, const st
     axis.scale().z(0.01);   // head length
     axis.color(InstanceColour(g.instance_id, alpha));
     array.markers().push_back(axis);
-    auto rotation = BaseMarker(frame_id, stamp, "rotation_97", id, marker::SPHERE);
+    auto rotation = convert::MakeMarker(frame_id, stamp, "rotation_97", id, marker::SPHERE);
     SetEllipsoid(rotation, g.rotation);
     rotation.color(InstanceColour(g.instance_id, 0.5 * alpha));
     array.markers().push_back(rotation);
@@ -104,8 +86,8 @@ void AddComponentMarkers(const std::vector<ComponentGlyph>& components, const st
 void AddLabelMarkers(const std::vector<ObjectLabel>& labels, const std::string& frame_id,
                      const builtin_interfaces::msg::Time& stamp, visualization_msgs::msg::MarkerArray& array) {
   for (const auto& label : labels) {
-    auto text =
-        BaseMarker(frame_id, stamp, "label", static_cast<std::int32_t>(label.instance_id), marker::TEXT_VIEW_FACING);
+    auto text = convert::MakeMarker(frame_id, stamp, "label", static_cast<std::int32_t>(label.instance_id),
+                                    marker::TEXT_VIEW_FACING);
     text.pose().position().x(label.position_m.x());
     text.pose().position().y(label.position_m.y());
     text.pose().position().z(label.position_m.z() + 0.08);
@@ -134,7 +116,8 @@ std::int32_t MarkerType(ClassGeometry::Kind kind) {
 void AddShapeMarkers(const std::vector<ShapeGlyph>& shapes, const std::string& frame_id,
                      const builtin_interfaces::msg::Time& stamp, visualization_msgs::msg::MarkerArray& array) {
   for (const auto& s : shapes) {
-    auto m = BaseMarker(frame_id, stamp, "shape", static_cast<std::int32_t>(s.instance_id), MarkerType(s.kind));
+    auto m =
+        convert::MakeMarker(frame_id, stamp, "shape", static_cast<std::int32_t>(s.instance_id), MarkerType(s.kind));
     m.pose() = convert::ToPoseMsg(s.X_world_object);
     m.scale().x(s.scale_m.x());
     m.scale().y(s.scale_m.y());
@@ -149,7 +132,7 @@ void AddShapeMarkers(const std::vector<ShapeGlyph>& shapes, const std::string& f
 Marker CubeList(const std::string& frame_id, const builtin_interfaces::msg::Time& stamp, const char* ns,
                 std::int32_t id, double voxel_m, const std::vector<Eigen::Vector3d>& centres,
                 const std_msgs::msg::ColorRGBA& colour) {
-  auto m = BaseMarker(frame_id, stamp, ns, id, marker::CUBE_LIST);
+  auto m = convert::MakeMarker(frame_id, stamp, ns, id, marker::CUBE_LIST);
   m.scale().x(voxel_m);
   m.scale().y(voxel_m);
   m.scale().z(voxel_m);
@@ -165,7 +148,7 @@ visualization_msgs::msg::MarkerArray MakeMarkerArray(const estimation::Scene& sc
                                                      const ClassGeometryLookup& geometry, const std::string& frame_id,
                                                      const builtin_interfaces::msg::Time& stamp) {
   visualization_msgs::msg::MarkerArray array;
-  array.markers().push_back(DeleteAll(frame_id, stamp));
+  array.markers().push_back(convert::DeleteAllMarkers(frame_id, stamp));
   const SceneGlyphs glyphs = MakeGlyphs(scene);
   AddComponentMarkers(glyphs.components, frame_id, stamp, array);
   AddLabelMarkers(glyphs.labels, frame_id, stamp, array);
@@ -185,7 +168,7 @@ tf2_msgs::msg::TFMessage MakeObjectTf(const estimation::Scene& scene, const std:
 visualization_msgs::msg::MarkerArray MakeOctomapMarkerArray(const VoxelMarkers& voxels, const std::string& frame_id,
                                                             const builtin_interfaces::msg::Time& stamp) {
   visualization_msgs::msg::MarkerArray array;
-  array.markers().push_back(DeleteAll(frame_id, stamp));
+  array.markers().push_back(convert::DeleteAllMarkers(frame_id, stamp));
   array.markers().push_back(CubeList(frame_id, stamp, "occupied", 0, voxels.voxel_m, voxels.occupied_centres_world_m,
                                      ToColour({0.25, 0.45, 0.9}, 0.9)));
   array.markers().push_back(CubeList(frame_id, stamp, "unknown", 1, voxels.voxel_m, voxels.unknown_centres_world_m,

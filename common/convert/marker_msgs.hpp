@@ -1,0 +1,22 @@
+#pragma once
+/// @file
+/// The parts of visualization_msgs/Marker every marker publisher sets the same way.
+
+#include <cstdint>
+#include <string>
+
+#include "builtin_interfaces/msg/Time.h"
+#include "visualization_msgs/msg/Marker.h"
+
+namespace nextview::convert {
+
+/// A marker to ADD: frame, stamp, namespace, id and type set, identity orientation (RViz and
+/// Foxglove warn about a zero quaternion).
+visualization_msgs::msg::Marker MakeMarker(const std::string& frame_id, const builtin_interfaces::msg::Time& stamp,
+                                           const char* ns, std::int32_t id, std::int32_t type);
+
+/// DELETEALL, first in an array: markers of an earlier array that this one does not repeat vanish.
+visualization_msgs::msg::Marker DeleteAllMarkers(const std::string& frame_id,
+                                                 const builtin_interfaces::msg::Time& stamp);
+
+}  // namespace nextview::convert
