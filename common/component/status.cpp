@@ -1,5 +1,8 @@
 #include "common/component/status.hpp"
 
+#include <utility>
+#include <vector>
+
 #include <unistd.h>
 
 namespace nextview::component {
@@ -44,21 +47,27 @@ nextview_msgs::msg::ComponentStatus StatusReporter::Snapshot(std::uint8_t state)
   status.pid(static_cast<std::uint32_t>(getpid()));
   status.state(state);
   status.uptime_s(std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count());
-  std::lock_guard lock(mutex_);
-  for (const auto& [name, counter] : counters_) {
-    nextview_msgs::msg::StatusCounter entry;
-    entry.name(name);
-    entry.value(counter->load());
-    status.counters().push_back(entry);
+  // Gauges are read outside the lock: one may take a lock of its own component, which may be
+  // held by a thread that is registering a gauge here.
+  std::vector<std::pair<std::string, std::function<std::uint64_t()>>> gauges;
+  {
+    std::lock_guard lock(mutex_);
+    for (const auto& [name, counter] : counters_) {
+      nextview_msgs::msg::StatusCounter entry;
+      entry.name(name);
+      entry.value(counter->load());
+      status.counters().push_back(entry);
+    }
+    gauges.assign(gauges_.begin(), gauges_.end());
+    status.last_error(last_error_);
   }
-  for (const auto& [name, read] : gauges_) {
+  for (const auto& [name, read] : gauges) {
     nextview_msgs::msg::StatusCounter entry;
     entry.name(name);
     entry.value(read());
     status.counters().push_back(entry);
   }
   status.errors_total(errors_total_.load());
-  status.last_error(last_error_);
   return status;
 }
 

@@ -117,6 +117,8 @@ class TopicTap::Impl : public fdds::DomainParticipantListener {
   struct Topic {
     TappedTopic info;
     std::set<rtps::GUID_t> writers;
+    /// topic_appeared was called and topic_vanished not since.
+    bool announced{false};
     bool want_reading{false};
     std::unique_ptr<RawReader> reader;
   };
@@ -128,71 +130,78 @@ class TopicTap::Impl : public fdds::DomainParticipantListener {
       events.assign(events_.begin(), events_.end());
       events_.clear();
     }
-    // A topic's writers of one batch are grouped: its reader asks only for what all offer.
-    std::map<std::string, std::vector<const Event*>> appeared;
-    std::vector<std::size_t> vanished;
+    // In the order discovery reported them: a writer may come and go, or one replace another,
+    // within one batch. A new topic's reader asks only for what all its writers in the batch offer.
+    std::map<std::string, std::vector<const Event*>> offers_by_topic;
+    for (const auto& e : events)
+      if (e.appeared) offers_by_topic[e.dds_topic].push_back(&e);
     for (const auto& e : events) {
       if (e.appeared) {
-        appeared[e.dds_topic].push_back(&e);
+        Adopt(e, offers_by_topic[e.dds_topic], handlers);
         continue;
       }
       const auto owner = writer_topic_.find(e.writer);
       if (owner == writer_topic_.end()) continue;
-      auto& topic = topics_[owner->second];
+      const std::size_t index = owner->second;
+      auto& topic = topics_[index];
       topic.writers.erase(e.writer);
       writer_topic_.erase(owner);
-      if (topic.writers.empty()) vanished.push_back(owner->second);
+      if (topic.writers.empty() && topic.announced) {
+        topic.announced = false;
+        if (handlers.topic_vanished) handlers.topic_vanished(index);
+      }
     }
-    for (const auto& [dds_topic, offers] : appeared) Adopt(dds_topic, offers, handlers);
-    for (const std::size_t index : vanished)
-      if (topics_[index].writers.empty() && handlers.topic_vanished) handlers.topic_vanished(index);
   }
 
-  void Adopt(const std::string& dds_topic, const std::vector<const Event*>& offers, const TopicTapHandlers& handlers) {
-    if (dds_topic.rfind("rt/", 0) != 0) return;  // not a ROS topic
-    const std::string ros_topic = ToRosTopicName(dds_topic);
+  /// One writer discovered; `batch_offers` are all writers of its topic in this batch.
+  void Adopt(const Event& offer, const std::vector<const Event*>& batch_offers, const TopicTapHandlers& handlers) {
+    if (offer.dds_topic.rfind("rt/", 0) != 0) return;  // not a ROS topic
+    const std::string ros_topic = ToRosTopicName(offer.dds_topic);
     if (!wanted_.empty() && !wanted_.count(ros_topic)) return;
-    const auto known = index_by_topic_.find(ros_topic);
-    if (known != index_by_topic_.end()) {
-      auto& topic = topics_[known->second];
-      const bool was_empty = topic.writers.empty();
-      for (const Event* o : offers) {
-        if (o->dds_type != topic.info.dds_type) continue;
-        if (!o->reliable && topic.info.reliable)
-          log_->warn("{}: a best-effort writer joined a topic read as reliable; its samples are not read", ros_topic);
-        topic.writers.insert(o->writer);
-        writer_topic_[o->writer] = known->second;
-      }
-      if (was_empty && !topic.writers.empty() && handlers.topic_appeared)
-        handlers.topic_appeared(known->second, topic.info);
-      return;
+    auto known = index_by_topic_.find(ros_topic);
+    if (known == index_by_topic_.end()) {
+      if (!AddTopic(ros_topic, offer.dds_type, batch_offers)) return;
+      known = index_by_topic_.find(ros_topic);
     }
-    const std::string ros_type = ToRosTypeName(offers.front()->dds_type);
+    const std::size_t index = known->second;
+    auto& topic = topics_[index];
+    if (offer.dds_type != topic.info.dds_type) return;
+    if (!offer.reliable && topic.info.reliable)
+      log_->warn("{}: a best-effort writer joined a topic read as reliable; its samples are not read", ros_topic);
+    topic.writers.insert(offer.writer);
+    writer_topic_[offer.writer] = index;
+    if (!topic.announced) {
+      topic.announced = true;
+      if (handlers.topic_appeared) handlers.topic_appeared(index, topic.info);
+    }
+  }
+
+  /// @return false for a type nextview does not know (warned once).
+  bool AddTopic(const std::string& ros_topic, const std::string& dds_type, const std::vector<const Event*>& offers) {
+    const std::string ros_type = ToRosTypeName(dds_type);
     const auto definition = Ros2MessageDefinition(ros_type);
     if (!definition) {
       if (warned_types_.insert(ros_type).second)
         log_->warn("{}: type {} is unknown to nextview, not read", ros_topic, ros_type);
-      return;
+      return false;
     }
     Topic topic;
     topic.info.ros_topic = ros_topic;
     topic.info.ros_type = ros_type;
-    topic.info.dds_type = offers.front()->dds_type;
+    topic.info.dds_type = dds_type;
     topic.info.definition = *definition;
     for (const Event* o : offers) {
-      if (o->dds_type != topic.info.dds_type) continue;
+      if (o->dds_type != dds_type) continue;
       topic.info.reliable &= o->reliable;
       topic.info.transient_local &= o->transient_local;
       topic.info.writer_qos.emplace_back(o->reliable, o->transient_local);
-      topic.writers.insert(o->writer);
     }
     topic.want_reading = options_.read_on_appearance;
     const std::size_t index = topics_.size();
-    for (const auto& w : topic.writers) writer_topic_[w] = index;
     topics_.push_back(std::move(topic));
     index_by_topic_[ros_topic] = index;
     UpdateReader(index);
-    if (handlers.topic_appeared) handlers.topic_appeared(index, topics_[index].info);
+    return true;
   }
 
   void ApplyReadingRequests() {

@@ -58,6 +58,7 @@ FoxgloveBridge::FoxgloveBridge(const std::string& name, component::Context& cont
   options.address = config_.address;
   options.port = static_cast<std::uint16_t>(config_.port);
   options.send_buffer_limit_bytes = config_.send_buffer_limit_bytes;
+  options.max_clients = static_cast<std::size_t>(config_.max_clients);
   options.client_publish = config_.client_publish;
   options.time_capability = config_.use_sim_time;
   dds::TopicTapOptions tap_options;
@@ -87,6 +88,15 @@ FoxgloveBridge::FoxgloveBridge(const std::string& name, component::Context& cont
     const auto it = topic_by_channel_.find(channel);
     if (it == topic_by_channel_.end()) return;
     if (it->second != clock_topic_) tap_->SetReading(it->second, has_subscribers);
+  });
+  // A latched topic's last samples reach a later subscriber through a new reader (DDS delivers
+  // them to it; the clients already watching get them again).
+  server_->OnSubscriberJoined([this](ChannelId channel) {
+    std::lock_guard lock(mutex_);
+    const auto it = topic_by_channel_.find(channel);
+    if (it == topic_by_channel_.end() || !latched_[it->second] || it->second == clock_topic_) return;
+    tap_->SetReading(it->second, false);
+    tap_->SetReading(it->second, true);
   });
   status().Gauge("clients", [this] { return server_ ? server_->Stats().clients.size() : 0; });
   log().info("{}: Foxglove WebSocket server on ws://{}:{}{}", name, config_.address, server_->port(),
@@ -120,10 +130,16 @@ void FoxgloveBridge::Run() {
     channel.schema_name = topic.ros_type;
     channel.schema = topic.definition;
     channel.droppable = droppable.count(topic.ros_type) > 0;
-    const ChannelId id = server_->AddChannel(channel);
+    // Held across AddChannel: a client may subscribe as soon as it is advertised, and its
+    // subscription must find the channel's topic (the server calls handlers under no lock).
     std::lock_guard lock(mutex_);
-    if (channel_by_topic_.size() <= index) channel_by_topic_.resize(index + 1);
+    const ChannelId id = server_->AddChannel(channel);
+    if (channel_by_topic_.size() <= index) {
+      channel_by_topic_.resize(index + 1);
+      latched_.resize(index + 1, false);
+    }
     channel_by_topic_[index] = id;
+    latched_[index] = topic.transient_local;
     topic_by_channel_[id] = index;
     advertised_.fetch_add(1);
     log().debug("{}: offering {} ({})", name(), topic.ros_topic, topic.ros_type);
@@ -153,7 +169,9 @@ void FoxgloveBridge::Run() {
     if (!id) return;
     if (s.topic_index == clock_topic_) BroadcastClock(s.sample->bytes);
     if (!server_->HasSubscribers(*id)) return;
-    server_->Send(*id, s.log_time_ns, s.sample->bytes.data(), s.sample->bytes.size());
+    // With sim time, messages are stamped on the clock Foxglove shows (as ROS's bridge does).
+    const std::uint64_t log_time_ns = config_.use_sim_time && sim_time_ns_ > 0 ? sim_time_ns_ : s.log_time_ns;
+    server_->Send(*id, log_time_ns, s.sample->bytes.data(), s.sample->bytes.size());
     forwarded_.fetch_add(1);
   };
   handlers.idle = [&] {
@@ -167,27 +185,50 @@ void FoxgloveBridge::Run() {
 
 void FoxgloveBridge::UpdateDropCounters() {
   const ServerStats stats = server_->Stats();
-  std::lock_guard lock(mutex_);
-  const auto publish = [this](const std::string& key, std::uint64_t value) {
-    const bool is_new = !drops_.count(key);
-    drops_[key] = value;
-    if (is_new)
-      status().Gauge("dropped." + key, [this, key] {
-        std::lock_guard gauge_lock(mutex_);
-        return drops_[key];
-      });
-  };
-  for (const auto& [topic, n] : stats.dropped_by_topic) publish(topic, n);
-  for (const auto& client : stats.clients)
-    for (const auto& [topic, n] : client.dropped_by_topic) publish(client.remote + " " + topic, n);
+  std::vector<std::string> new_keys;
+  {
+    std::lock_guard lock(drops_mutex_);
+    // A client keeps the lowest free slot while it is connected ("client1", ...), so there are
+    // as many per-client gauges as clients at once, not as many as ever connected.
+    std::set<std::string> connected;
+    for (const auto& client : stats.clients) connected.insert(client.remote);
+    std::erase_if(client_slots_, [&](const auto& entry) { return !connected.count(entry.first); });
+    for (const auto& client : stats.clients) {
+      if (client_slots_.count(client.remote)) continue;
+      int slot = 1;
+      for (bool taken = true; taken; ++slot) {
+        taken = false;
+        for (const auto& [remote, s] : client_slots_) taken |= s == slot;
+        if (!taken) break;
+      }
+      client_slots_[client.remote] = slot;
+      log().info("{}: client{} is {}", name(), slot, client.remote);
+    }
+    for (auto& [key, value] : drops_)
+      if (key.rfind("client", 0) == 0) value = 0;  // a slot counts for its present client
+    const auto set = [&](const std::string& key, std::uint64_t value) {
+      if (!drops_.count(key)) new_keys.push_back(key);
+      drops_[key] = value;
+    };
+    for (const auto& [topic, n] : stats.dropped_by_topic) set(topic, n);
+    for (const auto& client : stats.clients)
+      for (const auto& [topic, n] : client.dropped_by_topic)
+        set("client" + std::to_string(client_slots_[client.remote]) + " " + topic, n);
+  }
+  // Registered without drops_mutex_ held: the heartbeat reads these gauges under none of ours.
+  for (const auto& key : new_keys)
+    status().Gauge("dropped." + key, [this, key] {
+      std::lock_guard lock(drops_mutex_);
+      return drops_[key];
+    });
 }
 
 void FoxgloveBridge::BroadcastClock(const std::vector<std::uint8_t>& bytes) {
   try {
     const auto clock = Decode<rosgraph_msgs::msg::Clock, rosgraph_msgs::msg::ClockPubSubType>(bytes, kClockType);
     if (clock.clock().sec() < 0) throw std::invalid_argument("a negative time");
-    server_->BroadcastTime(static_cast<std::uint64_t>(clock.clock().sec()) * 1'000'000'000ull +
-                           clock.clock().nanosec());
+    sim_time_ns_ = static_cast<std::uint64_t>(clock.clock().sec()) * 1'000'000'000ull + clock.clock().nanosec();
+    server_->BroadcastTime(sim_time_ns_);
   } catch (const std::exception& e) {
     status().Reject("clock", std::string("/clock: ") + e.what());
   }

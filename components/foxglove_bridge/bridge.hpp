@@ -33,6 +33,7 @@ class FoxgloveBridge final : public component::Component {
     std::string address{"127.0.0.1"};
     int port{8765};
     std::uint64_t send_buffer_limit_bytes{10u << 20};
+    int max_clients{16};
     /// ROS topic names to offer; empty: every topic of a known type.
     std::vector<std::string> topics;
     /// Types whose samples go first when a client falls behind (large, best-effort data).
@@ -54,6 +55,8 @@ class FoxgloveBridge final : public component::Component {
       v("send_buffer_limit_bytes", send_buffer_limit_bytes,
         "per client: bytes queued beyond which images and clouds are dropped, oldest first",
         Range<std::uint64_t>{1u << 16, std::uint64_t{1} << 32});
+      v("max_clients", max_clients, "clients at once (each may queue twice send_buffer_limit_bytes)",
+        Range<int>{1, 1024});
       v("topics", topics, "ROS topic names to offer; empty: every topic of a known type");
       v("droppable_types", droppable_types, "ROS types dropped first for a client that falls behind");
       v("client_publish", client_publish, "let clients publish goal poses (Foxglove's 3D panel)");
@@ -89,11 +92,16 @@ class FoxgloveBridge final : public component::Component {
   /// Tap topic index <-> channel, guarded by mutex_ (the tap's thread and the server's).
   std::mutex mutex_;
   std::vector<std::optional<ChannelId>> channel_by_topic_;
+  std::vector<bool> latched_;  ///< by tap topic index: transient local
   /// The tap's index of /clock, read while use_sim_time whether or not a client watches it.
   std::optional<std::size_t> clock_topic_;
+  /// The latest /clock time (use_sim_time; tap thread only).
+  std::uint64_t sim_time_ns_{0};
   std::map<ChannelId, std::size_t> topic_by_channel_;
-  /// Dropped samples by "client topic" and by topic, as the status gauges read them.
+  /// Dropped samples by topic and by "client<slot> topic", as the status gauges read them.
+  std::mutex drops_mutex_;
   std::map<std::string, std::uint64_t> drops_;
+  std::map<std::string, int> client_slots_;  ///< remote address -> slot, while connected
 
   std::map<std::string, std::unique_ptr<dds::Writer<geometry_msgs::msg::PoseStamped>>> client_writers_;
   std::atomic<std::uint64_t>& advertised_;

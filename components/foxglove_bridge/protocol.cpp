@@ -28,6 +28,17 @@ std::uint64_t ReadLittleEndian(const std::uint8_t* data, int bytes) {
   return value;
 }
 
+/// A value as an error message quotes it: a number as written, anything else by its type (a
+/// client's deeply nested array would overflow the stack of a recursive dump()).
+std::string Describe(const json& value) {
+  if (value.is_number()) return value.dump();
+  return std::string("a JSON ") + value.type_name();
+}
+
+/// Entries a request's array may hold: more is not a viewer but an attack, and each bad entry
+/// would cost an error status.
+constexpr std::size_t kMaxIdsPerRequest = 10000;
+
 const json& Field(const json& object, const char* name, const std::string& where) {
   const auto it = object.find(name);
   if (it == object.end()) throw Failure{ParseErrorKind::kMissingField, where + "." + name + " is missing"};
@@ -39,7 +50,7 @@ std::uint32_t U32Field(const json& object, const char* name, const std::string& 
   // nlohmann parses every non-negative integer literal as number_unsigned.
   if (!value.is_number_unsigned() || value.get<std::uint64_t>() > std::numeric_limits<std::uint32_t>::max()) {
     throw Failure{ParseErrorKind::kWrongType,
-                  where + "." + name + " must be an unsigned 32-bit integer, not " + value.dump()};
+                  where + "." + name + " must be an unsigned 32-bit integer, not " + Describe(value)};
   }
   return value.get<std::uint32_t>();
 }
@@ -53,6 +64,9 @@ std::string StringField(const json& object, const char* name, const std::string&
 const json& ArrayField(const json& object, const char* name, const std::string& where) {
   const json& value = Field(object, name, where);
   if (!value.is_array()) throw Failure{ParseErrorKind::kWrongType, where + "." + name + " must be an array"};
+  if (value.size() > kMaxIdsPerRequest)
+    throw Failure{ParseErrorKind::kWrongType, where + "." + name + " holds " + std::to_string(value.size()) +
+                                                  " entries, more than " + std::to_string(kMaxIdsPerRequest)};
   return value;
 }
 
@@ -70,7 +84,7 @@ std::vector<std::uint32_t> U32Array(const json& object, const char* name, const 
     const json& value = array[i];
     if (!value.is_number_unsigned() || value.get<std::uint64_t>() > std::numeric_limits<std::uint32_t>::max()) {
       throw Failure{ParseErrorKind::kWrongType, op + "." + name + "[" + std::to_string(i) +
-                                                    "] must be an unsigned 32-bit integer, not " + value.dump()};
+                                                    "] must be an unsigned 32-bit integer, not " + Describe(value)};
     }
     ids.push_back(value.get<std::uint32_t>());
   }
@@ -163,7 +177,8 @@ std::string EncodeAdvertise(const std::map<ChannelId, ChannelInfo>& channels) {
                      {"schema", channel.schema},
                      {"schemaEncoding", channel.schema_encoding}});
   }
-  return json{{"op", "advertise"}, {"channels", std::move(array)}}.dump();
+  // A foreign DDS peer's topic name may not be UTF-8: replaced, not thrown.
+  return json{{"op", "advertise"}, {"channels", std::move(array)}}.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
 std::string EncodeUnadvertise(const std::vector<ChannelId>& channel_ids) {
@@ -254,12 +269,16 @@ TextRequest ParseTextMessage(std::string_view text) {
     message = json::parse(text.begin(), text.end());
   } catch (const json::parse_error& e) {
     return ParseError{ParseErrorKind::kInvalidJson, "invalid JSON at byte " + std::to_string(e.byte)};
+  } catch (const json::exception& e) {  // e.g. a number out of range (1e400)
+    return ParseError{ParseErrorKind::kInvalidJson, std::string("invalid JSON: ") + e.what()};
   }
   if (!message.is_object()) return ParseError{ParseErrorKind::kNotAnObject, "the message is not a JSON object"};
   try {
     return ParseOp(message);
   } catch (Failure& failure) {
     return ParseError{failure.kind, std::move(failure.message)};
+  } catch (const json::exception& e) {
+    return ParseError{ParseErrorKind::kWrongType, std::string("unreadable request: ") + e.what()};
   }
 }
 

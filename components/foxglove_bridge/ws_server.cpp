@@ -56,6 +56,8 @@ void CallUserHandler(Call&& call) {
 struct SubscribersChanged {
   ChannelId channel;
   bool has_subscribers;
+  /// A client subscribed to a channel that already had subscribers.
+  bool joined_others = false;
 };
 
 }  // namespace
@@ -72,6 +74,7 @@ class Server::Impl {
   bool HasSubscribers(ChannelId channel) const;
   void BroadcastTime(std::uint64_t time_ns);
   void OnSubscribersChanged(std::function<void(ChannelId, bool)> handler);
+  void OnSubscriberJoined(std::function<void(ChannelId)> handler);
   void OnClientPublication(std::function<void(const ClientPublication&)> handler);
   ServerStats Stats() const;
 
@@ -148,6 +151,7 @@ class Server::Impl {
   std::uint64_t clients_connected_total_{0};
   std::uint64_t protocol_errors_total_{0};
   std::function<void(ChannelId, bool)> subscribers_changed_handler_;
+  std::function<void(ChannelId)> subscriber_joined_handler_;
   std::function<void(const ClientPublication&)> client_publication_handler_;
 
   std::thread thread_;
@@ -167,6 +171,8 @@ Server::Impl::Impl(ServerOptions options)
   server_.clear_error_channels(websocketpp::log::elevel::all);
   server_.init_asio(&io_context_);
   server_.set_reuse_addr(true);
+  // Client requests are small JSON or a goal pose; websocketpp's default would take 32 MB.
+  server_.set_max_message_size(1u << 20);
   server_.set_validate_handler([this](ConnectionHdl hdl) { return Validate(std::move(hdl)); });
   server_.set_open_handler([this](ConnectionHdl hdl) { HandleOpen(std::move(hdl)); });
   server_.set_close_handler([this](ConnectionHdl hdl) { HandleClose(std::move(hdl)); });
@@ -302,6 +308,11 @@ void Server::Impl::BroadcastTime(std::uint64_t time_ns) {
   PostFlushes(to_flush);
 }
 
+void Server::Impl::OnSubscriberJoined(std::function<void(ChannelId)> handler) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  subscriber_joined_handler_ = std::move(handler);
+}
+
 void Server::Impl::OnSubscribersChanged(std::function<void(ChannelId, bool)> handler) {
   const std::lock_guard<std::mutex> lock(mutex_);
   subscribers_changed_handler_ = std::move(handler);
@@ -348,6 +359,14 @@ bool Server::Impl::Validate(ConnectionHdl hdl) {
   const std::string subprotocol = protocol::SelectSubprotocol(connection->get_requested_subprotocols());
   // Refused handshakes get websocketpp's default answer, 400 Bad Request.
   if (subprotocol.empty() || stopping_) return false;
+  {
+    // Each client may hold twice the send buffer limit: their number bounds the memory.
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (clients_.size() >= options_.max_clients) {
+      connection->set_status(websocketpp::http::status_code::service_unavailable);
+      return false;
+    }
+  }
   connection->select_subprotocol(subprotocol);
   return true;
 }
@@ -484,7 +503,8 @@ void Server::Impl::Subscribe(Client& client, const protocol::Subscribe& request,
     }
     client.channel_by_subscription.emplace(subscription.id, subscription.channel_id);
     client.subscription_by_channel.emplace(subscription.channel_id, subscription.id);
-    if (++subscriber_count_[subscription.channel_id] == 1) changed.push_back({subscription.channel_id, true});
+    const bool first = ++subscriber_count_[subscription.channel_id] == 1;
+    changed.push_back({subscription.channel_id, true, !first});
   }
 }
 
@@ -549,13 +569,18 @@ void Server::Impl::ReportError(Client& client, protocol::StatusLevel level, cons
 void Server::Impl::NotifySubscribersChanged(const std::vector<SubscribersChanged>& changed) {
   if (changed.empty()) return;
   std::function<void(ChannelId, bool)> handler;
+  std::function<void(ChannelId)> joined;
   {
     const std::lock_guard<std::mutex> lock(mutex_);
     handler = subscribers_changed_handler_;
+    joined = subscriber_joined_handler_;
   }
-  if (!handler) return;
   for (const SubscribersChanged& change : changed) {
-    CallUserHandler([&] { handler(change.channel, change.has_subscribers); });
+    if (change.joined_others) {
+      if (joined) CallUserHandler([&] { joined(change.channel); });
+    } else if (handler) {
+      CallUserHandler([&] { handler(change.channel, change.has_subscribers); });
+    }
   }
 }
 
@@ -655,6 +680,10 @@ void Server::Send(ChannelId channel, std::uint64_t log_time_ns,
 }
 bool Server::HasSubscribers(ChannelId channel) const { return impl_->HasSubscribers(channel); }
 void Server::BroadcastTime(std::uint64_t time_ns) { impl_->BroadcastTime(time_ns); }
+void Server::OnSubscriberJoined(std::function<void(ChannelId)> handler) {
+  impl_->OnSubscriberJoined(std::move(handler));
+}
+
 void Server::OnSubscribersChanged(std::function<void(ChannelId, bool)> handler) {
   impl_->OnSubscribersChanged(std::move(handler));
 }

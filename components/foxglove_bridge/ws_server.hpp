@@ -42,6 +42,8 @@ struct ServerOptions {
   std::size_t send_buffer_limit_bytes{10u << 20};
   /// Accept client advertisements and messages (the `clientPublish` capability).
   bool client_publish{false};
+  /// Clients at once; one more is refused with HTTP 503 (each may queue twice the buffer limit).
+  std::size_t max_clients{16};
   /// Offer the `time` capability (replay): BroadcastTime() then sends time frames.
   bool time_capability{false};
 };
@@ -111,6 +113,9 @@ class Server {
   /// connect. The handler may call the other members. Handlers should not throw; an exception
   /// from one is swallowed, losing that call only.
   void OnSubscribersChanged(std::function<void(ChannelId, bool has_subscribers)> handler);
+  /// Called on the IO thread when a client subscribes to a channel that already has other
+  /// subscribers (a latched topic's last samples must reach it too).
+  void OnSubscriberJoined(std::function<void(ChannelId)> handler);
   /// Called on the IO thread for each client publication (client_publish only). Keep it short:
   /// every client waits while it runs.
   void OnClientPublication(std::function<void(const ClientPublication&)> handler);

@@ -1,7 +1,7 @@
 // The live view as Foxglove sees it: Foxglove's own WebSocket client (@foxglove/ws-protocol)
 // and ROS 2 reader (@foxglove/rosmsg2-serialization), in tests/interop/js/foxglove_check.mjs,
-// against `nextview run foxglove_bridge` and `nextview demo --processes`. DDS domains 60-68,
-// WebSocket ports 18760-18768.
+// against `nextview run foxglove_bridge` and `nextview demo --processes`. DDS domains 60-69,
+// WebSocket ports 18760-18769.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -18,6 +18,7 @@
 #include "geometry_msgs/msg/PoseStamped.h"
 #include "rosgraph_msgs/msg/Clock.h"
 #include "tests/support/process.hpp"
+#include "tf2_msgs/msg/TFMessage.h"
 
 namespace nextview::test {
 namespace {
@@ -145,7 +146,7 @@ TEST(FoxgloveBridge, APortInUseEndsTheBridgeUnlessItIsOptionalAndBadOptionsAreNa
 TEST(FoxgloveBridge, UnsubscribingStopsTheData) {
   constexpr int kDomain = 67, kPort = 18767;
   Process bridge(RunComponents({"camera", "foxglove_bridge"}, kDomain, kPort, {"camera.rate_hz=10"}));
-  // 6 s of images and heartbeats, then unsubscribed: nothing may come after.
+  // 15 s of images and heartbeats (the camera's start included), then unsubscribed: nothing may come after.
   Process client(
       Check("watch", kPort,
             {"--subscribe", "/camera/left/image_raw,/camera/right/image_raw,/nextview/status", "--duration-s", "6"}));
@@ -208,6 +209,24 @@ TEST(FoxgloveBridge, AChannelComesWithItsWriterAndGoesWithIt) {
       std::this_thread::sleep_for(50ms);
     ASSERT_NE(client.Stdout().find("advertised"), std::string::npos) << Report(client);
   }  // the writer leaves
+  EXPECT_EQ(client.Wait(60s), 0) << Report(client);
+  bridge.Signal(SIGINT);
+  EXPECT_EQ(bridge.Wait(10s), 0) << Report(bridge);
+}
+
+TEST(FoxgloveBridge, ALatchedSampleReachesEveryClientThatSubscribes) {
+  constexpr int kDomain = 69, kPort = 18769;
+  dds::Participant participant(DomainConfig(kDomain), "static_frames");
+  dds::Writer<tf2_msgs::msg::TFMessage> tf_static(participant, "tf_static", dds::Qos::Latched());
+  tf2_msgs::msg::TFMessage frames;
+  frames.transforms().resize(1);
+  frames.transforms()[0].header().frame_id("camera_left_optical");
+  frames.transforms()[0].child_frame_id("camera_right_optical");
+  frames.transforms()[0].transform().translation().x(0.12);
+  frames.transforms()[0].transform().rotation().w(1.0);
+  tf_static.Write(frames);  // once, before anyone watches
+  Process bridge(RunComponents({"foxglove_bridge"}, kDomain, kPort));
+  Process client(Check("latched", kPort, {"--topic", "/tf_static"}));
   EXPECT_EQ(client.Wait(60s), 0) << Report(client);
   bridge.Signal(SIGINT);
   EXPECT_EQ(bridge.Wait(10s), 0) << Report(bridge);

@@ -12,6 +12,8 @@
 //   malformed  sends bad frames on one connection, watches /nextview/status on another.
 //   follow   waits for --topic to be advertised (prints "advertised"), then for it to be
 //            unadvertised once its writer leaves (prints "unadvertised").
+//   latched  a first client subscribes to --topic and gets its latched sample; a second one,
+//            subscribing while the first still watches, must get it too.
 //   time     expects the `time` capability and time frames within --time-range-s LO,HI (seconds).
 //   publish  advertises --topic as geometry_msgs/msg/PoseStamped and sends a goal in the world
 //            frame, one in "map" and one cut short; the bridge's status must count one taken and
@@ -158,7 +160,8 @@ async function watch() {
     for (const [, s] of state.subs) client.unsubscribe(s.id);
     const subs = [...state.subs.values()].map((s) => s.id);
     state.subs.clear();
-    await sleep(500);
+    // Frames already in the server's socket buffers may still come; then nothing may.
+    await sleep(1500);
     state.afterUnsubscribe = 0;
     await sleep(1500);
     afterUnsubscribe = state.afterUnsubscribe;
@@ -282,6 +285,11 @@ async function malformed() {
     JSON.stringify({ op: "subscribe", subscriptions: [{ id: 1, channelId: 999999 }] }),
     JSON.stringify({ op: "subscribe" }),
     JSON.stringify({ op: "unsubscribe", subscriptionIds: [4242] }),
+    // Hostile: nested 100000 deep (a recursive reply would overflow the stack), a number out
+    // of every range, and more ids than any viewer sends.
+    `{"op":"unsubscribe","subscriptionIds":${"[".repeat(100000)}${"]".repeat(100000)}}`,
+    '{"op":"subscribe","subscriptions":[{"id":1e400,"channelId":1}]}',
+    JSON.stringify({ op: "unsubscribe", subscriptionIds: Array.from({ length: 20000 }, (_, i) => i) }),
   ];
   for (const frame of bad) raw.send(frame);
   raw.send(Buffer.from([0x7f, 1, 2]));  // unknown binary opcode
@@ -381,6 +389,22 @@ async function time() {
   return { time_frames: times.length, first_s: times[0], last_s: times[times.length - 1] };
 }
 
+async function latched() {
+  const topic = opt.topic ?? "/tf_static";
+  const got = [0, 0];
+  const first = await connect(opt.subprotocol, (c) => track(c, [topic], () => got[0]++));
+  const deadline = Date.now() + 20000;
+  while (got[0] === 0 && Date.now() < deadline) await sleep(50);
+  if (got[0] === 0) fail(`the first client got nothing on ${topic}`);
+  const second = await connect(opt.subprotocol, (c) => track(c, [topic], () => got[1]++));
+  const later = Date.now() + 10000;
+  while (got[1] === 0 && Date.now() < later) await sleep(50);
+  if (got[1] === 0) fail(`the second client got nothing on ${topic} (latched samples reach only the first?)`);
+  first.ws.close();
+  second.ws.close();
+  return { first_client_samples: got[0], second_client_samples: got[1] };
+}
+
 async function follow() {
   const events = [];
   let channelId = null;
@@ -411,7 +435,7 @@ async function follow() {
 }
 
 try {
-  const modes = { watch, stall, malformed, publish, time, follow };
+  const modes = { watch, stall, malformed, publish, time, follow, latched };
   if (!modes[mode]) throw new Error(`unknown mode '${mode}' (watch, stall, malformed)`);
   const result = await modes[mode]();
   console.log(JSON.stringify({ ...result, failures }, null, 1));

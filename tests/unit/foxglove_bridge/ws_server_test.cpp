@@ -729,10 +729,12 @@ TEST(WsServer, StalledClientLosesItsOwnImagesAndNobodyElseWaits) {
     ++status_received;
   }
   const auto worst = *std::max_element(latency.begin(), latency.end());
-  EXPECT_LT(worst, 1s) << std::chrono::duration_cast<std::chrono::milliseconds>(worst).count() << " ms";
+  // Generous bounds for a loaded 2-core machine: what they catch is waiting on the stalled client
+  // (which would last until the test ends), not speed.
+  EXPECT_LT(worst, 3s) << std::chrono::duration_cast<std::chrono::milliseconds>(worst).count() << " ms";
   EXPECT_GT(images_received, 0);
-  EXPECT_LT(send_total, 1s) << std::chrono::duration_cast<std::chrono::milliseconds>(send_total).count() << " ms";
-  EXPECT_LT(send_max, 250ms) << std::chrono::duration_cast<std::chrono::milliseconds>(send_max).count() << " ms";
+  EXPECT_LT(send_total, 3s) << std::chrono::duration_cast<std::chrono::milliseconds>(send_total).count() << " ms";
+  EXPECT_LT(send_max, 1s) << std::chrono::duration_cast<std::chrono::milliseconds>(send_max).count() << " ms";
 
   const ServerStats stats = server->Stats();
   ASSERT_EQ(stats.clients.size(), 2u);
