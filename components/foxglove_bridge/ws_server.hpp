@@ -52,7 +52,8 @@ struct ServerOptions {
 struct ClientStats {
   std::string remote;              ///< "127.0.0.1:53211"
   std::uint64_t messages_sent{0};  ///< message data frames handed to the socket
-  /// Bytes waiting in this client's queue; up to about 1 MiB more may sit in the socket layer.
+  /// Bytes waiting in this client's queue; about 2 MiB more and two frames may sit in the socket layer (websocketpp
+  /// stops counting a frame once its write starts).
   std::uint64_t bytes_queued{0};
   std::uint64_t bytes_queued_peak{0};  ///< the most bytes_queued has been
   /// Dropped samples by topic; dropped status messages count under "(status)", time frames
