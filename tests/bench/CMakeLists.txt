@@ -3,6 +3,7 @@ add_subdirectory(dds)
 add_subdirectory(estimation)
 add_subdirectory(sim)
 add_subdirectory(recorder)
+add_subdirectory(foxglove)
 
 add_subdirectory(recognizer)
 add_subdirectory(scene_model)
