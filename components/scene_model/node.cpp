@@ -243,6 +243,10 @@ void SceneModelNode::PublishOctomapMarkers(bool map_changed) {
   if (!octomap_markers_) return;
   octomap_markers_due_ = octomap_markers_due_ || map_changed;
   if (!octomap_markers_due_) return;
+  // Built only while someone reads them (a viewer, a recorder): 10-35 ms of this thread a map,
+  // which the filter's own work should not wait for when nobody looks. The 100 ms check sends
+  // the latest map soon after a reader appears.
+  if (octomap_markers_->Matched() == 0) return;
   const auto now = std::chrono::steady_clock::now();
   const auto period = std::chrono::duration<double>(server_.config().octomap_markers_period_s);
   if (octomap_markers_sent_ && now - *octomap_markers_sent_ < period) return;
