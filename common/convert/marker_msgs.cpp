@@ -15,6 +15,14 @@ visualization_msgs::msg::Marker MakeMarker(const std::string& frame_id, const bu
   return m;
 }
 
+geometry_msgs::msg::Point ToPointMsg(const Eigen::Vector3d& p) {
+  geometry_msgs::msg::Point point;
+  point.x(p.x());
+  point.y(p.y());
+  point.z(p.z());
+  return point;
+}
+
 visualization_msgs::msg::Marker DeleteAllMarkers(const std::string& frame_id,
                                                  const builtin_interfaces::msg::Time& stamp) {
   auto clear = MakeMarker(frame_id, stamp, "", 0, visualization_msgs::msg::Marker_Constants::SPHERE);

@@ -52,14 +52,6 @@ geometry_msgs::msg::PoseStamped GoalPoseOf(const nextview_msgs::msg::ViewpointCo
   return goal;
 }
 
-geometry_msgs::msg::Point ToPoint(const Eigen::Vector3d& p) {
-  geometry_msgs::msg::Point point;
-  point.x(p.x());
-  point.y(p.y());
-  point.z(p.z());
-  return point;
-}
-
 std_msgs::msg::ColorRGBA ToColour(const Rgb& rgb) {
   std_msgs::msg::ColorRGBA c;
   c.r(static_cast<float>(rgb.r));
@@ -86,10 +78,10 @@ visualization_msgs::msg::MarkerArray MakeViewpointMarkers(const Plan& plan, std:
     auto frustum = base("frustum", id, marker::LINE_LIST);
     frustum.scale().x(g.line_width_m);
     frustum.color(ToColour(g.colour));
-    for (const auto& p : g.lines_world_m) frustum.points().push_back(ToPoint(p));
+    for (const auto& p : g.lines_world_m) frustum.points().push_back(convert::ToPointMsg(p));
     array.markers().push_back(std::move(frustum));
     auto label = base("label", id, marker::TEXT_VIEW_FACING);
-    label.pose().position() = ToPoint(g.label_world_m);
+    label.pose().position() = convert::ToPointMsg(g.label_world_m);
     label.scale().z(0.025);  // text height
     label.color(ToColour(g.colour));
     label.text(g.label);

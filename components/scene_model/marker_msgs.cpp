@@ -49,14 +49,6 @@ void SetEllipsoid(Marker& m, const Ellipsoid& e) {
   m.scale().z(e.diameters_m.z());
 }
 
-geometry_msgs::msg::Point ToPoint(const Eigen::Vector3d& p) {
-  geometry_msgs::msg::Point point;
-  point.x(p.x());
-  point.y(p.y());
-  point.z(p.z());
-  return point;
-}
-
 void AddComponentMarkers(const std::vector<ComponentGlyph>& components, const std::string& frame_id,
                          const builtin_interfaces::msg::Time& stamp, visualization_msgs::msg::MarkerArray& array) {
   std::int32_t id = 0;
@@ -69,8 +61,8 @@ void AddComponentMarkers(const std::vector<ComponentGlyph>& components, const st
     translation.color(InstanceColour(g.instance_id, alpha));
     array.markers().push_back(translation);
     auto axis = convert::MakeMarker(frame_id, stamp, "rotation_axis", id, marker::ARROW);
-    axis.points().push_back(ToPoint(g.axis_start_m));
-    axis.points().push_back(ToPoint(g.axis_end_m));
+    axis.points().push_back(convert::ToPointMsg(g.axis_start_m));
+    axis.points().push_back(convert::ToPointMsg(g.axis_end_m));
     axis.scale().x(0.003);  // shaft diameter
     axis.scale().y(0.006);  // head diameter
     axis.scale().z(0.01);   // head length
@@ -124,7 +116,7 @@ void AddShapeMarkers(const std::vector<ShapeGlyph>& shapes, const std::string& f
     m.scale().z(s.scale_m.z());
     m.color(ToColour(ClassColour(s.class_id), ShapeAlpha(s.probability)));
     m.points().reserve(s.triangles_object_m.size());
-    for (const auto& p : s.triangles_object_m) m.points().push_back(ToPoint(p));
+    for (const auto& p : s.triangles_object_m) m.points().push_back(convert::ToPointMsg(p));
     array.markers().push_back(std::move(m));
   }
 }
@@ -138,7 +130,7 @@ Marker CubeList(const std::string& frame_id, const builtin_interfaces::msg::Time
   m.scale().z(voxel_m);
   m.color(colour);
   m.points().reserve(centres.size());
-  for (const auto& p : centres) m.points().push_back(ToPoint(p));
+  for (const auto& p : centres) m.points().push_back(convert::ToPointMsg(p));
   return m;
 }
 
